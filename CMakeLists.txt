@@ -1,0 +1,72 @@
+cmake_minimum_required(VERSION 3.16)
+project(monoquad)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+# Modules to build (default: all that exist). A developer may build a subset:
+#   -DMONOQUAD_MODULES="common;attitude"
+set(MONOQUAD_ALL_MODULES common sim attitude fusion control vo planning)
+set(MONOQUAD_MODULES "${MONOQUAD_ALL_MODULES}" CACHE STRING "monoquad modules to build")
+
+find_package(catkin REQUIRED COMPONENTS
+  roscpp rosbag std_msgs std_srvs sensor_msgs nav_msgs geometry_msgs visualization_msgs
+  rosgraph_msgs diagnostic_updater dynamic_reconfigure tf2 tf2_ros tf2_eigen tf2_geometry_msgs
+  cv_bridge image_transport urdf message_generation)
+find_package(Eigen3 REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs highgui features2d video calib3d)
+find_package(Ceres REQUIRED)
+find_package(Bullet REQUIRED)
+find_package(urdfdom REQUIRED)
+find_package(yaml-cpp REQUIRED)
+
+file(GLOB MONOQUAD_MSG_FILES RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/msg ${CMAKE_CURRENT_SOURCE_DIR}/msg/*.msg)
+add_message_files(FILES ${MONOQUAD_MSG_FILES})
+generate_messages(DEPENDENCIES std_msgs geometry_msgs)
+
+file(GLOB MONOQUAD_CFG_FILES RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/cfg/*.cfg)
+if(MONOQUAD_CFG_FILES)
+  generate_dynamic_reconfigure_options(${MONOQUAD_CFG_FILES})
+endif()
+
+catkin_package(
+  INCLUDE_DIRS include sim/include
+  CATKIN_DEPENDS message_runtime roscpp std_msgs sensor_msgs nav_msgs geometry_msgs
+  DEPENDS EIGEN3)
+
+include_directories(include sim/include ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR}
+                    ${OpenCV_INCLUDE_DIRS} ${BULLET_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS}
+                    ${YAML_CPP_INCLUDE_DIR})
+
+# monoquad_add_gtest(<target> SOURCES <files...> LIBS <libs...>): a gtest binary run by
+# run_tests, with gtest's main() and MONOQUAD_SOURCE_DIR defined for test data paths.
+function(monoquad_add_gtest target)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  if(CATKIN_ENABLE_TESTING)
+    catkin_add_gtest(${target} ${ARG_SOURCES})
+    target_compile_definitions(${target} PRIVATE MONOQUAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    target_link_libraries(${target} ${ARG_LIBS} gtest_main)
+  endif()
+endfunction()
+
+# ROS-side helpers shared by every node (parameter source, message conversions).
+add_subdirectory(src/nodes)
+
+# One folder per module; each defines its core library monoquad_<module>, its nodes
+# (sources in src/nodes/) and its tests (sources in test/<module>/).
+foreach(module ${MONOQUAD_MODULES})
+  if(module STREQUAL "sim")
+    set(module_dir sim)
+  else()
+    set(module_dir src/${module})
+  endif()
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module_dir}/CMakeLists.txt)
+    add_subdirectory(${module_dir})
+  endif()
+endforeach()
+
+install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

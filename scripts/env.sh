@@ -1,0 +1,32 @@
+# Sourced by the entry scripts: builds the catkin workspace (in a folder git ignores) and
+# sources it. MONOQUAD_BUILD_DIR moves the workspace; MONOQUAD_MODULES builds a subset.
+set -euo pipefail
+MONOQUAD_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+MONOQUAD_BUILD_DIR="${MONOQUAD_BUILD_DIR:-$MONOQUAD_ROOT/build}"
+WS="$MONOQUAD_BUILD_DIR/ws"
+# Debian's ROS tools want Debian's python, not the machine's default one.
+export PATH="/usr/bin:$PATH"
+export ROS_HOME="${ROS_HOME:-$MONOQUAD_BUILD_DIR/ros_home}"
+export ROS_LOG_DIR="${ROS_LOG_DIR:-$ROS_HOME/log}"
+mkdir -p "$ROS_LOG_DIR"
+
+monoquad_build() {
+  bash "$MONOQUAD_ROOT/scripts/install_deps.sh"
+  mkdir -p "$WS/src"
+  ln -sfn "$MONOQUAD_ROOT" "$WS/src/monoquad"
+  local modules_arg=()
+  [ -n "${MONOQUAD_MODULES:-}" ] && modules_arg=(-DMONOQUAD_MODULES="$MONOQUAD_MODULES")
+  local log="$MONOQUAD_BUILD_DIR/build.log"
+  echo "monoquad: building in $WS (log: $log)"
+  if ! (cd "$WS" && catkin_make -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCMAKE_BUILD_TYPE=Release \
+          -DCATKIN_ENABLE_TESTING=ON "${modules_arg[@]}" -j"${MONOQUAD_JOBS:-2}" "$@") >"$log" 2>&1; then
+    grep -E "error|Error" "$log" | head -40 >&2
+    tail -20 "$log" >&2
+    echo "monoquad: build failed" >&2
+    return 1
+  fi
+  set +u
+  # shellcheck disable=SC1091
+  source "$WS/devel/setup.bash"
+  set -u
+}

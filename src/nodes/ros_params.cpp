@@ -1,0 +1,102 @@
+#include "ros_params.h"
+
+#include <ros/package.h>
+
+namespace monoquad {
+namespace ros_nodes {
+
+bool RosParamSource::has(const std::string& name) const { return nh_.hasParam(name); }
+
+namespace {
+XmlRpc::XmlRpcValue fetch(const ros::NodeHandle& nh, const std::string& name, bool& found) {
+  XmlRpc::XmlRpcValue v;
+  found = nh.getParam(name, v);
+  return v;
+}
+bool toDouble(XmlRpc::XmlRpcValue& v, double& out) {
+  if (v.getType() == XmlRpc::XmlRpcValue::TypeDouble) {
+    out = static_cast<double>(v);
+    return true;
+  }
+  if (v.getType() == XmlRpc::XmlRpcValue::TypeInt) {
+    out = static_cast<int>(v);
+    return true;
+  }
+  return false;
+}
+}  // namespace
+
+bool RosParamSource::getDouble(const std::string& name, double& value) const {
+  bool found = false;
+  XmlRpc::XmlRpcValue v = fetch(nh_, name, found);
+  if (!found) return false;
+  if (!toDouble(v, value)) throw common::ParamError("parameter '" + name + "' must be a number");
+  return true;
+}
+
+bool RosParamSource::getBool(const std::string& name, bool& value) const {
+  bool found = false;
+  XmlRpc::XmlRpcValue v = fetch(nh_, name, found);
+  if (!found) return false;
+  if (v.getType() != XmlRpc::XmlRpcValue::TypeBoolean) {
+    throw common::ParamError("parameter '" + name + "' must be true or false");
+  }
+  value = static_cast<bool>(v);
+  return true;
+}
+
+bool RosParamSource::getString(const std::string& name, std::string& value) const {
+  bool found = false;
+  XmlRpc::XmlRpcValue v = fetch(nh_, name, found);
+  if (!found) return false;
+  if (v.getType() != XmlRpc::XmlRpcValue::TypeString) {
+    throw common::ParamError("parameter '" + name + "' must be a string");
+  }
+  value = static_cast<std::string>(v);
+  return true;
+}
+
+bool RosParamSource::getDoubleList(const std::string& name, std::vector<double>& value) const {
+  bool found = false;
+  XmlRpc::XmlRpcValue v = fetch(nh_, name, found);
+  if (!found) return false;
+  if (v.getType() != XmlRpc::XmlRpcValue::TypeArray) {
+    throw common::ParamError("parameter '" + name + "' must be a list of numbers");
+  }
+  value.clear();
+  for (int i = 0; i < v.size(); ++i) {
+    double d = 0.0;
+    if (!toDouble(v[i], d)) throw common::ParamError("parameter '" + name + "' must be a list of numbers");
+    value.push_back(d);
+  }
+  return true;
+}
+
+void printParams(const common::ParamReader& reader) {
+  ROS_INFO_STREAM(ros::this_node::getName() << " parameters:\n" << reader.summary());
+}
+
+std::string packageFile(const std::string& relative) {
+  return ros::package::getPath("monoquad") + "/" + relative;
+}
+
+common::Airframe loadAirframeParams(common::ParamReader& reader) {
+  const std::string urdf = reader.getString("urdf_path", packageFile("config/airframe.urdf"));
+  const std::string prop = reader.getString("propulsion_path", packageFile("config/propulsion.yaml"));
+  return common::loadAirframe(urdf, prop);
+}
+
+int runNode(const std::string& name, int argc, char** argv, int (*body)()) {
+  ros::init(argc, argv, name);
+  try {
+    return body();
+  } catch (const common::ParamError& e) {
+    ROS_FATAL_STREAM(ros::this_node::getName() << ": configuration error: " << e.what());
+  } catch (const common::AirframeError& e) {
+    ROS_FATAL_STREAM(ros::this_node::getName() << ": airframe error: " << e.what());
+  }
+  return 2;
+}
+
+}  // namespace ros_nodes
+}  // namespace monoquad
