@@ -14,7 +14,7 @@ set(MONOQUAD_ALL_MODULES common sim attitude fusion control vo planning)
 set(MONOQUAD_MODULES "${MONOQUAD_ALL_MODULES}" CACHE STRING "monoquad modules to build")
 
 find_package(catkin REQUIRED COMPONENTS
-  roscpp rosbag std_msgs std_srvs sensor_msgs nav_msgs geometry_msgs visualization_msgs
+  roscpp rostest rosbag std_msgs std_srvs sensor_msgs nav_msgs geometry_msgs visualization_msgs
   rosgraph_msgs diagnostic_updater dynamic_reconfigure tf2 tf2_ros tf2_eigen tf2_geometry_msgs
   cv_bridge image_transport urdf message_generation)
 find_package(Eigen3 REQUIRED)
@@ -51,6 +51,52 @@ function(monoquad_add_gtest target)
     target_compile_definitions(${target} PRIVATE MONOQUAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     target_link_libraries(${target} ${ARG_LIBS} gtest_main)
   endif()
+endfunction()
+
+# monoquad_module(<module> [SOURCE_DIR dir] [LIBS libs...] [NODES name=source.cpp ...])
+# The one pattern every module follows:
+#   - core library monoquad_<module> from <SOURCE_DIR>/*.cpp (default src/<module>), no ROS;
+#   - one node executable per NODES entry "name=path" (path relative to the package root),
+#     linked with the core library and monoquad_ros;
+#   - gtest binary test_<module> from test/<module>/test_*.cpp, rostests test/<module>/*.test;
+#   - benchmark executables bench_<file> from test/bench/<module>_*.cpp (run by scripts/bench.sh).
+function(monoquad_module module)
+  cmake_parse_arguments(ARG "" "SOURCE_DIR" "LIBS;NODES" ${ARGN})
+  if(NOT ARG_SOURCE_DIR)
+    set(ARG_SOURCE_DIR src/${module})
+  endif()
+  set(lib monoquad_${module})
+  file(GLOB core_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${ARG_SOURCE_DIR}/*.cpp)
+  add_library(${lib} ${core_sources})
+  target_link_libraries(${lib} ${ARG_LIBS})
+  foreach(node ${ARG_NODES})
+    string(REPLACE "=" ";" parts ${node})
+    list(GET parts 0 node_name)
+    list(GET parts 1 node_source)
+    add_executable(${node_name} ${PROJECT_SOURCE_DIR}/${node_source})
+    target_link_libraries(${node_name} ${lib} monoquad_ros ${catkin_LIBRARIES})
+    add_dependencies(${node_name} ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
+    if(TARGET ${PROJECT_NAME}_gencfg)
+      add_dependencies(${node_name} ${PROJECT_NAME}_gencfg)
+    endif()
+  endforeach()
+  file(GLOB test_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/test/${module}/test_*.cpp)
+  if(test_sources)
+    monoquad_add_gtest(test_${module} SOURCES ${test_sources} LIBS ${lib})
+  endif()
+  if(CATKIN_ENABLE_TESTING)
+    file(GLOB rostests CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/test/${module}/*.test)
+    foreach(t ${rostests})
+      file(RELATIVE_PATH rel ${CMAKE_CURRENT_SOURCE_DIR} ${t})
+      add_rostest(${rel})
+    endforeach()
+  endif()
+  file(GLOB benches CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/test/bench/${module}_*.cpp)
+  foreach(b ${benches})
+    get_filename_component(bname ${b} NAME_WE)
+    add_executable(bench_${bname} ${b})
+    target_link_libraries(bench_${bname} ${lib})
+  endforeach()
 endfunction()
 
 # ROS-side helpers shared by every node (parameter source, message conversions).
