@@ -1,0 +1,20 @@
+<!-- The nodes that run on the vehicle (Odroid-class board), on the real sensor topics:
+     /imu/data_raw from the IMU driver, /camera/image_raw + /camera/camera_info from the camera
+     driver, /button from the body push-button, /motor_command to the ESC bridge.
+     roslaunch monoquad onboard.launch bag:=/data/flight.bag -->
+<launch>
+  <arg name="bag" default="" doc="record the flight to this path (empty: no recording)"/>
+  <arg name="mission" default="" doc="mission YAML; empty: no mission node (setpoints from /setpoint)"/>
+  <param name="robot_description" textfile="$(find monoquad)/config/airframe.urdf"/>
+  <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"/>
+  <include file="$(find monoquad)/launch/include/vo.launch"/>
+  <include file="$(find monoquad)/launch/include/attitude_filter.launch"/>
+  <include file="$(find monoquad)/launch/include/position_fuser.launch"/>
+  <include file="$(find monoquad)/launch/include/controller.launch"/>
+  <include unless="$(eval mission == '')" file="$(find monoquad)/launch/include/mission.launch">
+    <arg name="mission_file" value="$(arg mission)"/>
+  </include>
+  <include file="$(find monoquad)/launch/include/record.launch">
+    <arg name="bag" value="$(arg bag)"/>
+  </include>
+</launch>

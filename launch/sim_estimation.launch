@@ -1,0 +1,44 @@
+<!-- The simulator moves the vehicle along a prescribed hand-held-style trajectory (thesis 4.6)
+     with the estimators running and no controller. Ends by itself.
+     roslaunch monoquad sim_estimation.launch trajectory:=figure8 -->
+<launch>
+  <arg name="trajectory" default="figure8" doc="figure8, cube, handheld, spiral, helix"/>
+  <arg name="world" default="" doc="world YAML; empty: the scenario's own"/>
+  <arg name="seed" default="1"/>
+  <arg name="duration" default="0" doc="[s] sim time; 0: the scenario's own"/>
+  <arg name="bag" default=""/>
+  <arg name="realtime" default="false"/>
+  <arg name="vo" default="emulated" doc="emulated or real"/>
+  <arg name="gui" default="false"/>
+  <arg name="report" default="" doc="write the estimation figures (YAML) to this path"/>
+
+  <param name="/use_sim_time" value="true"/>
+  <param name="robot_description" textfile="$(find monoquad)/config/airframe.urdf"/>
+  <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"/>
+
+  <include file="$(find monoquad)/launch/include/quad_sim.launch">
+    <arg name="scenario_file" value="$(find monoquad)/config/sim_scenarios/estimation_$(arg trajectory).yaml"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="seed" value="$(arg seed)"/>
+    <arg name="duration" value="$(arg duration)"/>
+    <arg name="realtime" value="$(arg realtime)"/>
+    <arg name="render" value="$(eval vo == 'real')"/>
+  </include>
+  <include if="$(eval vo == 'emulated')" file="$(find monoquad)/launch/include/vo_emulator.launch">
+    <arg name="scenario_file" value="$(find monoquad)/config/sim_scenarios/estimation_$(arg trajectory).yaml"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="seed" value="$(arg seed)"/>
+  </include>
+  <include if="$(eval vo == 'real')" file="$(find monoquad)/launch/include/vo.launch"/>
+  <include file="$(find monoquad)/launch/include/attitude_filter.launch"/>
+  <include file="$(find monoquad)/launch/include/position_fuser.launch"/>
+
+  <node pkg="monoquad" type="estimation_monitor.py" name="estimation_monitor" output="screen">
+    <param name="report_path" value="$(arg report)"/>
+  </node>
+  <include file="$(find monoquad)/launch/include/record.launch">
+    <arg name="bag" value="$(arg bag)"/>
+  </include>
+  <node if="$(arg gui)" pkg="monoquad" type="trajectory_visualizer.py" name="trajectory_visualizer"/>
+  <node if="$(arg gui)" pkg="rviz" type="rviz" name="rviz" args="-d $(find monoquad)/config/monoquad.rviz"/>
+</launch>

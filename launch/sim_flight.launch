@@ -1,0 +1,57 @@
+<!-- The whole stack closed loop on the simulator. Ends by itself when the scenario ends.
+     roslaunch monoquad sim_flight.launch scenario:=square estimator:=full vo:=emulated -->
+<launch>
+  <arg name="scenario" default="hover" doc="hover, square, figure8, disturbance, vo_dropout, low_contrast"/>
+  <arg name="world" default="" doc="world YAML; empty: the scenario's own"/>
+  <arg name="active" default="false" doc="active-SLAM planner between mission and controller (planner issue)"/>
+  <arg name="seed" default="1"/>
+  <arg name="duration" default="0" doc="[s] sim time; 0: the scenario's own"/>
+  <arg name="gui" default="false" doc="rviz"/>
+  <arg name="bag" default="" doc="record everything a replay needs to this .bag path"/>
+  <arg name="realtime" default="false" doc="false: lockstep, as fast as the CPU allows"/>
+  <arg name="vo" default="emulated" doc="emulated (vo_emulator) or real (the VO node)"/>
+  <arg name="estimator" default="full" doc="full (attitude_filter + position_fuser) or ground_truth"/>
+  <arg name="report" default="" doc="write the flight figures (YAML) to this path"/>
+
+  <param name="/use_sim_time" value="true"/>
+  <param name="robot_description" textfile="$(find monoquad)/config/airframe.urdf"/>
+  <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"/>
+
+  <include file="$(find monoquad)/launch/include/quad_sim.launch">
+    <arg name="scenario_file" value="$(find monoquad)/config/sim_scenarios/$(arg scenario).yaml"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="seed" value="$(arg seed)"/>
+    <arg name="duration" value="$(arg duration)"/>
+    <arg name="realtime" value="$(arg realtime)"/>
+    <arg name="render" value="$(eval vo == 'real')"/>
+  </include>
+
+  <include if="$(eval vo == 'emulated')" file="$(find monoquad)/launch/include/vo_emulator.launch">
+    <arg name="scenario_file" value="$(find monoquad)/config/sim_scenarios/$(arg scenario).yaml"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="seed" value="$(arg seed)"/>
+  </include>
+  <include if="$(eval vo == 'real')" file="$(find monoquad)/launch/include/vo.launch"/>
+
+  <group if="$(eval estimator == 'full')">
+    <include file="$(find monoquad)/launch/include/attitude_filter.launch"/>
+    <include file="$(find monoquad)/launch/include/position_fuser.launch"/>
+  </group>
+  <include if="$(eval estimator == 'ground_truth')" file="$(find monoquad)/launch/include/ground_truth_estimator.launch"/>
+
+  <include file="$(find monoquad)/launch/include/controller.launch"/>
+  <include file="$(find monoquad)/launch/include/mission.launch">
+    <arg name="mission_file" value="$(find monoquad)/config/missions/$(arg scenario).yaml"/>
+  </include>
+
+  <node pkg="monoquad" type="flight_monitor.py" name="flight_monitor" output="screen">
+    <rosparam command="load" file="$(find monoquad)/config/sim_scenarios/$(arg scenario).yaml" ns="scenario"/>
+    <param name="report_path" value="$(arg report)"/>
+  </node>
+
+  <include file="$(find monoquad)/launch/include/record.launch">
+    <arg name="bag" value="$(arg bag)"/>
+  </include>
+  <node if="$(arg gui)" pkg="monoquad" type="trajectory_visualizer.py" name="trajectory_visualizer"/>
+  <node if="$(arg gui)" pkg="rviz" type="rviz" name="rviz" args="-d $(find monoquad)/config/monoquad.rviz"/>
+</launch>

@@ -1,0 +1,112 @@
+#!/usr/bin/python3
+"""Estimation monitor for sim_estimation.launch: attitude error of /imu/data and position,
+velocity and scale error of /odom and /fusion/state against the simulator's ground truth.
+Publishes the figures (latched /estimation/report, YAML) once a second; writes ~report_path."""
+import threading
+
+import numpy as np
+import rospy
+import yaml
+from monoquad.msg import FusionState
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import Imu
+from std_msgs.msg import String
+
+from monoquad_eval import fit_yaw_translation, quat_to_rpy, rms, wrap
+
+
+class EstimationMonitor:
+    def __init__(self):
+        self.true_scale = rospy.get_param("~true_scale", 1.26)
+        self.align_window = rospy.get_param("~align_window", 5.0)
+        self.skip = rospy.get_param("~skip", 10.0)  # [s] start-up excluded from the RMS figures
+        self.report_path = rospy.get_param("~report_path", "")
+        self.lock = threading.Lock()
+        self.truth = {}  # stamp -> (p, v_world, rpy)
+        self.att = []  # (t, d_roll, d_pitch, d_yaw)
+        self.pos = []  # (t, p_est, v_est, p_true, v_true)
+        self.scale = []  # (t, scale)
+        self.phase = None
+        self.pub = rospy.Publisher("/estimation/report", String, queue_size=1, latch=True)
+        rospy.Subscriber("/ground_truth/odom", Odometry, self.on_truth, queue_size=400)
+        rospy.Subscriber("/imu/data", Imu, self.on_imu, queue_size=400)
+        rospy.Subscriber("/odom", Odometry, self.on_odom, queue_size=400)
+        rospy.Subscriber("/fusion/state", FusionState, self.on_fusion, queue_size=100)
+        rospy.Timer(rospy.Duration(1.0), self.publish)
+
+    @staticmethod
+    def rot(q):
+        w, x, y, z = q.w, q.x, q.y, q.z
+        return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                         [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                         [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+
+    def on_truth(self, msg):
+        q = msg.pose.pose.orientation
+        p = msg.pose.pose.position
+        v = msg.twist.twist.linear
+        with self.lock:
+            self.truth[msg.header.stamp.to_nsec()] = (
+                np.array([p.x, p.y, p.z]), self.rot(q) @ np.array([v.x, v.y, v.z]), quat_to_rpy(q.w, q.x, q.y, q.z))
+            if len(self.truth) > 4000:
+                for k in sorted(self.truth)[:2000]:
+                    del self.truth[k]
+
+    def lookup(self, stamp):
+        return self.truth.get(stamp.to_nsec())
+
+    def on_imu(self, msg):
+        q = msg.orientation
+        with self.lock:
+            tr = self.lookup(msg.header.stamp)
+            if tr is None:
+                return
+            r = quat_to_rpy(q.w, q.x, q.y, q.z)
+            self.att.append((msg.header.stamp.to_sec(),) + tuple(wrap(a - b) for a, b in zip(r, tr[2])))
+
+    def on_odom(self, msg):
+        p, v, q = msg.pose.pose.position, msg.twist.twist.linear, msg.pose.pose.orientation
+        with self.lock:
+            tr = self.lookup(msg.header.stamp)
+            if tr is None or self.phase != FusionState.PHASE_HEALTHY:
+                return
+            self.pos.append((msg.header.stamp.to_sec(), np.array([p.x, p.y, p.z]),
+                             self.rot(q) @ np.array([v.x, v.y, v.z]), tr[0], tr[1]))
+
+    def on_fusion(self, msg):
+        with self.lock:
+            self.phase = msg.phase
+            self.scale.append((msg.header.stamp.to_sec(), msg.scale))
+
+    def figures(self):
+        out = {}
+        if self.att:
+            t0 = self.att[0][0] + self.skip
+            a = np.degrees(np.array([x[1:] for x in self.att if x[0] >= t0] or [[np.nan] * 3]))
+            out["roll_rms_deg"], out["pitch_rms_deg"], out["yaw_rms_deg"] = (rms(a[:, i]) for i in range(3))
+            out["yaw_final_deg"] = float(np.degrees(self.att[-1][3]))
+        if len(self.pos) > 50:
+            t_start = self.pos[0][0]
+            first = [x for x in self.pos if x[0] <= t_start + self.align_window]
+            R, t = fit_yaw_translation([x[1] for x in first], [x[3] for x in first])
+            late = [x for x in self.pos if x[0] >= t_start + self.skip] or self.pos
+            out["position_rms_m"] = rms([np.linalg.norm(R @ x[1] + t - x[3]) for x in late])
+            out["velocity_rms_mps"] = rms([np.linalg.norm(R @ x[2] - x[4]) for x in late])
+        if self.scale:
+            out["scale_final"] = float(self.scale[-1][1])
+            out["scale_error_pct"] = float(100.0 * (self.scale[-1][1] / self.true_scale - 1.0))
+        return out
+
+    def publish(self, _event=None):
+        with self.lock:
+            text = yaml.safe_dump(self.figures(), sort_keys=False)
+        self.pub.publish(String(data=text))
+        if self.report_path:
+            with open(self.report_path, "w") as f:
+                f.write(text)
+
+
+if __name__ == "__main__":
+    rospy.init_node("estimation_monitor")
+    EstimationMonitor()
+    rospy.spin()

@@ -1,0 +1,160 @@
+#!/usr/bin/python3
+"""Flight monitor: measures how well the vehicle flew a sim_flight scenario, against the
+simulator's ground truth, and publishes the figures (latched /flight/report, YAML text) once a
+second and when the scenario ends; also writes them to ~report_path.
+
+The estimator's `world` frame starts where the VO initialised, so setpoints (in `world`) are
+mapped into the simulator's frame by a yaw + translation fit of /odom to /ground_truth/odom over
+the first seconds after each origin reset (the estimator's own error then shows up as error).
+"""
+import threading
+
+import numpy as np
+import rospy
+import yaml
+from monoquad.msg import ControllerStatus, FusionState, PositionTarget
+from nav_msgs.msg import Odometry
+from std_msgs.msg import String
+
+from monoquad_eval import fit_yaw_translation
+
+HOLD_STATES = (ControllerStatus.STATE_POSITION_HOLD, ControllerStatus.STATE_TRACKING)
+
+
+class FlightMonitor:
+    def __init__(self):
+        self.duration = rospy.get_param("~duration", 0.0)
+        self.align_window = rospy.get_param("~align_window", 3.0)
+        self.settle_time = rospy.get_param("~settle_time", 5.0)
+        self.report_path = rospy.get_param("~report_path", "")
+        self.pushes = rospy.get_param("~pushes", [])  # [{t, duration, force}] from the scenario
+        self.lock = threading.Lock()
+        self.truth = []  # (t, p)
+        self.state = None
+        self.state_log = []  # (t, state_name)
+        self.hold_since = None
+        self.setpoints = []  # (t, p*)
+        self.pairs = []  # (t, p_est, p_true) for the alignment
+        self.align = None
+        self.align_resets = -1
+        self.origin_resets = 0
+        self.errors = []  # (t, error vector in sim frame, phase tag)
+        self.est_errors = []
+        self.last_true = None
+        self.complete = False
+        self.pub = rospy.Publisher("/flight/report", String, queue_size=1, latch=True)
+        rospy.Subscriber("/ground_truth/odom", Odometry, self.on_truth, queue_size=100)
+        rospy.Subscriber("/odom", Odometry, self.on_odom, queue_size=100)
+        rospy.Subscriber("/setpoint", PositionTarget, self.on_setpoint, queue_size=100)
+        rospy.Subscriber("/controller/status", ControllerStatus, self.on_status, queue_size=100)
+        rospy.Subscriber("/fusion/state", FusionState, self.on_fusion, queue_size=100)
+        rospy.Timer(rospy.Duration(1.0), self.publish)
+
+    @staticmethod
+    def vec(p):
+        return np.array([p.x, p.y, p.z])
+
+    def on_truth(self, msg):
+        with self.lock:
+            t = msg.header.stamp.to_sec()
+            self.last_true = (t, self.vec(msg.pose.pose.position))
+            self.truth.append(self.last_true)
+            if self.setpoints and self.align is not None and self.hold_since is not None:
+                R, tr = self.align
+                p_sp = R @ self.setpoints[-1][1] + tr
+                self.errors.append((t, self.last_true[1] - p_sp, self.state))
+
+    def on_odom(self, msg):
+        with self.lock:
+            if self.last_true is None:
+                return
+            t = msg.header.stamp.to_sec()
+            p_est = self.vec(msg.pose.pose.position)
+            if self.align_resets != self.origin_resets:
+                self.pairs = []
+                self.align_resets = self.origin_resets
+                self.align_start = t
+            if t - self.align_start <= self.align_window or self.align is None:
+                self.pairs.append((p_est, self.last_true[1]))
+                if len(self.pairs) >= 20:
+                    self.align = fit_yaw_translation([p[0] for p in self.pairs], [p[1] for p in self.pairs])
+            if self.align is not None:
+                R, tr = self.align
+                self.est_errors.append((t, self.last_true[1] - (R @ p_est + tr)))
+
+    def on_setpoint(self, msg):
+        with self.lock:
+            self.setpoints.append((msg.header.stamp.to_sec(), self.vec(msg.position)))
+
+    def on_status(self, msg):
+        with self.lock:
+            t = msg.header.stamp.to_sec()
+            if msg.state != self.state:
+                self.state_log.append((round(t, 3), msg.state_name))
+            if msg.state in HOLD_STATES and self.hold_since is None:
+                self.hold_since = t
+            self.state = msg.state
+
+    def on_fusion(self, msg):
+        with self.lock:
+            self.origin_resets = msg.origin_reset_count
+
+    def figures(self):
+        out = {"complete": self.complete, "states": [f"{t}: {s}" for t, s in self.state_log]}
+        if self.hold_since is None or not self.errors:
+            out["flying"] = False
+            return out
+        out["flying"] = True
+        t0 = self.hold_since + self.settle_time
+        errs = [(t, e, s) for t, e, s in self.errors if t >= t0]
+        if errs:
+            e = np.array([x[1] for x in errs])
+            norms = np.linalg.norm(e, axis=1)
+            in_hold = np.array([x[2] in HOLD_STATES for x in errs])
+            out["tracking_rms_m"] = float(np.sqrt(np.mean(norms[in_hold] ** 2))) if in_hold.any() else None
+            out["tracking_max_m"] = float(norms[in_hold].max()) if in_hold.any() else None
+            out["samples"] = len(errs)
+        if self.est_errors:
+            ee = np.array([np.linalg.norm(x[1]) for x in self.est_errors if x[0] >= t0])
+            if ee.size:
+                out["estimate_rms_m"] = float(np.sqrt(np.mean(ee ** 2)))
+        out["pushes"] = [self.push_recovery(p) for p in self.pushes]
+        out["origin_resets"] = int(self.origin_resets)
+        return out
+
+    def push_recovery(self, push):
+        """Recovery after a scripted push: time from the end of the push until the error stays
+        within 5 cm, the peak displacement, and the overshoot past the setpoint (fraction)."""
+        t_end = push["t"] + push.get("duration", 0.0)
+        after = [(t, e) for t, e, _ in self.errors if t >= push["t"]]
+        if not after:
+            return {"t": push["t"], "measured": False}
+        e = np.array([x[1] for x in after])
+        ts = np.array([x[0] for x in after])
+        norms = np.linalg.norm(e, axis=1)
+        k_peak = int(np.argmax(norms))
+        direction = e[k_peak] / max(norms[k_peak], 1e-9)
+        along = e[k_peak:] @ direction
+        overshoot = max(0.0, -float(along.min())) / max(float(norms[k_peak]), 1e-9)
+        outside = np.nonzero(norms > 0.05)[0]
+        t_settled = ts[outside[-1]] if outside.size else ts[0]
+        settled_in_window = outside.size == 0 or outside[-1] < len(ts) - 1
+        return {"t": push["t"], "measured": True, "peak_m": float(norms[k_peak]),
+                "recovery_s": float(t_settled - t_end) if settled_in_window else None,
+                "overshoot": overshoot}
+
+    def publish(self, _event=None):
+        with self.lock:
+            if self.duration > 0 and self.last_true is not None and self.last_true[0] >= self.duration - 0.6:
+                self.complete = True
+            text = yaml.safe_dump(self.figures(), sort_keys=False)
+        self.pub.publish(String(data=text))
+        if self.report_path:
+            with open(self.report_path, "w") as f:
+                f.write(text)
+
+
+if __name__ == "__main__":
+    rospy.init_node("flight_monitor")
+    FlightMonitor()
+    rospy.spin()
