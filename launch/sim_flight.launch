@@ -47,6 +47,7 @@
   <node pkg="monoquad" type="flight_monitor.py" name="flight_monitor" output="screen">
     <rosparam command="load" file="$(find monoquad)/config/sim_scenarios/$(arg scenario).yaml" ns="scenario"/>
     <param name="report_path" value="$(arg report)"/>
+    <param name="duration" value="$(arg duration)"/>
   </node>
 
   <include file="$(find monoquad)/launch/include/record.launch">

@@ -23,11 +23,12 @@ HOLD_STATES = (ControllerStatus.STATE_POSITION_HOLD, ControllerStatus.STATE_TRAC
 
 class FlightMonitor:
     def __init__(self):
-        self.duration = rospy.get_param("~duration", 0.0)
+        self.duration = rospy.get_param("~duration", 0.0) or rospy.get_param("~scenario/duration", 0.0)
+        self.complete_margin = rospy.get_param("~complete_margin", 2.0)  # [s] sim time before the end
         self.align_window = rospy.get_param("~align_window", 3.0)
         self.settle_time = rospy.get_param("~settle_time", 5.0)
         self.report_path = rospy.get_param("~report_path", "")
-        self.pushes = rospy.get_param("~pushes", [])  # [{t, duration, force}] from the scenario
+        self.pushes = rospy.get_param("~scenario/pushes", [])  # [{t, duration, force}] from the scenario
         self.lock = threading.Lock()
         self.truth = []  # (t, p)
         self.state = None
@@ -42,6 +43,10 @@ class FlightMonitor:
         self.est_errors = []
         self.last_true = None
         self.complete = False
+        self.open_loop_entry = None  # truth position when the estimate was lost
+        self.open_loop_drift = 0.0
+        self.open_loop_periods = 0
+        self.resumed_after_loss = False
         self.pub = rospy.Publisher("/flight/report", String, queue_size=1, latch=True)
         rospy.Subscriber("/ground_truth/odom", Odometry, self.on_truth, queue_size=100)
         rospy.Subscriber("/odom", Odometry, self.on_odom, queue_size=100)
@@ -55,9 +60,22 @@ class FlightMonitor:
         return np.array([p.x, p.y, p.z])
 
     def on_truth(self, msg):
+        t = msg.header.stamp.to_sec()
+        if not self.complete and self.duration > 0 and t >= self.duration - self.complete_margin:
+            # Report before the simulator ends the launch, so a rostest checker sees it.
+            with self.lock:
+                self.complete = True
+            self.publish()
         with self.lock:
-            t = msg.header.stamp.to_sec()
             self.last_true = (t, self.vec(msg.pose.pose.position))
+            if self.state == ControllerStatus.STATE_OPEN_LOOP_HOVER:
+                if self.open_loop_entry is None:
+                    self.open_loop_entry = self.last_true[1]
+                    self.open_loop_periods += 1
+                drift = float(np.linalg.norm(self.last_true[1] - self.open_loop_entry))
+                self.open_loop_drift = max(self.open_loop_drift, drift)
+            else:
+                self.open_loop_entry = None
             self.truth.append(self.last_true)
             if self.setpoints and self.align is not None and self.hold_since is not None:
                 R, tr = self.align
@@ -93,6 +111,8 @@ class FlightMonitor:
                 self.state_log.append((round(t, 3), msg.state_name))
             if msg.state in HOLD_STATES and self.hold_since is None:
                 self.hold_since = t
+            if msg.state in HOLD_STATES and self.open_loop_periods > 0:
+                self.resumed_after_loss = True
             self.state = msg.state
 
     def on_fusion(self, msg):
@@ -120,6 +140,9 @@ class FlightMonitor:
                 out["estimate_rms_m"] = float(np.sqrt(np.mean(ee ** 2)))
         out["pushes"] = [self.push_recovery(p) for p in self.pushes]
         out["origin_resets"] = int(self.origin_resets)
+        out["open_loop_periods"] = self.open_loop_periods
+        out["open_loop_drift_max_m"] = self.open_loop_drift
+        out["resumed_hold_after_loss"] = self.resumed_after_loss
         return out
 
     def push_recovery(self, push):
@@ -145,8 +168,6 @@ class FlightMonitor:
 
     def publish(self, _event=None):
         with self.lock:
-            if self.duration > 0 and self.last_true is not None and self.last_true[0] >= self.duration - 0.6:
-                self.complete = True
             text = yaml.safe_dump(self.figures(), sort_keys=False)
         self.pub.publish(String(data=text))
         if self.report_path:
