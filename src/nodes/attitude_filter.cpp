@@ -1,0 +1,178 @@
+// attitude_filter node: /imu/data_raw (+ /vo/pose heading, /vo/status resets) in, /imu/data
+// out, one message per raw sample with the raw sample's stamp (the lockstep simulator relies
+// on it). The filter itself is monoquad::attitude::AttitudeFilter.
+#include <set>
+#include <string>
+
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <geometry_msgs/PoseWithCovarianceStamped.h>
+#include <geometry_msgs/TransformStamped.h>
+#include <ros/ros.h>
+#include <sensor_msgs/Imu.h>
+#include <tf2_ros/transform_broadcaster.h>
+
+#include "monoquad/VoStatus.h"
+#include "monoquad/attitude/attitude_filter.h"
+#include "ros_params.h"
+
+namespace monoquad {
+namespace ros_nodes {
+namespace {
+
+using attitude::AttitudeFilter;
+
+class AttitudeFilterNode {
+ public:
+  AttitudeFilterNode(ros::NodeHandle& nh, const attitude::AttitudeParams& params,
+                     bool publish_tf, const std::string& world_frame, const std::string& tf_child_frame)
+      : filter_(params), publish_tf_(publish_tf), world_frame_(world_frame), tf_child_frame_(tf_child_frame) {
+    imu_pub_ = nh.advertise<sensor_msgs::Imu>("imu/data", 400);
+    imu_sub_ = nh.subscribe("imu/data_raw", 400, &AttitudeFilterNode::onImu, this,
+                            ros::TransportHints().tcpNoDelay());
+    vo_sub_ = nh.subscribe("vo/pose", 40, &AttitudeFilterNode::onVoPose, this);
+    vo_status_sub_ = nh.subscribe("vo/status", 40, &AttitudeFilterNode::onVoStatus, this);
+    diagnostics_.setHardwareID("attitude_filter");
+    diagnostics_.add("attitude", this, &AttitudeFilterNode::diagnose);
+  }
+
+ private:
+  void onImu(const sensor_msgs::Imu::ConstPtr& raw) {
+    const double t = raw->header.stamp.toSec();
+    const Eigen::Vector3d gyro(raw->angular_velocity.x, raw->angular_velocity.y, raw->angular_velocity.z);
+    const Eigen::Vector3d accel(raw->linear_acceleration.x, raw->linear_acceleration.y,
+                                raw->linear_acceleration.z);
+    const auto result = filter_.addImu(t, gyro, accel);
+    logNewRejects();
+    if (result == AttitudeFilter::ImuResult::kRejected) {
+      // Bad values: keep the lockstep going with the last good estimate under the new stamp,
+      // never with the bad sample. Duplicates and backwards stamps get no message.
+      if (have_output_ && t > last_output_.header.stamp.toSec()) {
+        last_output_.header.stamp = raw->header.stamp;
+        imu_pub_.publish(last_output_);
+      }
+    } else {
+      publish(*raw);
+    }
+    diagnostics_.update();
+  }
+
+  void publish(const sensor_msgs::Imu& raw) {
+    sensor_msgs::Imu out;
+    out.header = raw.header;
+    const attitude::Quat& q = filter_.q_ES();
+    out.orientation.w = q[0];
+    out.orientation.x = q[1];
+    out.orientation.y = q[2];
+    out.orientation.z = q[3];
+    const Eigen::Matrix3d P = filter_.orientationCovariance();
+    for (int i = 0; i < 9; ++i) out.orientation_covariance[i] = P(i / 3, i % 3);
+    const Eigen::Vector3d& w = filter_.correctedRate_S();
+    out.angular_velocity.x = w.x();
+    out.angular_velocity.y = w.y();
+    out.angular_velocity.z = w.z();
+    out.angular_velocity_covariance = raw.angular_velocity_covariance;
+    out.linear_acceleration = raw.linear_acceleration;
+    out.linear_acceleration_covariance = raw.linear_acceleration_covariance;
+    imu_pub_.publish(out);
+    last_output_ = out;
+    have_output_ = true;
+    if (publish_tf_) {
+      geometry_msgs::TransformStamped tf;
+      tf.header.stamp = raw.header.stamp;
+      tf.header.frame_id = world_frame_;
+      tf.child_frame_id = tf_child_frame_;
+      tf.transform.rotation = out.orientation;
+      tf_broadcaster_.sendTransform(tf);
+    }
+  }
+
+  void onVoPose(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& msg) {
+    const auto& o = msg->pose.pose.orientation;
+    filter_.addVision(msg->header.stamp.toSec(), attitude::Quat(o.w, o.x, o.y, o.z));
+    logNewRejects();
+  }
+
+  void onVoStatus(const monoquad::VoStatus::ConstPtr& msg) {
+    if (have_reset_count_ && msg->reset_count != reset_count_) {
+      ROS_INFO_STREAM(ros::this_node::getName() << ": VO reset " << msg->reset_count
+                                                << ", re-learning the vision heading");
+      filter_.notifyVisionReset();
+    }
+    reset_count_ = msg->reset_count;
+    have_reset_count_ = true;
+  }
+
+  // RejectCounter::reject's first-time flag is inside the filter: log each new kind once here.
+  void logNewRejects() {
+    if (filter_.rejects().total() == logged_total_) return;
+    logged_total_ = filter_.rejects().total();
+    for (const auto& kind : filter_.rejects().byKind()) {
+      if (logged_kinds_.insert(kind.first).second) {
+        ROS_WARN_STREAM(ros::this_node::getName() << ": dropping input (" << kind.first
+                                                  << "), counted in /diagnostics");
+      }
+    }
+  }
+
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
+    if (!filter_.initialised()) {
+      stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no IMU sample yet");
+    } else if (!filter_.converged()) {
+      stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "converging");
+    } else {
+      stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "converged");
+    }
+    const Eigen::Vector3d& b = filter_.gyroBias_S();
+    stat.add("gyro_bias_x [rad/s]", b.x());
+    stat.add("gyro_bias_y [rad/s]", b.y());
+    stat.add("gyro_bias_z [rad/s]", b.z());
+    stat.add("converged", filter_.converged());
+    stat.add("starting_up", filter_.startingUp());
+    stat.add("beta", filter_.currentBeta());
+    stat.add("vision_aligned", filter_.visionAligned());
+    stat.add("vision_updates", filter_.visionUpdates());
+    stat.add("vision_alignments", filter_.visionAlignments());
+    stat.add("accel_rejected", filter_.accelRejected());
+    stat.add("gaps_restarted", filter_.gapsRestarted());
+    stat.add("reinitialisations", filter_.reinitialisations());
+    stat.add("rejected_total", filter_.rejects().total());
+    for (const auto& kind : filter_.rejects().byKind()) stat.add("rejected_" + kind.first, kind.second);
+  }
+
+  AttitudeFilter filter_;
+  bool publish_tf_;
+  std::string world_frame_, tf_child_frame_;
+  ros::Publisher imu_pub_;
+  ros::Subscriber imu_sub_, vo_sub_, vo_status_sub_;
+  diagnostic_updater::Updater diagnostics_;
+  tf2_ros::TransformBroadcaster tf_broadcaster_;
+  sensor_msgs::Imu last_output_;
+  bool have_output_ = false;
+  std::uint32_t reset_count_ = 0;
+  bool have_reset_count_ = false;
+  std::uint64_t logged_total_ = 0;
+  std::set<std::string> logged_kinds_;
+};
+
+int body() {
+  ros::NodeHandle nh, pnh("~");
+  RosParamSource source(pnh);
+  common::ParamReader reader(source);
+  const attitude::AttitudeParams params = attitude::loadAttitudeParams(reader);
+  const bool publish_tf = reader.getBool("publish_tf", false);
+  const std::string world_frame = reader.getString("world_frame", "world");
+  // Not base_link: the position fuser owns world -> base_link.
+  const std::string tf_child_frame = reader.getString("tf_child_frame", "base_link_attitude");
+  printParams(reader);
+  AttitudeFilterNode node(nh, params, publish_tf, world_frame, tf_child_frame);
+  ros::spin();
+  return 0;
+}
+
+}  // namespace
+}  // namespace ros_nodes
+}  // namespace monoquad
+
+int main(int argc, char** argv) {
+  return monoquad::ros_nodes::runNode("attitude_filter", argc, argv, monoquad::ros_nodes::body);
+}
