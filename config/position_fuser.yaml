@@ -1,0 +1,52 @@
+# position_fuser (docs/fusion.md). Noise values are tuned for consistency on the hand-held
+# Lissajous Monte Carlo (test/fusion/test_consistency.cpp), not copied from thesis Table 4.1:
+# the thesis' sigma_b = sigma_lambda = 1e-6 freeze bias and scale (no drift can be tracked).
+
+# Filter noise (thesis 4.31-4.33, Table 4.1)
+sigma_a: 0.8             # jerk density of the acceleration random walk [m/s^3/sqrt(Hz)] (thesis 0.5)
+sigma_b: 1.0e-2          # bias random walk [m/s^2/sqrt(s)] (thesis 1e-6); also absorbs slow tilt errors
+sigma_scale: 1.0e-3      # relative scale random walk [1/sqrt(s)] (thesis 1e-6 absolute)
+sigma_as: 0.08           # accelerometer noise per 400 Hz sample [m/s^2] (MPU6050: 400 ug/sqrt(Hz))
+sigma_vs: 0.005          # VO position noise [VO units] (thesis 0.005); match the VO's real error
+use_vo_covariance: false # true: use /vo/pose covariance instead of sigma_vs (if positive)
+
+# Initialisation (thesis 4.6.2, 5.2.2)
+initial_scale: 10.0              # lambda0 [VO units/m]
+initial_inverse_scale_std: 1.0   # std of 1/lambda0 [m/VO unit]
+initial_position_std: 0.02       # [m]
+initial_velocity_std: 0.3        # [m/s]
+initial_accel_std: 0.5           # [m/s^2]
+initial_bias_std: 0.2            # [m/s^2]
+reinit_from_last_scale: true     # re-initialise from the last healthy scale ...
+reinit_inverse_scale_rel_std: 0.3  # ... with this relative std of 1/lambda
+init_good_count: 20              # consecutive good VO measurements before the filter starts
+vo_max_speed: 10.0               # [VO units/s] faster VO motion is a jump
+
+# Health (thesis 5.2.1, 5.2.3)
+vo_loss_timeout: 0.5             # [s] no good VO -> lost, /vo/reset
+vo_reset_wait: 1.0               # [s] ignore VO after /vo/reset until it re-initialises
+vo_reset_retry: 3.0              # [s] repeat /vo/reset while lost and no good VO
+scale_min: 0.2
+scale_max: 5.0
+converged_scale_rel_std: 0.01    # std(lambda)/lambda for INITIALISING -> HEALTHY
+converged_hold: 0.3              # [s] ... held that long with a steady scale
+max_mean_nis: 6.0                # ... and the running mean vision NIS below this (3 expected)
+nis_filter_gain: 0.05
+gate_nis: 16.27                  # innovation gate when healthy (chi-square 3 dof, 99.9 %)
+init_gate_nis: 200.0             # gate while the scale converges (giant jumps only)
+max_consecutive_rejects: 8       # gated VO in a row -> lost
+max_state_variance: 10000.0       # any variance above -> diverged -> lost
+
+# Delay buffer (thesis 5.2.4): latency comes from the stamps
+history: 0.5                     # [s] of filter states and IMU samples kept
+inertial_bridge: 5.0              # [s] IMU-only propagation after a loss, seeds the re-initialisation
+max_imu_gap: 0.1                 # [s] IMU gap -> lost
+latency_filter_gain: 0.1
+
+# Node
+imu_timeout: 0.2                 # [s] (ROS time) without /imu/data -> lost
+publish_tf: true
+world_frame: world
+base_frame: base_link
+orientation_std: 0.01            # [rad] /odom orientation std when /imu/data has no covariance
+angular_velocity_std: 0.005      # [rad/s] same for the twist

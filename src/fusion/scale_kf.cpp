@@ -1,0 +1,166 @@
+#include "monoquad/fusion/scale_kf.h"
+
+#include <cmath>
+
+#include <Eigen/Cholesky>
+
+#include "monoquad/common/constants.h"
+
+namespace monoquad {
+namespace fusion {
+
+// thesis (4.25), sign and magnitude corrected (see docs/fusion.md): R_ES ra_S is the specific
+// force in E, gravity g_E = [0, 0, -g] is added back.
+Eigen::Vector3d dynamicAccelerationE(const common::Quat& q_ES, const Eigen::Vector3d& ra_S) {
+  return common::quatRotate(q_ES, ra_S) - Eigen::Vector3d(0.0, 0.0, common::kGravity);
+}
+
+// thesis (4.26)
+Eigen::Vector3d visionPositionE(const common::Quat& q_ES, const common::Quat& q_VS,
+                                const Eigen::Vector3d& pbar_VS) {
+  const Eigen::Vector3d pbar_S = common::quatRotate(common::quatConjugate(q_VS), pbar_VS);
+  return common::quatRotate(q_ES, pbar_S);
+}
+
+Eigen::Matrix3d visionToEarth(const common::Quat& q_ES, const common::Quat& q_VS) {
+  return common::quatToRotation(q_ES) * common::quatToRotation(q_VS).transpose();
+}
+
+void ScaleKf::reset(const StateVec& x0, const StateCov& P0) {
+  x_ = x0;
+  P_ = 0.5 * (P0 + P0.transpose());
+}
+
+// thesis (4.28)-(4.35). A is the constant-acceleration transition per axis; it is applied to P
+// by row and column operations instead of two dense 13x13 products (A is 1 on the diagonal
+// plus 9 off-diagonal terms). Q is the exact discretisation of the white-jerk model
+// (Van Loan), which is W Q W^T of (4.35) for a finite dt.
+void ScaleKf::predict(double dt) {
+  if (!(dt > 0.0)) return;
+  const double h2 = 0.5 * dt * dt;
+  x_.segment<3>(kP) += dt * x_.segment<3>(kV) + h2 * x_.segment<3>(kA);
+  x_.segment<3>(kV) += dt * x_.segment<3>(kA);
+
+  // P <- A P: rows, then P <- P A^T: columns. p uses the old v and a, so it goes first.
+  for (int i = 0; i < 3; ++i) {
+    P_.row(kP + i) += dt * P_.row(kV + i) + h2 * P_.row(kA + i);
+    P_.row(kV + i) += dt * P_.row(kA + i);
+  }
+  for (int i = 0; i < 3; ++i) {
+    P_.col(kP + i) += dt * P_.col(kV + i) + h2 * P_.col(kA + i);
+    P_.col(kV + i) += dt * P_.col(kA + i);
+  }
+
+  const double q = noise_.sigma_a * noise_.sigma_a;
+  const double dt2 = dt * dt, dt3 = dt2 * dt;
+  const double qpp = q * dt3 * dt2 / 20.0, qpv = q * dt2 * dt2 / 8.0, qpa = q * dt3 / 6.0;
+  const double qvv = q * dt3 / 3.0, qva = q * dt2 / 2.0, qaa = q * dt;
+  const double qb = noise_.sigma_b * noise_.sigma_b * dt;
+  for (int i = 0; i < 3; ++i) {
+    P_(kP + i, kP + i) += qpp;
+    P_(kP + i, kV + i) += qpv;
+    P_(kV + i, kP + i) += qpv;
+    P_(kP + i, kA + i) += qpa;
+    P_(kA + i, kP + i) += qpa;
+    P_(kV + i, kV + i) += qvv;
+    P_(kV + i, kA + i) += qva;
+    P_(kA + i, kV + i) += qva;
+    P_(kA + i, kA + i) += qaa;
+    P_(kB + i, kB + i) += qb;
+  }
+  const double sigma_mu = noise_.sigma_s * x_[kS];
+  P_(kS, kS) += sigma_mu * sigma_mu * dt;
+}
+
+Eigen::Vector3d ScaleKf::accelModel(const StateVec& x, const Eigen::Matrix3d& R_ES) {
+  return x.segment<3>(kA) + R_ES * x.segment<3>(kB);
+}
+
+// thesis (4.38)
+MeasJacobian ScaleKf::accelJacobian(const Eigen::Matrix3d& R_ES) {
+  MeasJacobian H = MeasJacobian::Zero();
+  H.block<3, 3>(0, kA).setIdentity();
+  H.block<3, 3>(0, kB) = R_ES;
+  return H;
+}
+
+Eigen::Vector3d ScaleKf::visionModel(const StateVec& x) { return x.segment<3>(kP) / x[kS]; }
+
+Eigen::Vector3d ScaleKf::visionConstraint(const StateVec& x, const Eigen::Vector3d& z_vs) {
+  return x.segment<3>(kP) - x[kS] * z_vs;
+}
+
+// thesis (4.39) in the inverse scale (see the header).
+MeasJacobian ScaleKf::visionJacobian(const Eigen::Vector3d& z_vs) {
+  MeasJacobian H = MeasJacobian::Zero();
+  H.block<3, 3>(0, kP).setIdentity();
+  H.col(kS) = -z_vs;
+  return H;
+}
+
+UpdateResult ScaleKf::updateAccel(const Eigen::Vector3d& z_as, const Eigen::Matrix3d& R_ES) {
+  const Eigen::Matrix3d R = noise_.sigma_as * noise_.sigma_as * Eigen::Matrix3d::Identity();
+  return update(z_as - accelModel(x_, R_ES), accelJacobian(R_ES), R, 0.0);
+}
+
+UpdateResult ScaleKf::updateVision(const Eigen::Vector3d& z_vs, const Eigen::Matrix3d& R_vs,
+                                   double gate_nis) {
+  // The constraint's noise is mu e. Its variance is taken at an upper bound of mu,
+  // mu + k sigma_mu, not at the estimate: started far below the truth (lambda0 = 10), the
+  // estimate would make the VO look several times more precise in metres than it is and the
+  // filter would lock onto a wrong scale. The bound tends to mu as the scale converges.
+  // The floor keeps the constraint from becoming noise-free as mu -> 0, the degenerate
+  // solution p = mu pbar = 0 that a motionless vehicle cannot rule out.
+  const double mu_hi = std::max(noise_.vision_mu_floor,
+                                std::abs(x_[kS]) + noise_.vision_mu_sigmas * std::sqrt(P_(kS, kS)));
+  const double mu2 = mu_hi * mu_hi;
+  UpdateResult r = update(-visionConstraint(x_, z_vs), visionJacobian(z_vs), mu2 * R_vs, gate_nis);
+  if (x_[kS] < kMinInverseScale) x_[kS] = kMinInverseScale;
+  return r;
+}
+
+UpdateResult ScaleKf::updateVision(const Eigen::Vector3d& z_vs, double gate_nis) {
+  const Eigen::Matrix3d R = noise_.sigma_vs * noise_.sigma_vs * Eigen::Matrix3d::Identity();
+  return updateVision(z_vs, R, gate_nis);
+}
+
+// thesis (4.40)-(4.42), K 13x3 and I_13. The Joseph form is evaluated without forming the
+// 13x13 (I - K H): with M = I - K H, M P M^T = M P - (M P H^T) K^T.
+UpdateResult ScaleKf::update(const Eigen::Vector3d& y, const MeasJacobian& H,
+                             const Eigen::Matrix3d& R, double gate_nis) {
+  UpdateResult result;
+  result.innovation = y;
+  const Eigen::Matrix<double, kStateDim, 3> PHt = P_ * H.transpose();
+  const Eigen::Matrix3d S = H * PHt + R;
+  const Eigen::LLT<Eigen::Matrix3d> llt(S);
+  if (llt.info() != Eigen::Success || !y.allFinite()) return result;
+  result.nis = y.dot(llt.solve(y));
+  if (gate_nis > 0.0 && !(result.nis <= gate_nis)) return result;
+
+  const Eigen::Matrix<double, kStateDim, 3> K = llt.solve(PHt.transpose()).transpose();
+  x_ += K * y;
+  const StateCov MP = P_ - K * PHt.transpose();
+  const Eigen::Matrix<double, kStateDim, 3> MPHt = MP * H.transpose();
+  P_ = MP - MPHt * K.transpose() + K * R * K.transpose();
+  P_ = 0.5 * (P_ + P_.transpose()).eval();
+  result.applied = true;
+  return result;
+}
+
+double ScaleKf::scale() const { return 1.0 / x_[kS]; }
+
+double ScaleKf::scaleVariance() const {
+  const double mu2 = x_[kS] * x_[kS];
+  return P_(kS, kS) / (mu2 * mu2);
+}
+
+bool ScaleKf::isHealthy(double max_var) const {
+  if (!x_.allFinite() || !P_.allFinite()) return false;
+  for (int i = 0; i < kStateDim; ++i) {
+    if (!(P_(i, i) > 0.0) || P_(i, i) > max_var) return false;
+  }
+  return true;
+}
+
+}  // namespace fusion
+}  // namespace monoquad

@@ -1,0 +1,258 @@
+// position_fuser: ROS wrapper of monoquad::fusion::PositionFuser (thesis 4.4 and 5.2).
+// In: /imu/data (attitude filter: q_ES, corrected gyro, raw accel), /vo/pose (unscaled, frame
+// vision), /vo/status. Out: /odom (world -> base_link, twist in base_link), /fusion/state,
+// TF world -> base_link at IMU rate; service /fusion/reset; calls /vo/reset when lost.
+#include <atomic>
+#include <cmath>
+#include <mutex>
+
+#include <geometry_msgs/PoseWithCovarianceStamped.h>
+#include <geometry_msgs/TransformStamped.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+#include <sensor_msgs/Imu.h>
+#include <std_srvs/Trigger.h>
+#include <tf2_ros/transform_broadcaster.h>
+
+#include "monoquad/FusionState.h"
+#include "monoquad/VoStatus.h"
+#include "monoquad/fusion/position_fuser.h"
+#include "ros_params.h"
+
+namespace monoquad {
+namespace ros_nodes {
+namespace {
+
+using fusion::FuserOutput;
+using fusion::FuserStatus;
+
+class PositionFuserNode {
+ public:
+  PositionFuserNode() : pnh_("~") {
+    RosParamSource source(pnh_);
+    common::ParamReader reader(source);
+    fuser_ = fusion::PositionFuser(fusion::loadFuserParams(reader));
+    use_vo_covariance_ = reader.getBool("use_vo_covariance", false);
+    imu_timeout_ = reader.getDouble("imu_timeout", 0.2, common::Range::closed(0.01, 10.0));
+    publish_tf_ = reader.getBool("publish_tf", true);
+    world_frame_ = reader.getString("world_frame", "world");
+    base_frame_ = reader.getString("base_frame", "base_link");
+    orientation_std_ = reader.getDouble("orientation_std", 0.01, common::Range::positive());
+    angular_velocity_std_ = reader.getDouble("angular_velocity_std", 0.005, common::Range::positive());
+    printParams(reader);
+
+    odom_pub_ = nh_.advertise<nav_msgs::Odometry>("/odom", 50);
+    state_pub_ = nh_.advertise<monoquad::FusionState>("/fusion/state", 50);
+    imu_sub_ = nh_.subscribe("/imu/data", 400, &PositionFuserNode::onImu, this, ros::TransportHints().tcpNoDelay());
+    vo_sub_ = nh_.subscribe("/vo/pose", 20, &PositionFuserNode::onVo, this, ros::TransportHints().tcpNoDelay());
+    status_sub_ = nh_.subscribe("/vo/status", 20, &PositionFuserNode::onVoStatus, this);
+    reset_srv_ = nh_.advertiseService("/fusion/reset", &PositionFuserNode::onReset, this);
+    vo_reset_client_ = nh_.serviceClient<std_srvs::Trigger>("/vo/reset");
+    timer_ = nh_.createTimer(ros::Duration(0.05), &PositionFuserNode::onTimer, this);
+  }
+
+ private:
+  void onImu(const sensor_msgs::Imu::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    last_imu_arrival_ = ros::Time::now();
+    imu_silent_reported_ = false;
+    fusion::ImuSample imu;
+    imu.t = msg->header.stamp.toSec();
+    imu.q_ES = common::Quat(msg->orientation.w, msg->orientation.x, msg->orientation.y, msg->orientation.z);
+    imu.gyro_S = Eigen::Vector3d(msg->angular_velocity.x, msg->angular_velocity.y, msg->angular_velocity.z);
+    imu.accel_S = Eigen::Vector3d(msg->linear_acceleration.x, msg->linear_acceleration.y,
+                                  msg->linear_acceleration.z);
+    const bool accepted = fuser_.addImu(imu);
+    if (accepted) {
+      last_imu_ = *msg;
+      publishOdom();
+    }
+    publishState(msg->header.stamp);
+    flushLog();
+  }
+
+  void onVo(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    fusion::VoSample vo;
+    vo.t = msg->header.stamp.toSec();
+    const auto& p = msg->pose.pose.position;
+    const auto& q = msg->pose.pose.orientation;
+    vo.pbar_VS = Eigen::Vector3d(p.x, p.y, p.z);
+    vo.q_VS = common::Quat(q.w, q.x, q.y, q.z);
+    if (use_vo_covariance_) {
+      const auto& c = msg->pose.covariance;  // row-major 6x6, position first
+      Eigen::Matrix3d cov;
+      for (int r = 0; r < 3; ++r)
+        for (int k = 0; k < 3; ++k) cov(r, k) = c[6 * r + k];
+      vo.has_cov = true;
+      vo.cov_VS = 0.5 * (cov + cov.transpose());
+    }
+    fuser_.addVo(vo);
+    flushLog();
+  }
+
+  void onVoStatus(const monoquad::VoStatus::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (msg->stage > monoquad::VoStatus::STAGE_LOST) {
+      if (node_rejects_.reject("vo_status_bad_stage")) {
+        ROS_WARN("position_fuser: /vo/status with unknown stage %u dropped; further ones only counted",
+                 static_cast<unsigned>(msg->stage));
+      }
+      return;
+    }
+    fuser_.addVoStatus(msg->header.stamp.toSec(), static_cast<fusion::VoStage>(msg->stage), msg->reset_count);
+    flushLog();
+  }
+
+  bool onReset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    fuser_.reset();
+    flushLog();
+    res.success = true;
+    res.message = "position fuser reset; waiting for the VO to re-initialise";
+    return true;
+  }
+
+  // IMU watchdog and the /vo/reset call, outside the data callbacks (the call blocks).
+  void onTimer(const ros::TimerEvent&) {
+    bool call_reset = false;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      const double silence = (ros::Time::now() - last_imu_arrival_).toSec();
+      if (!last_imu_arrival_.isZero() && silence > imu_timeout_ && !imu_silent_reported_) {
+        imu_silent_reported_ = true;
+        fuser_.reportImuTimeout(silence);
+        ROS_WARN("position_fuser: no /imu/data for %.2f s", silence);
+        publishState(ros::Time::now());
+      }
+      call_reset = fuser_.takeVoResetRequest();
+      flushLog();
+    }
+    if (!call_reset) return;
+    std_srvs::Trigger srv;
+    if (vo_reset_client_.exists() && vo_reset_client_.call(srv) && srv.response.success) {
+      ROS_INFO("position_fuser: /vo/reset called");
+    } else {
+      ROS_WARN_THROTTLE(5.0, "position_fuser: /vo/reset unavailable or failed; waiting for the VO");
+    }
+  }
+
+  void flushLog() {
+    for (const auto& m : fuser_.takeLogMessages()) ROS_WARN_STREAM("position_fuser: " << m);
+  }
+
+  void publishOdom() {
+    const FuserOutput out = fuser_.output();
+    if (!out.valid) return;
+    if (!out.p_ES.allFinite() || !out.v_ES.allFinite() || !out.cov_p.allFinite() || !out.cov_v.allFinite()) {
+      if (node_rejects_.reject("non_finite_output")) ROS_ERROR("position_fuser: non-finite estimate not published");
+      return;
+    }
+    nav_msgs::Odometry odom;
+    odom.header.stamp = last_imu_.header.stamp;
+    odom.header.frame_id = world_frame_;
+    odom.child_frame_id = base_frame_;
+    odom.pose.pose.position.x = out.p_ES.x();
+    odom.pose.pose.position.y = out.p_ES.y();
+    odom.pose.pose.position.z = out.p_ES.z();
+    odom.pose.pose.orientation.w = out.q_ES[0];
+    odom.pose.pose.orientation.x = out.q_ES[1];
+    odom.pose.pose.orientation.y = out.q_ES[2];
+    odom.pose.pose.orientation.z = out.q_ES[3];
+    const bool imu_has_orientation_cov = last_imu_.orientation_covariance[0] > 0.0;
+    const bool imu_has_rate_cov = last_imu_.angular_velocity_covariance[0] > 0.0;
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) {
+        odom.pose.covariance[6 * r + c] = out.cov_p(r, c);
+        odom.pose.covariance[6 * (r + 3) + c + 3] =
+            imu_has_orientation_cov ? last_imu_.orientation_covariance[3 * r + c]
+                                    : (r == c ? orientation_std_ * orientation_std_ : 0.0);
+      }
+    }
+    // REP-105: the twist is expressed in child_frame_id (base_link).
+    const Eigen::Matrix3d R_ES = common::quatToRotation(out.q_ES);
+    const Eigen::Vector3d v_S = R_ES.transpose() * out.v_ES;
+    const Eigen::Matrix3d cov_v_S = R_ES.transpose() * out.cov_v * R_ES;
+    odom.twist.twist.linear.x = v_S.x();
+    odom.twist.twist.linear.y = v_S.y();
+    odom.twist.twist.linear.z = v_S.z();
+    odom.twist.twist.angular = last_imu_.angular_velocity;
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) {
+        odom.twist.covariance[6 * r + c] = cov_v_S(r, c);
+        odom.twist.covariance[6 * (r + 3) + c + 3] =
+            imu_has_rate_cov ? last_imu_.angular_velocity_covariance[3 * r + c]
+                             : (r == c ? angular_velocity_std_ * angular_velocity_std_ : 0.0);
+      }
+    }
+    odom_pub_.publish(odom);
+
+    if (publish_tf_) {
+      geometry_msgs::TransformStamped tf;
+      tf.header = odom.header;
+      tf.child_frame_id = base_frame_;
+      tf.transform.translation.x = out.p_ES.x();
+      tf.transform.translation.y = out.p_ES.y();
+      tf.transform.translation.z = out.p_ES.z();
+      tf.transform.rotation = odom.pose.pose.orientation;
+      tf_broadcaster_.sendTransform(tf);
+    }
+  }
+
+  void publishState(const ros::Time& stamp) {
+    const FuserStatus s = fuser_.status();
+    monoquad::FusionState msg;
+    msg.header.stamp = stamp;
+    msg.header.frame_id = world_frame_;
+    msg.phase = static_cast<std::uint8_t>(s.phase);
+    const bool finite = std::isfinite(s.scale) && std::isfinite(s.scale_variance) && s.accel_bias.allFinite() &&
+                        std::isfinite(s.position_std);
+    msg.scale = finite ? s.scale : 0.0;
+    msg.scale_variance = finite ? s.scale_variance : 0.0;
+    msg.accel_bias.x = finite ? s.accel_bias.x() : 0.0;
+    msg.accel_bias.y = finite ? s.accel_bias.y() : 0.0;
+    msg.accel_bias.z = finite ? s.accel_bias.z() : 0.0;
+    msg.position_std = finite ? s.position_std : 0.0;
+    msg.time_since_vo = s.time_since_vo;
+    msg.vo_latency = s.vo_latency;
+    msg.origin_reset_count = s.origin_reset_count;
+    msg.vo_rejected_count = s.vo_rejected_count;
+    msg.bad_input_count = s.bad_input_count + static_cast<std::uint32_t>(node_rejects_.total());
+    state_pub_.publish(msg);
+  }
+
+  ros::NodeHandle nh_, pnh_;
+  std::mutex mutex_;
+  fusion::PositionFuser fuser_;
+  common::RejectCounter node_rejects_;
+  bool use_vo_covariance_ = false;
+  double imu_timeout_ = 0.2;
+  bool publish_tf_ = true;
+  std::string world_frame_, base_frame_;
+  double orientation_std_ = 0.01, angular_velocity_std_ = 0.005;
+  ros::Time last_imu_arrival_;
+  bool imu_silent_reported_ = false;
+  sensor_msgs::Imu last_imu_;
+
+  ros::Publisher odom_pub_, state_pub_;
+  ros::Subscriber imu_sub_, vo_sub_, status_sub_;
+  ros::ServiceServer reset_srv_;
+  ros::ServiceClient vo_reset_client_;
+  ros::Timer timer_;
+  tf2_ros::TransformBroadcaster tf_broadcaster_;
+};
+
+int body() {
+  PositionFuserNode node;
+  // Two threads: the timer's blocking /vo/reset call must not stall the IMU stream.
+  ros::AsyncSpinner spinner(2);
+  spinner.start();
+  ros::waitForShutdown();
+  return 0;
+}
+
+}  // namespace
+}  // namespace ros_nodes
+}  // namespace monoquad
+
+int main(int argc, char** argv) { return monoquad::ros_nodes::runNode("position_fuser", argc, argv, monoquad::ros_nodes::body); }
