@@ -23,6 +23,8 @@
     <arg name="duration" value="$(arg duration)"/>
     <arg name="realtime" value="$(arg realtime)"/>
     <arg name="render" value="$(eval vo == 'real')"/>
+    <arg name="expect_vo" value="true"/>
+    <arg name="expect_command" value="false"/>
   </include>
   <include if="$(eval vo == 'emulated')" file="$(find monoquad)/launch/include/vo_emulator.launch">
     <arg name="scenario_file" value="$(find monoquad)/config/sim_scenarios/estimation_$(arg trajectory).yaml"/>

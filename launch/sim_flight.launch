@@ -24,6 +24,8 @@
     <arg name="duration" value="$(arg duration)"/>
     <arg name="realtime" value="$(arg realtime)"/>
     <arg name="render" value="$(eval vo == 'real')"/>
+    <arg name="expect_vo" value="true"/>
+    <arg name="expect_command" value="true"/>
   </include>
 
   <include if="$(eval vo == 'emulated')" file="$(find monoquad)/launch/include/vo_emulator.launch">

@@ -3,7 +3,9 @@
 set -euo pipefail
 MONOQUAD_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 MONOQUAD_BUILD_DIR="${MONOQUAD_BUILD_DIR:-$MONOQUAD_ROOT/build}"
-WS="$MONOQUAD_BUILD_DIR/ws"
+# The workspace folder starts with a dot: roslaunch walks the package folder (following the
+# workspace's symlink back to it) to find launch files and scripts, and skips dot folders.
+WS="$MONOQUAD_BUILD_DIR/.ws"
 # Debian's ROS tools want Debian's python, not the machine's default one.
 export PATH="/usr/bin:$PATH"
 export ROS_HOME="${ROS_HOME:-$MONOQUAD_BUILD_DIR/ros_home}"

@@ -138,20 +138,21 @@ class FlightMonitor:
             ee = np.array([np.linalg.norm(x[1]) for x in self.est_errors if x[0] >= t0])
             if ee.size:
                 out["estimate_rms_m"] = float(np.sqrt(np.mean(ee ** 2)))
-        out["pushes"] = [self.push_recovery(p) for p in self.pushes]
+        starts = [p["start"] for p in self.pushes[1:]] + [float("inf")]
+        out["pushes"] = [self.push_recovery(p, until) for p, until in zip(self.pushes, starts)]
         out["origin_resets"] = int(self.origin_resets)
         out["open_loop_periods"] = self.open_loop_periods
         out["open_loop_drift_max_m"] = self.open_loop_drift
         out["resumed_hold_after_loss"] = self.resumed_after_loss
         return out
 
-    def push_recovery(self, push):
+    def push_recovery(self, push, until):
         """Recovery after a scripted push: time from the end of the push until the error stays
         within 5 cm, the peak displacement, and the overshoot past the setpoint (fraction)."""
-        t_end = push["t"] + push.get("duration", 0.0)
-        after = [(t, e) for t, e, _ in self.errors if t >= push["t"]]
+        t_end = push["start"] + push.get("duration", 0.0)
+        after = [(t, e) for t, e, _ in self.errors if push["start"] <= t < until]
         if not after:
-            return {"t": push["t"], "measured": False}
+            return {"start": push["start"], "measured": False}
         e = np.array([x[1] for x in after])
         ts = np.array([x[0] for x in after])
         norms = np.linalg.norm(e, axis=1)
@@ -162,7 +163,7 @@ class FlightMonitor:
         outside = np.nonzero(norms > 0.05)[0]
         t_settled = ts[outside[-1]] if outside.size else ts[0]
         settled_in_window = outside.size == 0 or outside[-1] < len(ts) - 1
-        return {"t": push["t"], "measured": True, "peak_m": float(norms[k_peak]),
+        return {"start": push["start"], "measured": True, "peak_m": float(norms[k_peak]),
                 "recovery_s": float(t_settled - t_end) if settled_in_window else None,
                 "overshoot": overshoot}
 

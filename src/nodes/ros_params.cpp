@@ -1,5 +1,7 @@
 #include "ros_params.h"
 
+#include <iostream>
+
 #include <ros/package.h>
 
 namespace monoquad {
@@ -86,14 +88,26 @@ common::Airframe loadAirframeParams(common::ParamReader& reader) {
   return common::loadAirframe(urdf, prop);
 }
 
+namespace {
+// To the log and /rosout, and to stderr so it shows even when the launch sends the node's
+// output to a log file only.
+void fatal(const std::string& what) {
+  ROS_FATAL_STREAM(ros::this_node::getName() << ": " << what);
+  std::cerr << ros::this_node::getName() << ": " << what << std::endl;
+}
+}  // namespace
+
 int runNode(const std::string& name, int argc, char** argv, int (*body)()) {
   ros::init(argc, argv, name);
+  // Keeps the node up while `body` unwinds: when the last NodeHandle goes, roscpp shuts down
+  // and the fatal message below would never be printed.
+  ros::NodeHandle keep_alive;
   try {
     return body();
   } catch (const common::ParamError& e) {
-    ROS_FATAL_STREAM(ros::this_node::getName() << ": configuration error: " << e.what());
+    fatal("configuration error: " + std::string(e.what()));
   } catch (const common::AirframeError& e) {
-    ROS_FATAL_STREAM(ros::this_node::getName() << ": airframe error: " << e.what());
+    fatal("airframe error: " + std::string(e.what()));
   }
   return 2;
 }
