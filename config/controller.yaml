@@ -1,0 +1,54 @@
+# Controller node (src/nodes/controller.cpp, core monoquad_control). Mass, inertia, rotor
+# geometry and propulsion come from config/airframe.urdf + config/propulsion.yaml.
+# Gains: thesis Table 3.4 rescaled for the 250 mm airframe, see docs/control.md "Gains".
+attitude:
+  # alpha* = -k_p e_R - k_d e_Omega (3.33) in rad/s^2; M* = J alpha* (3.34 corrected).
+  k_p: [200.0, 200.0, 30.0]     # [1/s^2]
+  k_d: [25.0, 25.0, 10.0]       # [1/s]
+  rate_filter_hz: 15.0          # low-pass of Omega* from finite differences of R* (3.32)
+  max_rate: 4.0                 # [rad/s] bound of Omega*
+position:
+  # a* = a_ff - k_i e_p - k_p e_v - k_a (a - a_ff) - k_h int(e_p)   (3.51)-(3.53)
+  k_i: [6.0, 6.0, 8.0]          # [1/s^2] on the position error
+  k_p: [4.5, 4.5, 5.0]          # [1/s] on the velocity error
+  k_a: [0.45, 0.45, 0.5]        # [-] on the measured acceleration (Table 3.4 unchanged)
+  k_h: [2.0, 2.0, 4.0]          # [1/s^3] position-error integral (thesis: z only, k'_h)
+  # Drag per unit mass [1/s], a* += drag_feedforward * v*: (frame 0.05 N s/m + rotor drag
+  # 0.02 /(m/s) x weight 5.9 N) / 0.6 kg in x, y; 0.10 N s/m / 0.6 kg in z (config/quad_sim.yaml).
+  drag_feedforward: [0.28, 0.28, 0.17]
+  integral_limit: 2.0           # [m/s^2] per axis
+  integral_band: 0.06           # [m] integrate only while |e_p| is below (anti-windup)
+  accel_filter_hz: 20.0         # low-pass of the measured acceleration
+limits:
+  thrust_fraction: 0.8          # T_80% of thesis 3.4.2
+  max_tilt_deg: 35.0
+  min_accel_z: -5.0             # [m/s^2]
+  volume_min: [-10.0, -10.0, -0.8]   # [m] world, relative to the (re)initialisation point
+  volume_max: [10.0, 10.0, 3.0]
+  max_speed: 2.0                # [m/s] setpoint velocity bound
+  max_accel: 4.0                # [m/s^2] setpoint acceleration bound
+setpoint:
+  timeout: 0.5                  # [s] without /setpoint: POSITION_HOLD at the last one
+estimate:
+  odom_timeout: 0.1             # [s] older /odom counts as lost
+  delay_compensation: true      # predict /odom to the IMU time with the IMU (thesis 5.2.4)
+  max_prediction: 0.1           # [s]
+  fault_holdoff: 0.5            # [s] estimate counted as lost after a NaN input
+open_loop:
+  leak_time: 2.0                # [s] leak of the IMU dead-reckoned velocity
+  velocity_gain: 2.0            # [1/s] damping on it (thesis 5.2.3: minimise acceleration)
+landing:
+  speed: 0.3                    # [m/s]
+  leak_time: 3.0                # [s] vertical leak of the dead-reckoned velocity (see docs)
+  rate_integral: 2.0            # [1/s^2]
+  touchdown_accel_margin: 1.0   # [m/s^2] measured minus thrust-predicted vertical acceleration
+  touchdown_time: 0.5           # [s]
+  min_time: 1.0                 # [s]
+  max_time: 30.0                # [s]
+  resume_on_healthy: true
+state_machine:
+  button_hold_time: 2.0         # [s] holding the button this long disarms
+  launch_time: 1.0              # [s] LAUNCH before POSITION_HOLD
+  spin_up_time: 0.3             # [s] thrust ramp from zero to the commanded thrust
+  arm_timeout: 60.0             # [s]
+  open_loop_timeout: 5.0        # [s] estimate not back: LANDING

@@ -1,0 +1,211 @@
+// The cascaded controller of thesis figure 3.5 with the flight state machine, the estimate
+// health logic of thesis 5.2 and the hand launch of 5.4, as one object the controller node
+// (or a test plant) drives: inputs arrive as they come, step() runs once per IMU sample.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <deque>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "monoquad/common/airframe.h"
+#include "monoquad/common/input_guard.h"
+#include "monoquad/common/params.h"
+#include "monoquad/common/rotation.h"
+#include "monoquad/control/acceleration_controller.h"
+#include "monoquad/control/attitude_controller.h"
+#include "monoquad/control/mixer.h"
+#include "monoquad/control/position_controller.h"
+#include "monoquad/control/state_machine.h"
+
+namespace monoquad {
+namespace control {
+
+struct ControllerParams {
+  AttitudeGains attitude;
+  double rate_filter_hz = 15.0;   // low-pass of Omega* (3.32)
+  double max_rate_des = 4.0;      // [rad/s] bound of Omega*
+  PositionGains position;
+  double accel_filter_hz = 20.0;  // low-pass of the measured acceleration fed back by k'_a
+  double thrust_limit_fraction = 0.8;  // the 80 % of thesis 3.4.2
+  double max_tilt = 0.6;          // [rad]
+  double min_accel_z = -5.0;      // [m/s^2]
+  // Setpoint bounds (world, relative to the current origin) and speed limits.
+  Eigen::Vector3d volume_min{-10.0, -10.0, -0.8};
+  Eigen::Vector3d volume_max{10.0, 10.0, 3.0};
+  double max_speed = 2.0;         // [m/s] |v*|
+  double max_accel = 4.0;         // [m/s^2] |a*| feed-forward
+  double setpoint_timeout = 0.5;  // [s] without /setpoint: back to POSITION_HOLD
+  // Estimate.
+  double odom_timeout = 0.1;      // [s] /odom older than this counts as lost
+  bool delay_compensation = true; // predict /odom from its stamp to the IMU stamp
+  double max_prediction = 0.1;    // [s] longest such prediction
+  double fault_holdoff = 0.5;     // [s] the estimate counts as lost this long after a NaN input
+  // Open-loop hover (5.2.3) and landing: velocity dead-reckoned from the IMU, leaking.
+  double dead_reckoning_leak_time = 2.0;  // [s]
+  double open_loop_velocity_gain = 1.0;   // [1/s] damping on the dead-reckoned velocity
+  double landing_speed = 0.3;             // [m/s] descent rate
+  double landing_rate_integral = 2.0;     // [1/s^2] integral on the descent-rate error
+  double landing_leak_time = 3.0;         // [s] vertical leak of the dead-reckoned velocity
+  double touchdown_accel_margin = 1.0;    // [m/s^2] measured minus thrust-predicted a_z
+  double touchdown_time = 0.4;            // [s] the margin held this long = on the ground
+  double landing_min_time = 1.0;          // [s] no touchdown before this long in LANDING
+  double spin_up_time = 0.3;              // [s] thrust ramp at the start of LAUNCH
+  StateMachineParams state_machine;
+};
+
+// Reads every parameter (names as in config/controller.yaml) with its range; throws
+// common::ParamError naming a bad one.
+ControllerParams loadControllerParams(common::ParamReader& reader);
+
+struct ImuSample {
+  double t = 0.0;
+  common::Quat q_ES = common::quatIdentity();        // attitude filter output
+  Eigen::Vector3d omega_S = Eigen::Vector3d::Zero();  // bias-corrected gyro [rad/s]
+  Eigen::Vector3d accel_S = Eigen::Vector3d::Zero();  // specific force [m/s^2]
+};
+
+struct Odometry {
+  double t = 0.0;                                     // stamp of the estimate
+  Eigen::Vector3d p_ES = Eigen::Vector3d::Zero();
+  common::Quat q_ES = common::quatIdentity();
+  Eigen::Vector3d v_S = Eigen::Vector3d::Zero();      // velocity in base_link (nav_msgs twist)
+};
+
+struct SetpointInput {
+  double t = 0.0;  // stamp: setpoints stamped before the latest origin reset are shifted
+  PositionSetpoint setpoint;
+};
+
+struct FusionInput {
+  bool healthy = false;
+  std::uint32_t origin_reset_count = 0;
+  Eigen::Vector3d accel_bias_S = Eigen::Vector3d::Zero();
+};
+
+struct MotorOutput {
+  double t = 0.0;
+  std::array<float, 4> delta{{0.f, 0.f, 0.f, 0.f}};
+  bool armed = false;
+};
+
+struct ControllerDebugInfo {
+  Eigen::Vector3d accel_des_W = Eigen::Vector3d::Zero();
+  double thrust_des = 0.0;
+  Eigen::Matrix3d R_ES_des = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d e_R = Eigen::Vector3d::Zero();
+  Eigen::Vector3d e_Omega = Eigen::Vector3d::Zero();
+  Eigen::Vector3d moment_des = Eigen::Vector3d::Zero();
+  double beta = 1.0;
+};
+
+struct ControllerStatusInfo {
+  FlightState state = FlightState::kDisarmed;
+  LedPattern led = LedPattern::kOff;
+  bool estimate_healthy = false;
+  bool attitude_loop = false, acceleration_loop = false, position_loop = false;
+  Eigen::Vector3d position_error_W = Eigen::Vector3d::Zero();
+  Eigen::Vector3d setpoint_W = Eigen::Vector3d::Zero();  // p* in use
+  std::uint32_t rejected_inputs = 0;
+  std::uint32_t clamped_setpoints = 0;
+  std::uint32_t origin_resets = 0;  // origin resets followed
+};
+
+class FlightController {
+ public:
+  FlightController(const ControllerParams& params, const common::Airframe& airframe);
+
+  // Retuning at run time (dynamic_reconfigure): gains only, state kept.
+  void setGains(const AttitudeGains& attitude, const PositionGains& position);
+  const ControllerParams& params() const { return params_; }
+
+  // Each input returns false when it was rejected (malformed); the reason is counted in
+  // rejects() and the first of each kind is to be logged by the caller.
+  bool setOdometry(const Odometry& odom);
+  bool setSetpoint(const SetpointInput& sp);
+  bool setFusion(const FusionInput& fusion);
+  void setButton(bool pressed) { button_pressed_ = pressed; }
+
+  // The inner loop, once per IMU sample: always returns a command for sample.t (a rejected
+  // sample repeats the last safe command).
+  MotorOutput step(const ImuSample& imu);
+
+  const ControllerStatusInfo& status() const { return status_; }
+  const ControllerDebugInfo& debug() const { return debug_; }
+  const common::RejectCounter& rejects() const { return rejects_; }
+  // Kind rejected by the latest input call when it was the first of its kind (to log once),
+  // else "".
+  const std::string& newRejectKind() const { return new_reject_kind_; }
+  FlightState state() const { return machine_.state(); }
+  const PositionController& positionController() const { return position_; }
+
+ private:
+  void reject(const std::string& kind);
+  bool estimateHealthy(double t) const;
+  void predictEstimate(double t, double dt, const Eigen::Vector3d& a_W);
+  void onTransition(double t, const Eigen::Matrix3d& R_ES);
+  void followOriginReset(double t);
+  MotorOutput idle(double t);
+
+  ControllerParams params_;
+  common::Airframe airframe_;
+  MotorMixer mixer_;
+  PositionController position_;
+  DesiredRateFilter rate_filter_;
+  FlightStateMachine machine_;
+  AccelerationLimits accel_limits_;
+  double g_;
+
+  // Latest inputs.
+  Odometry odom_;
+  bool have_odom_ = false;
+  FusionInput fusion_;
+  bool have_fusion_ = false;
+  bool button_pressed_ = false;
+  SetpointInput setpoint_;
+  bool have_setpoint_ = false;
+  double setpoint_received_at_ = -1e9;  // IMU time of the last accepted setpoint
+
+  // Estimate predicted to the IMU time (5.2.4) and dead-reckoned velocity for open loop.
+  double t_imu_ = -1e9;
+  bool have_imu_ = false;
+  Eigen::Vector3d p_pred_W_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v_pred_W_ = Eigen::Vector3d::Zero();
+  bool odom_new_ = false;
+  Eigen::Vector3d v_dr_W_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d a_filt_W_ = Eigen::Vector3d::Zero();
+
+  // Re-origin (thesis 5.2.2).
+  std::uint32_t origin_count_ = 0;
+  bool origin_pending_ = false;      // count changed, waiting for the new-frame /odom
+  bool origin_continuous_ = false;   // the reset happened while the loop was closed
+  Eigen::Vector3d origin_error_W_ = Eigen::Vector3d::Zero();  // p - p* kept across the reset
+  Eigen::Vector3d origin_shift_W_ = Eigen::Vector3d::Zero();
+  double origin_reset_t_ = -1e9;     // IMU time of the latest reset
+  bool reanchor_ = false;            // hold the current position when the estimate returns
+
+  // Setpoint of the position loop.
+  PositionSetpoint hold_;
+  bool limited_prev_ = false;
+  double touchdown_since_ = -1.0;
+  double landing_integral_ = 0.0;
+  double fault_t_ = -1e9;            // time of the latest NaN input
+  struct AccelSample {
+    double t;
+    Eigen::Vector3d a_W;
+  };
+  std::deque<AccelSample> accel_history_;  // for the delay compensation
+  double thrust_cmd_prev_ = 0.0;
+  Eigen::Vector3d z_b_prev_ = Eigen::Vector3d::UnitZ();
+  MotorOutput last_safe_;
+
+  common::RejectCounter rejects_;
+  std::string new_reject_kind_;
+  ControllerStatusInfo status_;
+  ControllerDebugInfo debug_;
+};
+
+}  // namespace control
+}  // namespace monoquad

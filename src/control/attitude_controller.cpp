@@ -1,0 +1,57 @@
+#include "monoquad/control/attitude_controller.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "monoquad/common/rotation.h"
+
+namespace monoquad {
+namespace control {
+
+Eigen::Vector3d attitudeError(const Eigen::Matrix3d& R_ES, const Eigen::Matrix3d& R_ES_des) {
+  // thesis (3.29), (3.30); common::vee takes the skew-symmetric part, i.e. the 1/2 (A - A^T).
+  return common::vee(R_ES_des.transpose() * R_ES);
+}
+
+Eigen::Vector3d rateError(const Eigen::Matrix3d& R_ES, const Eigen::Matrix3d& R_ES_des,
+                          const Eigen::Vector3d& omega_S, const Eigen::Vector3d& omega_des) {
+  return omega_S - R_ES.transpose() * (R_ES_des * omega_des);  // thesis (3.31)
+}
+
+Eigen::Vector3d desiredMoment(const AttitudeGains& gains, const Eigen::Matrix3d& J_B,
+                              const Eigen::Vector3d& e_R, const Eigen::Vector3d& e_Omega,
+                              const Eigen::Vector3d& omega_S) {
+  const Eigen::Vector3d alpha_des =
+      -gains.k_p.cwiseProduct(e_R) - gains.k_d.cwiseProduct(e_Omega);  // thesis (3.33)
+  return J_B * alpha_des + omega_S.cross(J_B * omega_S);  // thesis (3.34), corrected: J alpha*
+}
+
+void DesiredRateFilter::configure(double cutoff_hz, double max_rate) {
+  tau_ = 1.0 / (2.0 * M_PI * cutoff_hz);
+  max_rate_ = max_rate;
+}
+
+void DesiredRateFilter::reset() {
+  has_prev_ = false;
+  omega_des_.setZero();
+}
+
+Eigen::Vector3d DesiredRateFilter::update(double t, const Eigen::Matrix3d& R_ES_des) {
+  const double dt = t - t_prev_;
+  if (has_prev_ && dt > 0.0 && dt < 0.1) {
+    // thesis (3.32): R*^T dR*/dt ~ (R*_prev^T R* - I) / dt; its skew part for small steps.
+    const Eigen::Vector3d raw = common::vee(R_prev_.transpose() * R_ES_des) / dt;
+    omega_des_ += (1.0 - std::exp(-dt / tau_)) * (raw - omega_des_);
+    const double n = omega_des_.norm();
+    if (n > max_rate_) omega_des_ *= max_rate_ / n;
+  } else if (has_prev_ && dt >= 0.1) {
+    omega_des_.setZero();  // a gap: no derivative across it
+  }
+  has_prev_ = true;
+  t_prev_ = t;
+  R_prev_ = R_ES_des;
+  return omega_des_;
+}
+
+}  // namespace control
+}  // namespace monoquad

@@ -1,0 +1,390 @@
+#include "monoquad/control/flight_controller.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "monoquad/common/constants.h"
+
+namespace monoquad {
+namespace control {
+
+using common::Range;
+
+namespace {
+
+Eigen::Vector3d vec3(const std::vector<double>& v) { return Eigen::Vector3d(v[0], v[1], v[2]); }
+
+bool finiteQuat(const common::Quat& q) { return q.allFinite() && q.norm() > 0.5; }
+
+double lowPassGain(double dt, double cutoff_hz) {
+  return 1.0 - std::exp(-dt * 2.0 * common::kPi * cutoff_hz);
+}
+
+}  // namespace
+
+ControllerParams loadControllerParams(common::ParamReader& r) {
+  ControllerParams p;
+  const Range gain = Range::nonNegative();
+  p.attitude.k_p = vec3(r.requireDoubleList("attitude/k_p", 3, gain));
+  p.attitude.k_d = vec3(r.requireDoubleList("attitude/k_d", 3, gain));
+  p.rate_filter_hz = r.getDouble("attitude/rate_filter_hz", p.rate_filter_hz, Range::closed(0.5, 200.0));
+  p.max_rate_des = r.getDouble("attitude/max_rate", p.max_rate_des, Range::positive());
+  p.position.k_i = vec3(r.requireDoubleList("position/k_i", 3, gain));
+  p.position.k_p = vec3(r.requireDoubleList("position/k_p", 3, gain));
+  p.position.k_a = vec3(r.requireDoubleList("position/k_a", 3, Range::closed(0.0, 5.0)));
+  p.position.k_h = vec3(r.requireDoubleList("position/k_h", 3, gain));
+  p.position.drag_ff = vec3(r.getDoubleList("position/drag_feedforward", {0.0, 0.0, 0.0}, 3, Range::closed(0.0, 5.0)));
+  p.position.integral_limit = r.getDouble("position/integral_limit", p.position.integral_limit, Range::nonNegative());
+  p.position.integral_band = r.getDouble("position/integral_band", p.position.integral_band, Range::positive());
+  p.accel_filter_hz = r.getDouble("position/accel_filter_hz", p.accel_filter_hz, Range::closed(0.5, 200.0));
+  p.thrust_limit_fraction = r.getDouble("limits/thrust_fraction", p.thrust_limit_fraction, Range::closed(0.3, 1.0));
+  p.max_tilt = common::kDegToRad * r.getDouble("limits/max_tilt_deg", p.max_tilt * common::kRadToDeg, Range::closed(5.0, 70.0));
+  p.min_accel_z = r.getDouble("limits/min_accel_z", p.min_accel_z, Range::closed(-9.0, 0.0));
+  p.volume_min = vec3(r.getDoubleList("limits/volume_min", {-10.0, -10.0, -0.8}, 3));
+  p.volume_max = vec3(r.getDoubleList("limits/volume_max", {10.0, 10.0, 3.0}, 3));
+  if ((p.volume_max - p.volume_min).minCoeff() <= 0.0) {
+    throw common::ParamError("parameter 'limits/volume_max' must exceed 'limits/volume_min' on every axis");
+  }
+  p.max_speed = r.getDouble("limits/max_speed", p.max_speed, Range::positive());
+  p.max_accel = r.getDouble("limits/max_accel", p.max_accel, Range::positive());
+  p.setpoint_timeout = r.getDouble("setpoint/timeout", p.setpoint_timeout, Range::positive());
+  p.odom_timeout = r.getDouble("estimate/odom_timeout", p.odom_timeout, Range::positive());
+  p.delay_compensation = r.getBool("estimate/delay_compensation", p.delay_compensation);
+  p.max_prediction = r.getDouble("estimate/max_prediction", p.max_prediction, Range::closed(0.0, 0.5));
+  p.fault_holdoff = r.getDouble("estimate/fault_holdoff", p.fault_holdoff, Range::nonNegative());
+  p.dead_reckoning_leak_time = r.getDouble("open_loop/leak_time", p.dead_reckoning_leak_time, Range::positive());
+  p.open_loop_velocity_gain = r.getDouble("open_loop/velocity_gain", p.open_loop_velocity_gain, Range::closed(0.0, 10.0));
+  p.landing_speed = r.getDouble("landing/speed", p.landing_speed, Range::closed(0.05, 2.0));
+  p.landing_leak_time = r.getDouble("landing/leak_time", p.landing_leak_time, Range::positive());
+  p.landing_rate_integral = r.getDouble("landing/rate_integral", p.landing_rate_integral, Range::nonNegative());
+  p.touchdown_accel_margin = r.getDouble("landing/touchdown_accel_margin", p.touchdown_accel_margin, Range::positive());
+  p.touchdown_time = r.getDouble("landing/touchdown_time", p.touchdown_time, Range::positive());
+  p.landing_min_time = r.getDouble("landing/min_time", p.landing_min_time, Range::nonNegative());
+  auto& sm = p.state_machine;
+  sm.landing_max_time = r.getDouble("landing/max_time", sm.landing_max_time, Range::positive());
+  sm.resume_from_landing = r.getBool("landing/resume_on_healthy", sm.resume_from_landing);
+  sm.button_hold_time = r.getDouble("state_machine/button_hold_time", sm.button_hold_time, Range::closed(0.3, 10.0));
+  sm.launch_time = r.getDouble("state_machine/launch_time", sm.launch_time, Range::closed(0.05, 10.0));
+  p.spin_up_time = r.getDouble("state_machine/spin_up_time", p.spin_up_time, Range::closed(0.0, sm.launch_time));
+  sm.arm_timeout = r.getDouble("state_machine/arm_timeout", sm.arm_timeout, Range::positive());
+  sm.open_loop_timeout = r.getDouble("state_machine/open_loop_timeout", sm.open_loop_timeout, Range::positive());
+  return p;
+}
+
+FlightController::FlightController(const ControllerParams& params, const common::Airframe& airframe)
+    : params_(params), airframe_(airframe), mixer_(airframe), g_(common::kGravity) {
+  setGains(params.attitude, params.position);
+  rate_filter_.configure(params.rate_filter_hz, params.max_rate_des);
+  machine_.setParams(params.state_machine);
+  accel_limits_.thrust_limit = params.thrust_limit_fraction * 4.0 * mixer_.maxRotorThrust();
+  accel_limits_.max_tilt = params.max_tilt;
+  accel_limits_.min_accel_z = params.min_accel_z;
+}
+
+void FlightController::setGains(const AttitudeGains& attitude, const PositionGains& position) {
+  params_.attitude = attitude;
+  params_.position = position;
+  position_.setGains(position);
+}
+
+void FlightController::reject(const std::string& kind) {
+  if (rejects_.reject(kind)) new_reject_kind_ = kind;
+}
+
+bool FlightController::setOdometry(const Odometry& odom) {
+  new_reject_kind_.clear();
+  if (!odom.p_ES.allFinite() || !odom.v_S.allFinite() || !finiteQuat(odom.q_ES) || !std::isfinite(odom.t)) {
+    reject("odom_nonfinite");
+    fault_t_ = t_imu_;
+    return false;
+  }
+  if (have_odom_ && odom.t <= odom_.t) {
+    reject(odom.t == odom_.t ? "odom_duplicate" : "odom_time_backwards");
+    return false;
+  }
+  odom_ = odom;
+  odom_.q_ES = common::quatNormalized(odom.q_ES);
+  have_odom_ = true;
+  odom_new_ = true;
+  return true;
+}
+
+bool FlightController::setFusion(const FusionInput& fusion) {
+  new_reject_kind_.clear();
+  if (!fusion.accel_bias_S.allFinite()) {
+    reject("fusion_nonfinite");
+    fault_t_ = t_imu_;
+    return false;
+  }
+  if (have_fusion_ && fusion.origin_reset_count != origin_count_) {
+    // Thesis 5.2.2: the estimator moved its origin. While the loop is closed the position
+    // error is kept across the reset (the setpoint moves with the origin); otherwise the
+    // vehicle holds where it is when the estimate comes back.
+    origin_continuous_ = positionLoopEngaged(machine_.state()) && estimateHealthy(t_imu_);
+    origin_error_W_ = p_pred_W_ - hold_.p_W;
+    origin_pending_ = true;
+  }
+  origin_count_ = fusion.origin_reset_count;
+  fusion_ = fusion;
+  have_fusion_ = true;
+  return true;
+}
+
+bool FlightController::setSetpoint(const SetpointInput& in) {
+  new_reject_kind_.clear();
+  const PositionSetpoint& s = in.setpoint;
+  if (!s.p_W.allFinite() || !s.v_W.allFinite() || !s.a_W.allFinite() || !std::isfinite(s.heading) ||
+      !std::isfinite(in.t)) {
+    reject("setpoint_nonfinite");
+    return false;
+  }
+  SetpointInput sp = in;
+  if (in.t < origin_reset_t_) {
+    // Computed in the frame before the latest origin reset.
+    if (!origin_continuous_) {
+      reject("setpoint_before_origin_reset");
+      return false;
+    }
+    sp.setpoint.p_W += origin_shift_W_;
+  }
+  bool clamped = false;
+  const Eigen::Vector3d p = sp.setpoint.p_W.cwiseMax(params_.volume_min).cwiseMin(params_.volume_max);
+  clamped |= (p - sp.setpoint.p_W).norm() > 0.0;
+  sp.setpoint.p_W = p;
+  if (sp.setpoint.v_W.norm() > params_.max_speed) {
+    sp.setpoint.v_W *= params_.max_speed / sp.setpoint.v_W.norm();
+    clamped = true;
+  }
+  if (sp.setpoint.a_W.norm() > params_.max_accel) {
+    sp.setpoint.a_W *= params_.max_accel / sp.setpoint.a_W.norm();
+    clamped = true;
+  }
+  sp.setpoint.heading = common::wrapAngle(sp.setpoint.heading);
+  if (clamped) ++status_.clamped_setpoints;
+  setpoint_ = sp;
+  have_setpoint_ = true;
+  setpoint_received_at_ = t_imu_;
+  return true;
+}
+
+bool FlightController::estimateHealthy(double t) const {
+  return have_fusion_ && fusion_.healthy && have_odom_ && !origin_pending_ &&
+         t - odom_.t <= params_.odom_timeout && t - fault_t_ > params_.fault_holdoff;
+}
+
+void FlightController::predictEstimate(double t, double dt, const Eigen::Vector3d& a_W) {
+  if (params_.delay_compensation) {
+    accel_history_.push_back({t, a_W});
+    while (accel_history_.size() > 1 && accel_history_.front().t < t - params_.max_prediction) {
+      accel_history_.pop_front();
+    }
+  }
+  if (odom_new_) {
+    // Thesis 5.2.4: the estimate is stamped when it was valid; bring it to the IMU time with
+    // the accelerations measured since (the autopilot's pre-integration buffer).
+    p_pred_W_ = odom_.p_ES;
+    v_pred_W_ = common::quatRotate(odom_.q_ES, odom_.v_S);
+    if (params_.delay_compensation) {
+      double t_prev = odom_.t;
+      for (const auto& s : accel_history_) {
+        if (s.t <= odom_.t) continue;
+        const double h = s.t - t_prev;
+        v_pred_W_ += s.a_W * h;
+        p_pred_W_ += v_pred_W_ * h - 0.5 * s.a_W * h * h;
+        t_prev = s.t;
+      }
+    }
+    odom_new_ = false;
+    if (origin_pending_) followOriginReset(odom_.t);
+  } else if (params_.delay_compensation && have_odom_ && t - odom_.t <= params_.max_prediction) {
+    v_pred_W_ += a_W * dt;
+    p_pred_W_ += v_pred_W_ * dt - 0.5 * a_W * dt * dt;
+  }
+}
+
+void FlightController::followOriginReset(double t_new_frame) {
+  origin_pending_ = false;
+  origin_reset_t_ = t_new_frame;
+  ++status_.origin_resets;
+  if (origin_continuous_) {
+    const Eigen::Vector3d hold_new = p_pred_W_ - origin_error_W_;
+    origin_shift_W_ = hold_new - hold_.p_W;
+    hold_.p_W = hold_new;
+    if (have_setpoint_) setpoint_.setpoint.p_W += origin_shift_W_;
+  } else {
+    reanchor_ = true;
+    have_setpoint_ = false;  // a setpoint of the old frame means nothing now
+  }
+}
+
+void FlightController::onTransition(double t, const Eigen::Matrix3d& R_ES) {
+  const FlightState s = machine_.state();
+  switch (s) {
+    case FlightState::kLaunch:
+      // Hold the launch point where the hand holds the vehicle.
+      hold_ = PositionSetpoint{};
+      hold_.p_W = p_pred_W_;
+      hold_.heading = common::yawOf(R_ES);
+      position_.reset();
+      rate_filter_.reset();
+      reanchor_ = false;
+      limited_prev_ = false;
+      break;
+    case FlightState::kPositionHold:
+      hold_.v_W.setZero();
+      hold_.a_W.setZero();
+      if (reanchor_) {
+        hold_.p_W = p_pred_W_;
+        reanchor_ = false;
+      }
+      break;
+    case FlightState::kLanding:
+      landing_integral_ = 0.0;
+      touchdown_since_ = -1.0;
+      break;
+    default:
+      break;
+  }
+}
+
+MotorOutput FlightController::idle(double t) {
+  MotorOutput out;
+  out.t = t;
+  return out;
+}
+
+MotorOutput FlightController::step(const ImuSample& imu) {
+  new_reject_kind_.clear();
+  if (!std::isfinite(imu.t) || !finiteQuat(imu.q_ES) || !imu.omega_S.allFinite() || !imu.accel_S.allFinite()) {
+    reject("imu_nonfinite");
+    fault_t_ = t_imu_;
+    MotorOutput out = last_safe_;
+    out.t = imu.t;
+    return out;
+  }
+  if (have_imu_ && imu.t <= t_imu_) {
+    reject(imu.t == t_imu_ ? "imu_duplicate" : "imu_time_backwards");
+    MotorOutput out = last_safe_;
+    out.t = imu.t;
+    return out;
+  }
+  const double t = imu.t;
+  const double dt = have_imu_ ? std::min(t - t_imu_, 0.05) : 0.0;
+  t_imu_ = t;
+  have_imu_ = true;
+
+  const Eigen::Matrix3d R_ES = common::quatToRotation(common::quatNormalized(imu.q_ES));
+  // World acceleration from the specific force: a = R (f - b_S) + g_E.
+  const Eigen::Vector3d a_W = R_ES * (imu.accel_S - fusion_.accel_bias_S) - Eigen::Vector3d(0.0, 0.0, g_);
+  a_filt_W_ += lowPassGain(dt, params_.accel_filter_hz) * (a_W - a_filt_W_);
+  predictEstimate(t, dt, a_W);
+
+  const bool healthy = estimateHealthy(t);
+  if (healthy) {
+    v_dr_W_ = v_pred_W_;
+  } else {
+    // The leak bounds the drift of integrated accelerometer errors. While landing the
+    // vertical leak is slower (the descent rate stays roughly measured) but still there: on
+    // the ground the IMU often misses the impact, and only the leak then lets the descent
+    // loop see the stop and lower the thrust below the weight, which touchdown detects.
+    v_dr_W_ += a_W * dt;
+    const double leak = std::exp(-dt / params_.dead_reckoning_leak_time);
+    v_dr_W_.head<2>() *= leak;
+    v_dr_W_.z() *= machine_.state() == FlightState::kLanding ? std::exp(-dt / params_.landing_leak_time) : leak;
+  }
+
+  const FlightState before = machine_.state();
+  bool touchdown = false;
+  if (before == FlightState::kLanding && t - machine_.enteredAt() > params_.landing_min_time) {
+    // On the ground the measured acceleration stays above what the commanded thrust would
+    // give (corrected by the learnt offset, which holds the thrust model's error) while the
+    // descent-rate integral keeps lowering the thrust.
+    const double predicted_z =
+        thrust_cmd_prev_ / airframe_.mass * z_b_prev_.z() - g_ - position_.accelOffset().z();
+    const bool supported = a_filt_W_.z() - predicted_z > params_.touchdown_accel_margin;
+    if (!supported) touchdown_since_ = -1.0;
+    else if (touchdown_since_ < 0.0) touchdown_since_ = t;
+    touchdown = supported && t - touchdown_since_ >= params_.touchdown_time;
+  }
+  StateInputs in;
+  in.t = t;
+  in.button_pressed = button_pressed_;
+  in.estimate_healthy = healthy;
+  in.setpoint_fresh = have_setpoint_ && t - setpoint_received_at_ <= params_.setpoint_timeout;
+  in.touchdown = touchdown;
+  if (machine_.update(in)) onTransition(t, R_ES);
+  const FlightState state = machine_.state();
+
+  status_.state = state;
+  status_.estimate_healthy = healthy;
+  status_.led = ledPattern(state, healthy);
+  status_.attitude_loop = status_.acceleration_loop = motorsOn(state);
+  status_.position_loop = positionLoopEngaged(state);
+  status_.rejected_inputs = static_cast<std::uint32_t>(rejects_.total());
+
+  if (!motorsOn(state)) {
+    rate_filter_.reset();
+    hold_.p_W = p_pred_W_;
+    status_.position_error_W.setZero();
+    status_.setpoint_W = hold_.p_W;
+    last_safe_ = idle(t);
+    thrust_cmd_prev_ = 0.0;
+    return last_safe_;
+  }
+
+  Eigen::Vector3d a_des;
+  double heading = hold_.heading;
+  if (positionLoopEngaged(state)) {
+    if (state == FlightState::kTracking) hold_ = setpoint_.setpoint;
+    heading = hold_.heading;
+    const bool hold_integral = state == FlightState::kLaunch || limited_prev_;
+    a_des = position_.update(dt, p_pred_W_, v_pred_W_, a_filt_W_, hold_, hold_integral);
+    status_.position_error_W = p_pred_W_ - hold_.p_W;
+  } else {
+    // Thesis 5.2.3: no position: cancel the learnt acceleration offset and damp the
+    // dead-reckoned velocity; LANDING descends at landing_speed. The k'_a feedback stays on,
+    // as while the offset was learnt (it also holds k'_a times the accelerometer bias).
+    a_des = position_.accelOffset() - params_.open_loop_velocity_gain * v_dr_W_ -
+            params_.position.k_a.cwiseProduct(a_filt_W_);
+    if (state == FlightState::kLanding) {
+      const double rate_error = v_dr_W_.z() + params_.landing_speed;
+      landing_integral_ += rate_error * dt;
+      a_des.z() = position_.accelOffset().z() - params_.open_loop_velocity_gain * rate_error -
+                  params_.landing_rate_integral * landing_integral_ - params_.position.k_a.z() * a_filt_W_.z();
+    }
+    status_.position_error_W.setZero();
+  }
+  status_.setpoint_W = hold_.p_W;
+
+  const AccelerationCommand cmd = accelerationToAttitude(a_des, heading, airframe_.mass, g_, accel_limits_);
+  limited_prev_ = cmd.limited;
+  double thrust = cmd.thrust_total;
+  if (state == FlightState::kLaunch && params_.spin_up_time > 0.0) {
+    thrust *= std::min(1.0, (t - machine_.enteredAt()) / params_.spin_up_time);
+  }
+  const Eigen::Vector3d omega_des = rate_filter_.update(t, cmd.R_ES_des);
+  const Eigen::Vector3d e_R = attitudeError(R_ES, cmd.R_ES_des);
+  const Eigen::Vector3d e_Omega = rateError(R_ES, cmd.R_ES_des, imu.omega_S, omega_des);
+  const Eigen::Vector3d M = desiredMoment(params_.attitude, airframe_.J_B, e_R, e_Omega, imu.omega_S);
+  const MixResult mix = mixer_.mix(M, thrust);
+
+  MotorOutput out;
+  out.t = t;
+  out.armed = true;
+  for (int i = 0; i < 4; ++i) out.delta[i] = static_cast<float>(mix.delta[i]);
+  last_safe_ = out;
+  thrust_cmd_prev_ = mix.thrust_N.sum();
+  z_b_prev_ = R_ES.col(2);
+
+  debug_.accel_des_W = cmd.accel_W;
+  debug_.thrust_des = thrust;
+  debug_.R_ES_des = cmd.R_ES_des;
+  debug_.e_R = e_R;
+  debug_.e_Omega = e_Omega;
+  debug_.moment_des = M;
+  debug_.beta = cmd.beta;
+  return out;
+}
+
+}  // namespace control
+}  // namespace monoquad

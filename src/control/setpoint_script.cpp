@@ -1,0 +1,153 @@
+#include "monoquad/control/setpoint_script.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "monoquad/common/constants.h"
+
+namespace monoquad {
+namespace control {
+
+using common::Range;
+
+SmoothProfile::SmoothProfile(double length_, double speed_, double ramp_time_)
+    : length(length_), speed(speed_), ramp_time(ramp_time_) {
+  // Too short to reach the cruise speed: two ramps, no cruise.
+  if (ramp_time > 0.0 && length < speed * ramp_time) speed = length / ramp_time;
+}
+
+double SmoothProfile::duration() const {
+  return speed > 0.0 ? length / speed + ramp_time : 0.0;
+}
+
+void SmoothProfile::sample(double tau, double& s, double& v, double& a) const {
+  const double D = duration();
+  if (length <= 0.0 || tau <= 0.0) {
+    s = v = a = 0.0;
+    return;
+  }
+  if (tau >= D) {
+    s = length;
+    v = a = 0.0;
+    return;
+  }
+  // Raised-cosine ramp from rest: v = V/2 (1 - cos(pi u / T_r)).
+  auto ramp = [this](double u, double& rs, double& rv, double& ra) {
+    const double w = common::kPi / ramp_time;
+    rs = 0.5 * speed * (u - std::sin(w * u) / w);
+    rv = 0.5 * speed * (1.0 - std::cos(w * u));
+    ra = 0.5 * speed * w * std::sin(w * u);
+  };
+  if (ramp_time > 0.0 && tau < ramp_time) {
+    ramp(tau, s, v, a);
+  } else if (ramp_time > 0.0 && tau > D - ramp_time) {
+    ramp(D - tau, s, v, a);
+    s = length - s;
+    a = -a;
+  } else {
+    s = 0.5 * speed * ramp_time + speed * (tau - ramp_time);
+    v = speed;
+    a = 0.0;
+  }
+}
+
+void SetpointScript::setWaypoints(const std::vector<Eigen::Vector4d>& waypoints, double speed,
+                                  double ramp_time, bool blend) {
+  segments_.clear();
+  Eigen::Vector3d from = Eigen::Vector3d::Zero();
+  double t = 0.0;
+  for (const auto& w : waypoints) {
+    const Eigen::Vector3d to = w.head<3>();
+    const double length = (to - from).norm();
+    if (length > 1e-9) {
+      Segment seg;
+      seg.start = from;
+      seg.unit = (to - from) / length;
+      seg.profile = SmoothProfile(length, speed, ramp_time);
+      seg.t_start = t;
+      segments_.push_back(seg);
+      t += seg.profile.duration();
+      // A blended corner starts the next segment during this one's ramp-down.
+      if (blend && w[3] <= 0.0) t -= seg.profile.ramp_time;
+    }
+    t += std::max(w[3], 0.0);
+    from = to;
+  }
+  waypoints_end_ = 0.0;
+  for (const auto& s : segments_) waypoints_end_ = std::max(waypoints_end_, s.t_start + s.profile.duration());
+  if (!waypoints.empty()) waypoints_end_ = std::max(waypoints_end_, t);
+  last_point_ = from;
+  updateDuration();
+}
+
+void SetpointScript::setFigure8(double amplitude_x, double amplitude_y, double period, double laps,
+                                double ramp_time) {
+  figure8_ = true;
+  f8_ax_ = amplitude_x;
+  f8_ay_ = amplitude_y;
+  // The phase theta runs 2 pi laps at 2 pi / period with the same smooth ramps.
+  f8_phase_ = SmoothProfile(2.0 * common::kPi * laps, 2.0 * common::kPi / period, ramp_time);
+  updateDuration();
+}
+
+void SetpointScript::updateDuration() {
+  duration_ = waypoints_end_ + (figure8_ ? f8_phase_.duration() : 0.0) + end_hold_;
+}
+
+PositionSetpoint SetpointScript::at(double t) const {
+  PositionSetpoint out;
+  // Blended segments overlap: the position is the start plus every displacement so far.
+  if (!segments_.empty()) out.p_W = segments_.front().start;
+  for (const auto& seg : segments_) {
+    double s, v, a;
+    seg.profile.sample(t - seg.t_start, s, v, a);
+    out.p_W += seg.unit * s;
+    out.v_W += seg.unit * v;
+    out.a_W += seg.unit * a;
+  }
+  if (figure8_ && t > waypoints_end_) {
+    double th, thd, thdd;
+    f8_phase_.sample(t - waypoints_end_, th, thd, thdd);
+    const double s = std::sin(th), c = std::cos(th), s2 = std::sin(2.0 * th), c2 = std::cos(2.0 * th);
+    // x = A_x sin(theta), y = A_y sin(theta) cos(theta) = A_y/2 sin(2 theta).
+    const Eigen::Vector3d f(f8_ax_ * s, 0.5 * f8_ay_ * s2, 0.0);
+    const Eigen::Vector3d df(f8_ax_ * c, f8_ay_ * c2, 0.0);
+    const Eigen::Vector3d ddf(-f8_ax_ * s, -2.0 * f8_ay_ * s2, 0.0);
+    out.p_W = last_point_ + f;
+    out.v_W = df * thd;
+    out.a_W = ddf * thd * thd + df * thdd;
+  }
+  return out;
+}
+
+SetpointScript SetpointScript::load(common::ParamReader& r) {
+  SetpointScript script;
+  script.name_ = r.requireString("mission/name");
+  script.start_delay_ = r.getDouble("mission/start_delay", 2.0, Range::nonNegative());
+  const auto flat = r.getDoubleList("mission/waypoints", {});
+  if (flat.size() % 4 != 0) {
+    throw common::ParamError("parameter 'mission/waypoints' must hold [x, y, z, dwell] quadruples");
+  }
+  std::vector<Eigen::Vector4d> waypoints;
+  for (std::size_t i = 0; i < flat.size(); i += 4) {
+    waypoints.emplace_back(flat[i], flat[i + 1], flat[i + 2], flat[i + 3]);
+    if (flat[i + 3] < 0.0) throw common::ParamError("parameter 'mission/waypoints': negative dwell");
+  }
+  const double speed = r.getDouble("mission/speed", 0.5, Range::closed(0.01, 3.0));
+  const double ramp = r.getDouble("mission/ramp_time", 1.0, Range::closed(0.0, 10.0));
+  const bool blend = r.getBool("mission/blend_corners", true);
+  script.setWaypoints(waypoints, speed, ramp, blend);
+  const std::string pattern = r.getString("mission/pattern", "none", {"none", "figure8"});
+  if (pattern == "figure8") {
+    script.setFigure8(r.getDouble("mission/figure8/amplitude_x", 1.0, Range::positive()),
+                      r.getDouble("mission/figure8/amplitude_y", 1.0, Range::positive()),
+                      r.getDouble("mission/figure8/period", 12.0, Range::closed(2.0, 120.0)),
+                      r.getDouble("mission/figure8/laps", 2.0, Range::positive()),
+                      r.getDouble("mission/figure8/ramp_time", 3.0, Range::nonNegative()));
+  }
+  script.setEndHold(r.getDouble("mission/end_hold", 5.0, Range::nonNegative()));
+  return script;
+}
+
+}  // namespace control
+}  // namespace monoquad

@@ -1,0 +1,234 @@
+// controller: the cascaded SE(3) controller and flight state machine (core:
+// monoquad_control FlightController). One /motor_command per /imu/data sample, stamped with
+// it, also while disarmed (the lockstep simulator waits for it).
+#include <cmath>
+#include <memory>
+
+#include <boost/thread/recursive_mutex.hpp>
+
+#include <dynamic_reconfigure/server.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+#include <sensor_msgs/Imu.h>
+#include <std_msgs/Bool.h>
+
+#include "monoquad/ControllerConfig.h"
+#include "monoquad/ControllerDebug.h"
+#include "monoquad/ControllerStatus.h"
+#include "monoquad/FusionState.h"
+#include "monoquad/MotorCommand.h"
+#include "monoquad/PositionTarget.h"
+#include "monoquad/control/flight_controller.h"
+#include "ros_params.h"
+
+namespace monoquad {
+namespace {
+
+using control::FlightController;
+
+geometry_msgs::Vector3 toMsg(const Eigen::Vector3d& v) {
+  geometry_msgs::Vector3 m;
+  m.x = v.x();
+  m.y = v.y();
+  m.z = v.z();
+  return m;
+}
+Eigen::Vector3d fromMsg(const geometry_msgs::Vector3& m) { return {m.x, m.y, m.z}; }
+common::Quat fromMsg(const geometry_msgs::Quaternion& q) { return common::Quat(q.w, q.x, q.y, q.z); }
+
+class ControllerNode {
+ public:
+  ControllerNode() : pnh_("~") {
+    ros_nodes::RosParamSource source(pnh_);
+    common::ParamReader reader(source);
+    const control::ControllerParams params = control::loadControllerParams(reader);
+    const common::Airframe airframe = ros_nodes::loadAirframeParams(reader);
+    status_period_ = 1.0 / reader.getDouble("status_rate", 20.0, common::Range::closed(1.0, 400.0));
+    debug_every_ = reader.getInt("debug_decimation", 4, common::Range::closed(0, 400));
+    ros_nodes::printParams(reader);
+    controller_ = std::make_unique<FlightController>(params, airframe);
+
+    motor_pub_ = nh_.advertise<MotorCommand>("motor_command", 10);
+    status_pub_ = nh_.advertise<ControllerStatus>("controller/status", 10, true);
+    debug_pub_ = nh_.advertise<ControllerDebug>("controller/debug", 10);
+    const auto hints = ros::TransportHints().tcpNoDelay();
+    imu_sub_ = nh_.subscribe("imu/data", 20, &ControllerNode::onImu, this, hints);
+    odom_sub_ = nh_.subscribe("odom", 20, &ControllerNode::onOdom, this, hints);
+    setpoint_sub_ = nh_.subscribe("setpoint", 10, &ControllerNode::onSetpoint, this, hints);
+    fusion_sub_ = nh_.subscribe("fusion/state", 10, &ControllerNode::onFusion, this, hints);
+    button_sub_ = nh_.subscribe("button", 10, &ControllerNode::onButton, this, hints);
+
+    // dynamic_reconfigure starts from the YAML gains, not from the .cfg defaults.
+    reconfigure_ = std::make_unique<dynamic_reconfigure::Server<ControllerConfig>>(reconfigure_mutex_, pnh_);
+    reconfigure_->updateConfig(toConfig(params));
+    reconfigure_->setCallback([this](ControllerConfig& c, uint32_t) { onReconfigure(c); });
+  }
+
+ private:
+  static ControllerConfig toConfig(const control::ControllerParams& p) {
+    ControllerConfig c;
+    c.att_kp_xy = p.attitude.k_p.x();
+    c.att_kp_z = p.attitude.k_p.z();
+    c.att_kd_xy = p.attitude.k_d.x();
+    c.att_kd_z = p.attitude.k_d.z();
+    c.pos_ki_xy = p.position.k_i.x();
+    c.pos_ki_z = p.position.k_i.z();
+    c.pos_kp_xy = p.position.k_p.x();
+    c.pos_kp_z = p.position.k_p.z();
+    c.pos_ka_xy = p.position.k_a.x();
+    c.pos_ka_z = p.position.k_a.z();
+    c.pos_kh_xy = p.position.k_h.x();
+    c.pos_kh_z = p.position.k_h.z();
+    return c;
+  }
+
+  void onReconfigure(const ControllerConfig& c) {
+    control::AttitudeGains a = controller_->params().attitude;
+    control::PositionGains p = controller_->params().position;
+    a.k_p = Eigen::Vector3d(c.att_kp_xy, c.att_kp_xy, c.att_kp_z);
+    a.k_d = Eigen::Vector3d(c.att_kd_xy, c.att_kd_xy, c.att_kd_z);
+    p.k_i = Eigen::Vector3d(c.pos_ki_xy, c.pos_ki_xy, c.pos_ki_z);
+    p.k_p = Eigen::Vector3d(c.pos_kp_xy, c.pos_kp_xy, c.pos_kp_z);
+    p.k_a = Eigen::Vector3d(c.pos_ka_xy, c.pos_ka_xy, c.pos_ka_z);
+    p.k_h = Eigen::Vector3d(c.pos_kh_xy, c.pos_kh_xy, c.pos_kh_z);
+    controller_->setGains(a, p);
+    ROS_INFO("controller: gains retuned (att k_p %.1f/%.1f k_d %.1f/%.1f, pos k_i %.2f/%.2f k_p %.2f/%.2f)",
+             c.att_kp_xy, c.att_kp_z, c.att_kd_xy, c.att_kd_z, c.pos_ki_xy, c.pos_ki_z, c.pos_kp_xy, c.pos_kp_z);
+  }
+
+  void logReject(const char* topic) {
+    const std::string& kind = controller_->newRejectKind();
+    if (!kind.empty()) ROS_WARN("controller: dropped %s (%s); further ones are counted in /controller/status", topic, kind.c_str());
+  }
+
+  void onImu(const sensor_msgs::Imu::ConstPtr& msg) {
+    control::ImuSample s;
+    s.t = msg->header.stamp.toSec();
+    s.q_ES = fromMsg(msg->orientation);
+    s.omega_S = fromMsg(msg->angular_velocity);
+    s.accel_S = fromMsg(msg->linear_acceleration);
+    const control::MotorOutput out = controller_->step(s);
+    logReject("/imu/data");
+
+    MotorCommand cmd;
+    cmd.header.stamp = msg->header.stamp;  // the lockstep acknowledgement
+    cmd.header.frame_id = "base_link";
+    for (int i = 0; i < 4; ++i) cmd.delta[i] = out.delta[i];
+    cmd.armed = out.armed;
+    motor_pub_.publish(cmd);
+
+    const auto& st = controller_->status();
+    const bool changed = st.state != last_state_;
+    if (changed) {
+      ROS_INFO("controller: %s -> %s", control::stateName(last_state_), control::stateName(st.state));
+      last_state_ = st.state;
+    }
+    if (changed || s.t - last_status_ >= status_period_ || s.t < last_status_) {
+      publishStatus(msg->header.stamp);
+      last_status_ = s.t;
+    }
+    if (debug_every_ > 0 && ++debug_count_ % debug_every_ == 0 && control::motorsOn(st.state)) {
+      publishDebug(msg->header.stamp);
+    }
+  }
+
+  void onOdom(const nav_msgs::Odometry::ConstPtr& msg) {
+    control::Odometry o;
+    o.t = msg->header.stamp.toSec();
+    const auto& p = msg->pose.pose.position;
+    o.p_ES = Eigen::Vector3d(p.x, p.y, p.z);
+    o.q_ES = fromMsg(msg->pose.pose.orientation);
+    o.v_S = fromMsg(msg->twist.twist.linear);  // child frame base_link
+    controller_->setOdometry(o);
+    logReject("/odom");
+  }
+
+  void onSetpoint(const PositionTarget::ConstPtr& msg) {
+    control::SetpointInput in;
+    in.t = msg->header.stamp.toSec();
+    const auto& p = msg->position;
+    in.setpoint.p_W = Eigen::Vector3d(p.x, p.y, p.z);
+    in.setpoint.v_W = fromMsg(msg->velocity);
+    in.setpoint.a_W = fromMsg(msg->acceleration);
+    in.setpoint.heading = msg->heading;
+    const auto clamped = controller_->status().clamped_setpoints;
+    controller_->setSetpoint(in);
+    logReject("/setpoint");
+    if (controller_->status().clamped_setpoints > clamped && !clamp_logged_) {
+      clamp_logged_ = true;
+      ROS_WARN("controller: /setpoint outside the flight volume or speed limits, clamped (counted in /controller/status)");
+    }
+  }
+
+  void onFusion(const FusionState::ConstPtr& msg) {
+    control::FusionInput f;
+    f.healthy = msg->phase == FusionState::PHASE_HEALTHY;
+    f.origin_reset_count = msg->origin_reset_count;
+    f.accel_bias_S = fromMsg(msg->accel_bias);
+    controller_->setFusion(f);
+    logReject("/fusion/state");
+  }
+
+  void onButton(const std_msgs::Bool::ConstPtr& msg) { controller_->setButton(msg->data); }
+
+  void publishStatus(const ros::Time& stamp) {
+    const auto& st = controller_->status();
+    ControllerStatus m;
+    m.header.stamp = stamp;
+    m.header.frame_id = "world";
+    m.state = static_cast<uint8_t>(st.state);
+    m.state_name = control::stateName(st.state);
+    m.led_pattern = static_cast<uint8_t>(st.led);
+    m.attitude_loop_engaged = st.attitude_loop;
+    m.acceleration_loop_engaged = st.acceleration_loop;
+    m.position_loop_engaged = st.position_loop;
+    m.position_error = toMsg(st.position_error_W);
+    m.rejected_input_count = st.rejected_inputs;
+    m.clamped_setpoint_count = st.clamped_setpoints;
+    m.origin_reset_count = st.origin_resets;
+    status_pub_.publish(m);
+  }
+
+  void publishDebug(const ros::Time& stamp) {
+    const auto& d = controller_->debug();
+    ControllerDebug m;
+    m.header.stamp = stamp;
+    m.header.frame_id = "world";
+    m.accel_desired = toMsg(d.accel_des_W);
+    m.thrust_desired = d.thrust_des;
+    const common::Quat q = common::rotationToQuat(d.R_ES_des);
+    m.attitude_desired.w = q[0];
+    m.attitude_desired.x = q[1];
+    m.attitude_desired.y = q[2];
+    m.attitude_desired.z = q[3];
+    m.attitude_error = toMsg(d.e_R);
+    m.rate_error = toMsg(d.e_Omega);
+    m.moment_desired = toMsg(d.moment_des);
+    m.thrust_limit_beta = d.beta;
+    debug_pub_.publish(m);
+  }
+
+  ros::NodeHandle nh_, pnh_;
+  std::unique_ptr<FlightController> controller_;
+  boost::recursive_mutex reconfigure_mutex_;  // the server's; callbacks run on the spin thread
+  std::unique_ptr<dynamic_reconfigure::Server<ControllerConfig>> reconfigure_;
+  ros::Publisher motor_pub_, status_pub_, debug_pub_;
+  ros::Subscriber imu_sub_, odom_sub_, setpoint_sub_, fusion_sub_, button_sub_;
+  control::FlightState last_state_ = control::FlightState::kDisarmed;
+  double status_period_ = 0.05;
+  double last_status_ = -1e9;
+  int debug_every_ = 4;
+  unsigned long debug_count_ = 0;
+  bool clamp_logged_ = false;
+};
+
+int run() {
+  ControllerNode node;
+  ros::spin();
+  return 0;
+}
+
+}  // namespace
+}  // namespace monoquad
+
+int main(int argc, char** argv) { return monoquad::ros_nodes::runNode("controller", argc, argv, &monoquad::run); }

@@ -1,0 +1,184 @@
+// mission: plays a setpoint script (config/missions/<scenario>.yaml, core
+// monoquad_control SetpointScript) relative to the point where the controller reached
+// POSITION_HOLD. /setpoint at `rate`, clocked by /odom stamps (deterministic in lockstep).
+// The script pauses while the controller is not holding or tracking (estimate lost) and
+// re-anchors on the controller's hold point when it resumes, also after an origin reset.
+#include <algorithm>
+#include <cmath>
+
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+#include <std_msgs/String.h>
+
+#include "monoquad/ControllerStatus.h"
+#include "monoquad/PositionTarget.h"
+#include "monoquad/common/rotation.h"
+#include "monoquad/control/setpoint_script.h"
+#include "ros_params.h"
+
+namespace monoquad {
+namespace {
+
+class MissionNode {
+ public:
+  MissionNode() : pnh_("~") {
+    ros_nodes::RosParamSource source(pnh_);
+    common::ParamReader reader(source);
+    const std::string path = reader.getString("mission_file", ros_nodes::packageFile("config/missions/hover.yaml"));
+    period_ = 1.0 / reader.getDouble("rate", 50.0, common::Range::closed(1.0, 400.0));
+    ros_nodes::printParams(reader);
+    auto file = common::YamlParamSource::fromFile(path);
+    common::ParamReader script_reader(file);
+    script_ = control::SetpointScript::load(script_reader);
+    ROS_INFO_STREAM("mission: script '" << script_.name() << "' from " << path << ", "
+                                        << script_.duration() << " s after " << script_.startDelay()
+                                        << " s in POSITION_HOLD\n" << script_reader.summary());
+
+    setpoint_pub_ = nh_.advertise<PositionTarget>("setpoint", 10);
+    status_pub_ = nh_.advertise<std_msgs::String>("mission/status", 1, true);
+    status_sub_ = nh_.subscribe("controller/status", 10, &MissionNode::onStatus, this);
+    odom_sub_ = nh_.subscribe("odom", 20, &MissionNode::onOdom, this, ros::TransportHints().tcpNoDelay());
+    setPhase(Phase::kWaiting);
+  }
+
+ private:
+  enum class Phase { kWaiting, kDelay, kRunning, kPaused, kFinished };
+  static constexpr double kMaxScriptStep = 0.1;  // [s] script time per /odom at most
+  static const char* phaseName(Phase p) {
+    switch (p) {
+      case Phase::kWaiting: return "waiting";
+      case Phase::kDelay: return "delay";
+      case Phase::kRunning: return "running";
+      case Phase::kPaused: return "paused";
+      case Phase::kFinished: return "finished";
+    }
+    return "";
+  }
+
+  void setPhase(Phase p) {
+    phase_ = p;
+    std_msgs::String m;
+    m.data = std::string(phaseName(p)) + " " + script_.name();
+    status_pub_.publish(m);
+    ROS_INFO_STREAM("mission: " << m.data);
+  }
+
+  void onStatus(const ControllerStatus::ConstPtr& msg) {
+    status_ = *msg;
+    have_status_ = true;
+    if (msg->origin_reset_count != origin_count_) {
+      origin_count_ = msg->origin_reset_count;
+      if (phase_ == Phase::kRunning) setPhase(Phase::kPaused);  // re-anchor in the new frame
+    }
+  }
+
+  // The controller's setpoint in use: p - (p - p*).
+  Eigen::Vector3d controllerSetpoint() const {
+    return p_odom_ - Eigen::Vector3d(status_.position_error.x, status_.position_error.y, status_.position_error.z);
+  }
+
+  void onOdom(const nav_msgs::Odometry::ConstPtr& msg) {
+    const double t = msg->header.stamp.toSec();
+    const auto& p = msg->pose.pose.position;
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) || t <= t_odom_) return;
+    // A starved mission (lockstep runs the clock at the controller's pace, not ours) slows
+    // the script down instead of jumping it forward.
+    const double dt = have_odom_ ? std::min(t - t_odom_, kMaxScriptStep) : 0.0;
+    t_odom_ = t;
+    have_odom_ = true;
+    p_odom_ = Eigen::Vector3d(p.x, p.y, p.z);
+    if (!have_status_) return;
+    const bool holding = status_.state == ControllerStatus::STATE_POSITION_HOLD;
+    const bool flying = holding || status_.state == ControllerStatus::STATE_TRACKING;
+
+    switch (phase_) {
+      case Phase::kWaiting:
+        if (holding) {
+          const auto& q = msg->pose.pose.orientation;
+          heading_ = common::yawOf(common::quatToRotation(common::Quat(q.w, q.x, q.y, q.z)));
+          anchor_ = controllerSetpoint();
+          delay_left_ = script_.startDelay();
+          setPhase(Phase::kDelay);
+        }
+        return;
+      case Phase::kDelay:
+        if (!holding) return;
+        delay_left_ -= dt;
+        if (delay_left_ > 0.0) return;
+        script_t_ = 0.0;
+        next_publish_ = t;
+        setPhase(Phase::kRunning);
+        break;
+      case Phase::kPaused:
+        if (!holding) return;
+        anchor_ = controllerSetpoint() - script_.at(script_t_).p_W;
+        next_publish_ = t;
+        setPhase(Phase::kRunning);
+        break;
+      case Phase::kRunning:
+        if (!flying) {
+          setPhase(Phase::kPaused);
+          return;
+        }
+        script_t_ += dt;
+        break;
+      case Phase::kFinished:
+        return;
+    }
+    if (t + 1e-9 < next_publish_) return;
+    next_publish_ += period_;
+    if (next_publish_ < t) next_publish_ = t + period_;
+    publish(msg->header.stamp);
+    if (script_t_ >= script_.duration()) setPhase(Phase::kFinished);
+  }
+
+  void publish(const ros::Time& stamp) {
+    const control::PositionSetpoint s = script_.at(std::min(script_t_, script_.duration()));
+    PositionTarget m;
+    // Stamp of the /odom this setpoint was computed from: the controller moves setpoints
+    // stamped before an origin reset into the new frame.
+    m.header.stamp = stamp;
+    m.header.frame_id = "world";
+    m.position.x = anchor_.x() + s.p_W.x();
+    m.position.y = anchor_.y() + s.p_W.y();
+    m.position.z = anchor_.z() + s.p_W.z();
+    m.velocity.x = s.v_W.x();
+    m.velocity.y = s.v_W.y();
+    m.velocity.z = s.v_W.z();
+    m.acceleration.x = s.a_W.x();
+    m.acceleration.y = s.a_W.y();
+    m.acceleration.z = s.a_W.z();
+    m.heading = heading_ + s.heading;
+    m.heading_rate = 0.0;
+    setpoint_pub_.publish(m);
+  }
+
+  ros::NodeHandle nh_, pnh_;
+  control::SetpointScript script_;
+  ros::Publisher setpoint_pub_, status_pub_;
+  ros::Subscriber status_sub_, odom_sub_;
+  Phase phase_ = Phase::kWaiting;
+  ControllerStatus status_;
+  bool have_status_ = false;
+  uint32_t origin_count_ = 0;
+  bool have_odom_ = false;
+  double t_odom_ = -1e9;
+  Eigen::Vector3d p_odom_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d anchor_ = Eigen::Vector3d::Zero();
+  double heading_ = 0.0;
+  double delay_left_ = 0.0;
+  double script_t_ = 0.0;
+  double next_publish_ = 0.0;
+  double period_ = 0.02;
+};
+
+int run() {
+  MissionNode node;
+  ros::spin();
+  return 0;
+}
+
+}  // namespace
+}  // namespace monoquad
+
+int main(int argc, char** argv) { return monoquad::ros_nodes::runNode("mission", argc, argv, &monoquad::run); }
