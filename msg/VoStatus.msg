@@ -13,3 +13,4 @@ uint32 n_keyframes
 float32 processing_time       # [s] wall time spent on this frame
 uint32 frame_count            # frames processed since start
 uint32 reset_count            # map (re)initialisations since start
+uint32 rejected_inputs        # inputs dropped since start (NaN, time going backwards, duplicates)

@@ -17,9 +17,11 @@ PACKAGES=(
   liburdf-dev liburdfdom-dev ros-robot-state-publisher
   libeigen3-dev libopencv-dev libceres-dev libbullet-dev
   libgtest-dev googletest
-  python3-numpy python3-yaml python3-venv
+  python3-numpy python3-yaml python3-venv python3-matplotlib
   libyaml-cpp-dev rosbash topic-tools python3-tf2-ros tf2-tools python3-sensor-msgs python3-nav-msgs python3-geometry-msgs
   rviz xvfb xauth imagemagick
+  python3-std-srvs  # std_srvs/Trigger (/vo/reset, /fusion/reset) from rostest scripts
+  python3-skimage  # ships skimage/data/gravel.png, the ground of config/worlds/gravel.yaml
 )
 
 missing=()

@@ -6,6 +6,10 @@ foreach(src ${sim_node_sources})
   file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR} ${src})
   list(APPEND sim_nodes "${name}=${rel}")
 endforeach()
+# Bullet in double precision (Debian ships both builds): one precision everywhere, and the
+# physics keeps sub-millimetre accuracy over long runs. Only sim/src includes Bullet headers.
+set(BULLET_FLOAT64_LIBRARIES BulletDynamics-float64 BulletCollision-float64 LinearMath-float64)
 monoquad_module(sim SOURCE_DIR sim/src
-  LIBS monoquad_common ${BULLET_LIBRARIES} ${OpenCV_LIBRARIES}
+  LIBS monoquad_common ${BULLET_FLOAT64_LIBRARIES} ${OpenCV_LIBRARIES}
   NODES ${sim_nodes})
+target_compile_definitions(monoquad_sim PRIVATE BT_USE_DOUBLE_PRECISION)

@@ -1,5 +1,5 @@
 // The simulated world: a textured ground plane z = 0 described by a world YAML
-// (config/worlds/*.yaml, format in docs/sim.md): texture image or generated texture, metres
+// (config/worlds/*.yaml, format in docs/sim_camera.md): texture image or generated texture, metres
 // per pixel, painted regions (uniform, low contrast), lighting events.
 //
 // Interface shared by the camera renderer and the VO emulator; implemented in sim/src/world.cpp.
@@ -26,6 +26,13 @@ class World {
   // Loads a world YAML; relative texture paths are relative to the YAML's folder.
   // Throws WorldError with a message naming the file and the bad field.
   static std::shared_ptr<const World> load(const std::string& yaml_path);
+  // The same from YAML text; `base_dir` resolves relative image paths, `origin` names the
+  // text in error messages.
+  static std::shared_ptr<const World> parse(const std::string& yaml_text, const std::string& base_dir,
+                                            const std::string& origin = "<world yaml>");
+  // A world made of a given texture (CV_8UC1), without regions or lighting events (tests).
+  static std::shared_ptr<const World> fromTexture(const cv::Mat& texture, double metres_per_pixel,
+                                                  const Eigen::Vector2d& top_left);
 
   // Grey texture (CV_8UC1) with regions painted; pixel (u, v) covers world
   // x = x_min + (u + 0.5) * metres_per_pixel, y = y_max - (v + 0.5) * metres_per_pixel.
@@ -34,8 +41,11 @@ class World {
   // World (x, y) of the texture's top-left corner (x_min, y_max) [m].
   Eigen::Vector2d topLeft() const;
 
-  // Texture coordinates (u right, v down) [px, continuous] of the ground point (x, y).
+  // Texture coordinates (u right, v down) [px, continuous] of the ground point (x, y), with
+  // texel (u, v)'s centre at integer (u, v): u = (x - x_min) / metres_per_pixel - 0.5.
   Eigen::Vector2d toTexture(double x, double y) const;
+  // Whether (x, y) lies on the texture.
+  bool contains(double x, double y) const;
 
   // Local richness of trackable texture around ground point (x, y) in [0, 1]: 1 on the
   // feature-rich floor, near 0 on uniform or low-contrast regions. Used by the VO emulator

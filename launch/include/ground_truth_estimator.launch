@@ -1,0 +1,4 @@
+<!-- The estimator chain replaced by the simulator's truth (estimator:=ground_truth). -->
+<launch>
+  <node pkg="monoquad" type="ground_truth_estimator" name="ground_truth_estimator" output="screen"/>
+</launch>

@@ -1,0 +1,23 @@
+<!-- The simulator node (docs/sim.md). Required: the run ends when the scenario does. -->
+<launch>
+  <arg name="scenario_file" doc="config/sim_scenarios/NAME.yaml (absolute path)"/>
+  <arg name="world" default="" doc="world YAML; empty: the scenario's own"/>
+  <arg name="seed" default="1"/>
+  <arg name="duration" default="0" doc="[s] sim time; 0: the scenario's own"/>
+  <arg name="realtime" default="false" doc="true: wall-clock pacing; false: lockstep"/>
+  <arg name="render" default="true" doc="false: camera_info only (VO emulator runs)"/>
+  <arg name="expect_command" default="false" doc="wait at start for a /motor_command publisher"/>
+  <arg name="expect_vo" default="false" doc="wait at start for a /vo/status publisher"/>
+  <node pkg="monoquad" type="quad_sim" name="quad_sim" output="screen" required="true">
+    <rosparam command="load" file="$(find monoquad)/config/quad_sim.yaml"/>
+    <rosparam command="load" file="$(find monoquad)/config/camera.yaml" ns="camera"/>
+    <param name="scenario_file" value="$(arg scenario_file)"/>
+    <param name="world" value="$(arg world)"/>
+    <param name="seed" value="$(arg seed)"/>
+    <param name="duration" value="$(arg duration)" type="double"/>
+    <param name="realtime" value="$(arg realtime)"/>
+    <param name="render" value="$(arg render)"/>
+    <param name="startup/expect_command" value="$(arg expect_command)"/>
+    <param name="startup/expect_vo" value="$(arg expect_vo)"/>
+  </node>
+</launch>

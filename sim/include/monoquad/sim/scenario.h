@@ -1,0 +1,63 @@
+// Scenario files config/sim_scenarios/NAME.yaml (format in docs/sim.md): what the world does
+// during a simulated run — the hand that holds, wiggles and releases the vehicle or moves it
+// along a trajectory, button presses and holds, pushes, wind and camera blackouts.
+#pragma once
+
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "monoquad/sim/trajectory.h"
+
+namespace monoquad {
+namespace sim {
+
+class ScenarioError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct Interval {
+  double start = 0.0;     // [s]
+  double duration = 0.0;  // [s]
+  bool contains(double t) const { return t >= start && t < start + duration; }
+};
+
+struct VectorEvent {
+  Interval when;
+  Eigen::Vector3d value = Eigen::Vector3d::Zero();  // world axes
+};
+
+struct Scenario {
+  std::string name;
+  double duration = 30.0;  // [s]
+  std::string world;       // world YAML, relative to the package root unless absolute
+  // The hand: kinematic motion from t = 0 (hand_hold or a trajectory); `held` false starts the
+  // body free at motion.origin (at rest), e.g. standing on the ground.
+  TrajectorySpec motion;
+  bool held = true;
+  double release_time = std::numeric_limits<double>::infinity();  // scripted release [s]
+  bool release_on_button = false;  // let go release_delay after the first button press
+  double release_delay = 0.5;      // [s]
+  std::vector<Interval> buttons;            // pressed during each interval (press or hold)
+  std::vector<VectorEvent> pushes;          // force [N] on the CoM
+  std::vector<VectorEvent> wind;            // air velocity [m/s]
+  std::vector<Interval> camera_blackouts;   // no image and no camera_info
+
+  // Throws ScenarioError naming the file and the bad field.
+  static Scenario load(const std::string& path, std::uint64_t seed);
+  static Scenario fromYaml(const std::string& text, std::uint64_t seed, const std::string& name = "scenario");
+
+  // Sim time at which the hand lets go (+inf: never).
+  double releaseTime() const;
+  bool buttonPressed(double t) const;
+  Eigen::Vector3d pushForce(double t) const;     // sum of active pushes [N]
+  Eigen::Vector3d windVelocity(double t) const;  // sum of active winds [m/s]
+  bool cameraBlackout(double t) const;
+};
+
+}  // namespace sim
+}  // namespace monoquad

@@ -1,0 +1,330 @@
+// vo_emulator node: translates the simulator's topics for monoquad::sim::VoEmulator and
+// publishes what a real VO would, behind the same topics (docs/vo_emulator.md).
+//   in:  /ground_truth/odom (true pose, interpolated at each frame stamp; its stamps are also
+//        the clock that releases measurements at stamp + latency), /imu/data (orientation
+//        given to the VO at (re)initialisation), /camera/camera_info (one frame per message)
+//   out: /vo/pose, /vo/status, /vo/map, /vo/points; service /vo/reset
+#include <cmath>
+#include <deque>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <geometry_msgs/PoseWithCovarianceStamped.h>
+#include <monoquad/MapPoints.h>
+#include <monoquad/VoStatus.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Imu.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <sensor_msgs/point_cloud2_iterator.h>
+#include <std_srvs/Trigger.h>
+
+#include "../../src/nodes/ros_params.h"
+#include "monoquad/common/input_guard.h"
+#include "monoquad/common/time_buffer.h"
+#include "monoquad/sim/vo_emulator.h"
+#include "monoquad/sim/world.h"
+
+namespace monoquad {
+namespace {
+
+using sim::VoStage;
+static_assert(static_cast<int>(VoStage::kPaused) == monoquad::VoStatus::STAGE_PAUSED &&
+                  static_cast<int>(VoStage::kInitializing) == monoquad::VoStatus::STAGE_INITIALIZING &&
+                  static_cast<int>(VoStage::kTracking) == monoquad::VoStatus::STAGE_TRACKING &&
+                  static_cast<int>(VoStage::kRelocalizing) == monoquad::VoStatus::STAGE_RELOCALIZING &&
+                  static_cast<int>(VoStage::kLost) == monoquad::VoStatus::STAGE_LOST,
+              "VoStage must match monoquad/VoStatus");
+
+constexpr double kTruthWindow = 2.0;      // [s] of ground truth kept for interpolation
+constexpr double kClockRestart = 1.0;     // [s] backwards: the simulation restarted
+constexpr std::size_t kMaxPendingFrames = 100;
+
+// Relative paths are relative to the package, as in the scenario files.
+std::string resolvePath(const std::string& path) {
+  return path.empty() || path[0] == '/' ? path : ros_nodes::packageFile(path);
+}
+
+class VoEmulatorNode {
+ public:
+  VoEmulatorNode() : pnh_("~"), truth_p_(kTruthWindow), truth_q_(kTruthWindow) {
+    ros_nodes::RosParamSource source(pnh_);
+    common::ParamReader reader(source);
+    params_ = sim::VoEmulatorParams::fromParams(reader);
+    T_B_C_ = ros_nodes::loadAirframeParams(reader).T_B_camera;
+    // The world: world_path, else the scenario's (as quad_sim picks it), else rich everywhere.
+    std::string world_path = reader.getString("world_path", "");
+    const std::string scenario_file = resolvePath(reader.getString("scenario_file", ""));
+    if (world_path.empty() && !scenario_file.empty()) {
+      const auto scenario = common::YamlParamSource::fromFile(scenario_file);
+      if (!scenario.getString("world", world_path)) world_path = "config/worlds/default.yaml";
+    }
+    world_path = resolvePath(world_path);
+    footprint_grid_ = reader.getInt("footprint_grid", 5, common::Range::closed(1, 50));
+    ros_nodes::printParams(reader);
+    if (world_path.empty()) {
+      quality_ = [](double, double) { return 1.0; };
+      ROS_INFO("vo_emulator: no world, the ground is feature-rich everywhere");
+    } else {
+      try {
+        world_ = sim::World::load(world_path);
+      } catch (const sim::WorldError& e) {
+        throw common::ParamError("parameter 'world_path': " + std::string(e.what()));
+      }
+      ROS_INFO_STREAM("vo_emulator: feature quality from " << world_path);
+      const auto world = world_;
+      quality_ = [world](double x, double y) { return world->featureQuality(x, y); };
+    }
+    pose_pub_ = nh_.advertise<geometry_msgs::PoseWithCovarianceStamped>("/vo/pose", 10);
+    status_pub_ = nh_.advertise<monoquad::VoStatus>("/vo/status", 10);
+    map_pub_ = nh_.advertise<monoquad::MapPoints>("/vo/map", 2);
+    points_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("/vo/points", 2);
+    odom_sub_ = nh_.subscribe("/ground_truth/odom", 1000, &VoEmulatorNode::onTruth, this,
+                              ros::TransportHints().tcpNoDelay());
+    imu_sub_ = nh_.subscribe("/imu/data", 100, &VoEmulatorNode::onImu, this, ros::TransportHints().tcpNoDelay());
+    info_sub_ = nh_.subscribe("/camera/camera_info", 100, &VoEmulatorNode::onCameraInfo, this,
+                              ros::TransportHints().tcpNoDelay());
+    reset_srv_ = nh_.advertiseService("/vo/reset", &VoEmulatorNode::onReset, this);
+  }
+
+ private:
+  void reject(const std::string& kind, const std::string& detail) {
+    if (rejects_.reject(kind)) {
+      ROS_WARN_STREAM("vo_emulator: dropped " << kind << " (" << detail << "); further ones are counted only");
+    }
+  }
+
+  void onTruth(const nav_msgs::Odometry::ConstPtr& msg) {
+    const double t = msg->header.stamp.toSec();
+    const auto& P = msg->pose.pose.position;
+    const auto& Q = msg->pose.pose.orientation;
+    const Eigen::Vector3d p(P.x, P.y, P.z);
+    const common::Quat q(Q.w, Q.x, Q.y, Q.z);
+    if (!p.allFinite() || !q.allFinite() || std::abs(q.norm() - 1.0) > 0.01) {
+      reject("ground truth non-finite or non-unit", "stamp " + std::to_string(t));
+      return;
+    }
+    if (!truth_p_.empty() && t <= truth_p_.newest().t) {
+      if (t < truth_p_.newest().t - kClockRestart) {
+        restart(t);
+      } else {
+        reject(t == truth_p_.newest().t ? "ground truth duplicate stamp" : "ground truth time going backwards",
+               "stamp " + std::to_string(t));
+        return;
+      }
+    }
+    truth_p_.insert(t, p);
+    truth_q_.insert(t, common::quatNormalized(q));
+    processPending();
+  }
+
+  void onImu(const sensor_msgs::Imu::ConstPtr& msg) {
+    const auto& Q = msg->orientation;
+    const common::Quat q(Q.w, Q.x, Q.y, Q.z);
+    if (!q.allFinite() || std::abs(q.norm() - 1.0) > 0.05 || msg->orientation_covariance[0] < 0.0) {
+      reject("/imu/data without a valid orientation", "stamp " + std::to_string(msg->header.stamp.toSec()));
+      return;
+    }
+    q_ES_ = common::quatNormalized(q);
+  }
+
+  void onCameraInfo(const sensor_msgs::CameraInfo::ConstPtr& msg) {
+    const double t = msg->header.stamp.toSec();
+    sim::Footprint fp;
+    fp.width = static_cast<int>(msg->width);
+    fp.height = static_cast<int>(msg->height);
+    fp.fx = msg->K[0];
+    fp.fy = msg->K[4];
+    fp.cx = msg->K[2];
+    fp.cy = msg->K[5];
+    fp.grid = footprint_grid_;
+    if (!fp.valid() || !std::isfinite(t)) {
+      reject("camera_info with invalid intrinsics", "stamp " + std::to_string(t));
+      return;
+    }
+    if (last_frame_t_ && t <= *last_frame_t_) {
+      if (t < *last_frame_t_ - kClockRestart) {
+        restart(t);
+      } else {
+        reject(t == *last_frame_t_ ? "frame duplicate stamp" : "frame time going backwards",
+               "stamp " + std::to_string(t));
+        return;
+      }
+    }
+    if (last_frame_t_ && t - *last_frame_t_ <= params_.latency && !warned_latency_) {
+      warned_latency_ = true;
+      ROS_WARN("vo_emulator: latency %.3f s >= frame period %.3f s: a lockstep simulator will wait for "
+               "/vo/status until its timeout at every frame", params_.latency, t - *last_frame_t_);
+    }
+    last_frame_t_ = t;
+    if (!emulator_) {
+      emulator_ = std::make_unique<sim::VoEmulator>(params_, T_B_C_, quality_, fp);
+    } else {
+      emulator_->setFootprint(fp);
+    }
+    if (pending_.size() >= kMaxPendingFrames) {
+      reject("frame without ground truth", "stamp " + std::to_string(pending_.front()));
+      pending_.pop_front();
+    }
+    pending_.push_back(t);
+    processPending();
+  }
+
+  // Processes the frames whose stamp the ground truth has reached, publishes what is due.
+  void processPending() {
+    while (!pending_.empty() && !truth_p_.empty() && truth_p_.newest().t >= pending_.front()) {
+      const double t = pending_.front();
+      pending_.pop_front();
+      const auto p = truth_p_.interpolate(t);
+      const auto q = truth_q_.interpolate(t);
+      if (!p || !q) {
+        reject("frame older than the ground truth kept", "stamp " + std::to_string(t));
+        continue;
+      }
+      sim::VoFrameInput in;
+      in.t = t;
+      in.T_W_B.linear() = common::quatToRotation(*q);
+      in.T_W_B.translation() = *p;
+      in.q_ES_given = q_ES_;
+      const std::string why = emulator_->check(in);
+      if (!why.empty()) {
+        reject(why, "stamp " + std::to_string(t));
+        continue;
+      }
+      sim::VoOutput out = emulator_->processFrame(in);
+      if (out.used_fallback_orientation && !warned_fallback_) {
+        warned_fallback_ = true;
+        ROS_WARN("vo_emulator: no /imu/data yet: initialised with the true roll/pitch and yaw 0");
+      }
+      queue_.push(std::move(out));
+    }
+    // The ground truth is the clock. Released here for frames and truth alike: topics arrive in
+    // any order, and in lockstep the truth stops until this frame's status is out.
+    if (!truth_p_.empty()) {
+      for (const sim::VoOutput& out : queue_.popDue(truth_p_.newest().t)) publish(out);
+    }
+  }
+
+  void restart(double t) {
+    ROS_WARN("vo_emulator: time jumped back to %.3f s: restarting (new map, buffers cleared)", t);
+    rejects_.reject("time jump back (restart)");
+    truth_p_.clear();
+    truth_q_.clear();
+    pending_.clear();
+    queue_.clear();
+    last_frame_t_.reset();
+    emulator_.reset();
+  }
+
+  bool onReset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+    if (!emulator_) {
+      res.success = false;
+      res.message = "no camera frame yet";
+      return true;
+    }
+    emulator_->reset();
+    res.success = true;
+    res.message = "re-initialising, reset_count " + std::to_string(emulator_->resetCount());
+    ROS_INFO_STREAM("vo_emulator: " << res.message);
+    return true;
+  }
+
+  void publish(const sim::VoOutput& out) {
+    const ros::Time stamp(out.stamp);
+    if (out.has_pose) {
+      geometry_msgs::PoseWithCovarianceStamped pose;
+      pose.header.stamp = stamp;
+      pose.header.frame_id = "vision";
+      const Eigen::Vector3d& p = out.T_V_B.translation();
+      const common::Quat q = common::rotationToQuat(out.T_V_B.linear());
+      pose.pose.pose.position.x = p.x();
+      pose.pose.pose.position.y = p.y();
+      pose.pose.pose.position.z = p.z();
+      pose.pose.pose.orientation.w = q[0];
+      pose.pose.pose.orientation.x = q[1];
+      pose.pose.pose.orientation.y = q[2];
+      pose.pose.pose.orientation.z = q[3];
+      for (int i = 0; i < 6; ++i)
+        for (int j = 0; j < 6; ++j) pose.pose.covariance[6 * i + j] = out.pose_covariance(i, j);
+      pose_pub_.publish(pose);
+    }
+    if (out.keyframe) publishMap(stamp, out);
+    monoquad::VoStatus status;
+    status.header.stamp = stamp;
+    status.header.frame_id = "vision";
+    status.stage = static_cast<std::uint8_t>(out.stage);
+    status.tracking_quality = static_cast<float>(out.tracking_quality);
+    status.n_tracked_features = out.n_tracked_features;
+    status.n_map_points = out.n_map_points;
+    status.n_keyframes = out.n_keyframes;
+    status.processing_time = static_cast<float>(out.processing_time);
+    status.frame_count = out.frame_count;
+    status.reset_count = out.reset_count;
+    status.rejected_inputs = static_cast<std::uint32_t>(rejects_.total());
+    // Last, so a lockstep simulator waiting for this frame's status has the pose already.
+    status_pub_.publish(status);
+  }
+
+  void publishMap(const ros::Time& stamp, const sim::VoOutput& out) {
+    monoquad::MapPoints map;
+    map.header.stamp = stamp;
+    map.header.frame_id = "vision";
+    map.points.resize(out.map.size());
+    sensor_msgs::PointCloud2 cloud;
+    cloud.header = map.header;
+    sensor_msgs::PointCloud2Modifier modifier(cloud);
+    modifier.setPointCloud2FieldsByString(1, "xyz");
+    modifier.resize(out.map.size());
+    sensor_msgs::PointCloud2Iterator<float> x(cloud, "x"), y(cloud, "y"), z(cloud, "z");
+    for (std::size_t i = 0; i < out.map.size(); ++i, ++x, ++y, ++z) {
+      const sim::VoMapPoint& mp = out.map[i];
+      monoquad::MapPoint& m = map.points[i];
+      m.id = mp.id;
+      m.position.x = mp.p_V.x();
+      m.position.y = mp.p_V.y();
+      m.position.z = mp.p_V.z();
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) m.covariance[3 * r + c] = mp.cov_V(r, c);
+      m.n_observations = mp.n_observations;
+      *x = static_cast<float>(mp.p_V.x());
+      *y = static_cast<float>(mp.p_V.y());
+      *z = static_cast<float>(mp.p_V.z());
+    }
+    map_pub_.publish(map);
+    points_pub_.publish(cloud);
+  }
+
+  ros::NodeHandle nh_;
+  ros::NodeHandle pnh_;
+  sim::VoEmulatorParams params_;
+  Eigen::Isometry3d T_B_C_ = Eigen::Isometry3d::Identity();
+  int footprint_grid_ = 5;
+  std::shared_ptr<const sim::World> world_;
+  sim::FeatureQualityFn quality_;
+  std::unique_ptr<sim::VoEmulator> emulator_;
+  sim::LatencyQueue queue_;
+  common::TimeBuffer<Eigen::Vector3d> truth_p_;
+  common::TimeBuffer<common::Quat, common::QuatInterpolation> truth_q_;
+  std::deque<double> pending_;
+  std::optional<double> last_frame_t_;
+  std::optional<common::Quat> q_ES_;
+  common::RejectCounter rejects_;
+  bool warned_fallback_ = false;
+  bool warned_latency_ = false;
+  ros::Publisher pose_pub_, status_pub_, map_pub_, points_pub_;
+  ros::Subscriber odom_sub_, imu_sub_, info_sub_;
+  ros::ServiceServer reset_srv_;
+};
+
+int body() {
+  VoEmulatorNode node;
+  ros::spin();
+  return 0;
+}
+
+}  // namespace
+}  // namespace monoquad
+
+int main(int argc, char** argv) { return monoquad::ros_nodes::runNode("vo_emulator", argc, argv, monoquad::body); }

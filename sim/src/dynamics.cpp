@@ -1,0 +1,286 @@
+#include "monoquad/sim/dynamics.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <btBulletDynamicsCommon.h>
+#include <urdf_model/model.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include "monoquad/common/constants.h"
+#include "monoquad/common/rotation.h"
+
+namespace monoquad {
+namespace sim {
+
+namespace {
+
+btVector3 toBt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
+Eigen::Vector3d fromBt(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
+btTransform toBt(const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
+  return btTransform(btQuaternion(q.x(), q.y(), q.z(), q.w()), toBt(p));
+}
+
+// A manifold point closer than this counts as touching [m]; contact ends only when every
+// point is further than kContactEnd (hysteresis against resting-contact jitter).
+constexpr double kContactBegin = 0.002;
+constexpr double kContactEnd = 0.01;
+
+}  // namespace
+
+DynamicsParams DynamicsParams::fromParams(common::ParamReader& reader) {
+  using common::Range;
+  DynamicsParams p;
+  p.rate = reader.getInt("rate", p.rate, Range::closed(100, 100000));
+  const auto drag = reader.getDoubleList("linear_drag", {p.linear_drag.x(), p.linear_drag.y(), p.linear_drag.z()},
+                                         3, Range::nonNegative());
+  p.linear_drag = Eigen::Vector3d(drag[0], drag[1], drag[2]);
+  p.rotor_drag = reader.getDouble("rotor_drag", p.rotor_drag, Range::nonNegative());
+  p.ground_effect = reader.getBool("ground_effect", p.ground_effect);
+  p.rotor_radius = reader.getDouble("rotor_radius", p.rotor_radius, Range::positive());
+  p.friction = reader.getDouble("friction", p.friction, Range::closed(0.0, 10.0));
+  p.restitution = reader.getDouble("restitution", p.restitution, Range::unit());
+  p.crash_speed = reader.getDouble("crash_speed", p.crash_speed, Range::positive());
+  p.crash_tilt = reader.getDouble("crash_tilt_deg", p.crash_tilt * common::kRadToDeg,
+                                  Range::closed(1.0, 180.0)) * common::kDegToRad;
+  return p;
+}
+
+Eigen::Vector3d collisionBoxFromUrdf(const std::string& urdf_path) {
+  urdf::ModelInterfaceSharedPtr model = urdf::parseURDFFile(urdf_path);
+  if (!model) throw common::AirframeError("cannot read or parse URDF '" + urdf_path + "'");
+  auto base = model->getLink("base_link");
+  if (!base || !base->collision || !base->collision->geometry ||
+      base->collision->geometry->type != urdf::Geometry::BOX) {
+    throw common::AirframeError("URDF '" + urdf_path + "': base_link needs a <collision> <box>");
+  }
+  const auto box = std::dynamic_pointer_cast<urdf::Box>(base->collision->geometry);
+  return Eigen::Vector3d(box->dim.x, box->dim.y, box->dim.z);
+}
+
+double groundEffectGain(double z, double rotor_radius) {
+  const double ratio = rotor_radius / (4.0 * std::max(z, 0.5 * rotor_radius));
+  return 1.0 / (1.0 - ratio * ratio);
+}
+
+double hoverDelta(const common::Airframe& airframe) {
+  return airframe.propulsion.deltaForThrust(airframe.weight(common::kGravity) / 4.0);  // thesis (3.37)
+}
+
+struct QuadDynamics::Bullet {
+  btDefaultCollisionConfiguration config;
+  btCollisionDispatcher dispatcher{&config};
+  btDbvtBroadphase broadphase;
+  btSequentialImpulseConstraintSolver solver;
+  btDiscreteDynamicsWorld world{&dispatcher, &broadphase, &solver, &config};
+  btStaticPlaneShape ground_shape{btVector3(0, 0, 1), 0};
+  btBoxShape body_shape;
+  std::unique_ptr<btRigidBody> ground;
+  std::unique_ptr<btRigidBody> body;
+
+  explicit Bullet(const Eigen::Vector3d& half_extents) : body_shape(toBt(half_extents)) {}
+  ~Bullet() {
+    if (body) world.removeRigidBody(body.get());
+    if (ground) world.removeRigidBody(ground.get());
+  }
+};
+
+QuadDynamics::QuadDynamics(const common::Airframe& airframe, const DynamicsParams& params)
+    : airframe_(airframe), params_(params), motors_(airframe.propulsion) {
+  const Eigen::Matrix3d& J = airframe.J_B;
+  const double off_diagonal = J(0, 1) * J(0, 1) + J(0, 2) * J(0, 2) + J(1, 2) * J(1, 2);
+  if (off_diagonal > 1e-12 * J.squaredNorm()) {
+    throw common::AirframeError("simulator: the base_link inertia must be diagonal (thesis (3.28))");
+  }
+  if (airframe.p_B_com.norm() > 1e-9) {
+    throw common::AirframeError("simulator: the centre of mass must be at the base_link origin");
+  }
+  bullet_ = std::make_unique<Bullet>(0.5 * params.collision_box);
+  bullet_->world.setGravity(btVector3(0, 0, -common::kGravity));
+
+  btRigidBody::btRigidBodyConstructionInfo ground_info(0.0, nullptr, &bullet_->ground_shape);
+  ground_info.m_friction = params.friction;
+  ground_info.m_restitution = params.restitution;
+  bullet_->ground = std::make_unique<btRigidBody>(ground_info);
+  bullet_->world.addRigidBody(bullet_->ground.get());
+
+  btRigidBody::btRigidBodyConstructionInfo body_info(airframe.mass, nullptr, &bullet_->body_shape,
+                                                     btVector3(J(0, 0), J(1, 1), J(2, 2)));
+  body_info.m_friction = params.friction;
+  body_info.m_restitution = params.restitution;
+  body_info.m_linearDamping = 0.0;   // drag is modelled explicitly
+  body_info.m_angularDamping = 0.0;
+  bullet_->body = std::make_unique<btRigidBody>(body_info);
+  // A hovering body must never sleep: a sleeping body ignores thrust.
+  bullet_->body->setActivationState(DISABLE_DEACTIVATION);
+  bullet_->world.addRigidBody(bullet_->body.get());
+  reset(KinematicState{});
+}
+
+QuadDynamics::~QuadDynamics() = default;
+
+void QuadDynamics::reset(const KinematicState& state, const RotorArray& delta) {
+  motors_.reset(delta);
+  command_ = delta;
+  steps_ = 0;
+  in_contact_ = false;
+  crashed_ = false;
+  contact_event_.reset();
+  setBodyState(state);
+}
+
+void QuadDynamics::setBodyState(const KinematicState& s) {
+  btRigidBody& body = *bullet_->body;
+  const Eigen::Quaterniond q = s.q_WB.normalized();
+  body.setWorldTransform(toBt(s.p_WB, q));
+  body.setInterpolationWorldTransform(body.getWorldTransform());
+  body.setLinearVelocity(toBt(s.v_WB));
+  body.setAngularVelocity(toBt(q * s.omega_B));
+  body.setInterpolationLinearVelocity(toBt(s.v_WB));
+  body.setInterpolationAngularVelocity(toBt(q * s.omega_B));
+  body.clearForces();
+  state_.p_WB = s.p_WB;
+  state_.v_WB = s.v_WB;
+  state_.q_WB = q;
+  state_.omega_B = s.omega_B;
+  // The hand's specific force: R^T (a - g_E), g_E = (0, 0, -g).
+  state_.f_B = q.conjugate() * (s.a_WB + Eigen::Vector3d(0.0, 0.0, common::kGravity));
+  state_.alpha_B.setZero();
+}
+
+void QuadDynamics::readBodyState() {
+  const btRigidBody& body = *bullet_->body;
+  const btTransform& T = body.getWorldTransform();
+  const btQuaternion q = T.getRotation();
+  state_.p_WB = fromBt(T.getOrigin());
+  state_.q_WB = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized();
+  state_.v_WB = fromBt(body.getLinearVelocity());
+  state_.omega_B = state_.q_WB.conjugate() * fromBt(body.getAngularVelocity());
+}
+
+void QuadDynamics::step(const KinematicState* hand) {
+  contact_event_.reset();
+  const double dt = this->dt();
+  // Thrust at the middle of the step: the lag state is then second-order accurate over it.
+  MotorModel midpoint = motors_;
+  midpoint.step(command_, 0.5 * dt);
+  RotorArray T = midpoint.thrusts();  // thesis (3.16)
+  motors_.step(command_, dt);
+  ++steps_;
+
+  if (hand) {  // held: thrust ignored, the body is where the hand is
+    setBodyState(*hand);
+    return;
+  }
+
+  // Body attitude at the middle of the step (forces are held constant over it in world axes).
+  const Eigen::Matrix3d R_WB = common::expSO3(0.5 * dt * (state_.q_WB * state_.omega_B)) *
+                               state_.q_WB.toRotationMatrix();
+  if (params_.ground_effect) {
+    for (int i = 0; i < 4; ++i) {
+      const double z_rotor = (state_.p_WB + R_WB * airframe_.rotors[i].p_BR).z();
+      T[i] *= groundEffectGain(z_rotor, params_.rotor_radius);
+    }
+  }
+  const Eigen::Vector4d T_vec(T[0], T[1], T[2], T[3]);
+  const double T_total = T_vec.sum();                                  // thesis (3.20)
+  const Eigen::Vector3d F_thrust_B(0.0, 0.0, T_total);                 // thesis (3.19), body axes
+  const Eigen::Vector3d M_B = airframe_.momentMatrix() * T_vec;        // thesis (3.22) to (3.25)
+  const Eigen::Vector3d v_air_B = R_WB.transpose() * (state_.v_WB - v_wind_W_);
+  const Eigen::Vector3d F_drag_B = -params_.linear_drag.cwiseProduct(v_air_B) -
+                                   params_.rotor_drag * T_total * Eigen::Vector3d(v_air_B.x(), v_air_B.y(), 0.0);
+  const Eigen::Vector3d F_body_B = F_thrust_B + F_drag_B;
+
+  btRigidBody& body = *bullet_->body;
+  body.clearForces();  // forces are re-applied every step
+  // thesis (3.21), (3.26): gravity (3.18) is Bullet's; thrust and drag rotated into world.
+  body.applyCentralForce(toBt(R_WB * F_body_B + F_push_W_));
+  // thesis (3.27) with the gyroscopic term Omega x J Omega (Bullet's implicit gyroscopic force),
+  // which (3.27) omits.
+  body.applyTorque(toBt(R_WB * M_B));
+  const double normal_speed_before = -state_.v_WB.z();
+  const Eigen::Vector3d p0 = state_.p_WB, v0 = state_.v_WB, w0_W = state_.q_WB * state_.omega_B;
+  const Eigen::Quaterniond q0 = state_.q_WB;
+  bullet_->world.stepSimulation(dt, 0);  // exactly one internal step of dt
+
+  readBodyState();
+  if (nearestContactDistance() > kContactEnd) {
+    // Free flight: Bullet's semi-implicit Euler moves the pose with the end-of-step velocities
+    // (first order: 0.1 deg off after 2 s at 200 deg/s). Replace the pose with the trapezoidal
+    // update, second order; the velocities stay Bullet's. In contact Bullet's pose stands (its
+    // solver corrects penetration through it).
+    const Eigen::Vector3d w1_W = state_.q_WB * state_.omega_B;
+    const Eigen::Vector3d phi = 0.5 * dt * (w0_W + w1_W);
+    const double angle = phi.norm();
+    const Eigen::Quaterniond dq =
+        angle > 0.0 ? Eigen::Quaterniond(Eigen::AngleAxisd(angle, phi / angle)) : Eigen::Quaterniond::Identity();
+    state_.q_WB = (dq * q0).normalized();
+    state_.p_WB = p0 + 0.5 * dt * (v0 + state_.v_WB);
+    state_.omega_B = state_.q_WB.conjugate() * w1_W;
+    body.setWorldTransform(toBt(state_.p_WB, state_.q_WB));
+    body.setInterpolationWorldTransform(body.getWorldTransform());
+  }
+  const Eigen::Vector3d omega = state_.omega_B;
+  state_.f_B = F_body_B / airframe_.mass +
+               state_.q_WB.conjugate() * ((F_push_W_ + contactForceW()) / airframe_.mass);
+  state_.alpha_B = airframe_.J_B.inverse() * (M_B - omega.cross(airframe_.J_B * omega));
+  detectContact(normal_speed_before);
+}
+
+Eigen::Vector3d QuadDynamics::contactForceW() const {
+  // Force of the ground on the body from the impulses the solver applied in the last step.
+  Eigen::Vector3d impulse = Eigen::Vector3d::Zero();
+  btCollisionDispatcher& dispatcher = bullet_->dispatcher;
+  for (int m = 0; m < dispatcher.getNumManifolds(); ++m) {
+    const btPersistentManifold* manifold = dispatcher.getManifoldByIndexInternal(m);
+    const double sign = manifold->getBody0() == bullet_->body.get() ? 1.0 : -1.0;
+    for (int i = 0; i < manifold->getNumContacts(); ++i) {
+      const btManifoldPoint& pt = manifold->getContactPoint(i);
+      impulse += sign * (fromBt(pt.m_normalWorldOnB) * pt.m_appliedImpulse +
+                         fromBt(pt.m_lateralFrictionDir1) * pt.m_appliedImpulseLateral1 +
+                         fromBt(pt.m_lateralFrictionDir2) * pt.m_appliedImpulseLateral2);
+    }
+  }
+  return impulse / dt();
+}
+
+double QuadDynamics::nearestContactDistance() const {
+  double min_distance = std::numeric_limits<double>::infinity();
+  btCollisionDispatcher& dispatcher = bullet_->dispatcher;
+  for (int m = 0; m < dispatcher.getNumManifolds(); ++m) {
+    const btPersistentManifold* manifold = dispatcher.getManifoldByIndexInternal(m);
+    for (int i = 0; i < manifold->getNumContacts(); ++i) {
+      min_distance = std::min(min_distance, static_cast<double>(manifold->getContactPoint(i).getDistance()));
+    }
+  }
+  return min_distance;
+}
+
+void QuadDynamics::detectContact(double normal_speed_before) {
+  const double min_distance = nearestContactDistance();
+  const double tilt = std::acos(std::clamp(state_.q_WB.toRotationMatrix()(2, 2), -1.0, 1.0));
+  ContactEvent e;
+  e.t = time();
+  e.tilt = tilt;
+  e.p_WB = state_.p_WB;
+  if (!in_contact_ && min_distance < kContactBegin) {
+    in_contact_ = true;
+    e.impact_speed = std::max(normal_speed_before, 0.0);
+    const bool crash = normal_speed_before > params_.crash_speed || tilt > params_.crash_tilt;
+    e.type = crash ? ContactEvent::Type::kCrash : ContactEvent::Type::kTouchdown;
+    crashed_ = crashed_ || crash;
+    contact_event_ = e;
+  } else if (in_contact_ && !crashed_ && tilt > params_.crash_tilt) {  // tipped over on the ground
+    crashed_ = true;
+    e.type = ContactEvent::Type::kCrash;
+    contact_event_ = e;
+  } else if (in_contact_ && min_distance > kContactEnd) {
+    in_contact_ = false;
+    e.type = ContactEvent::Type::kLiftoff;
+    contact_event_ = e;
+  }
+}
+
+}  // namespace sim
+}  // namespace monoquad

@@ -1,0 +1,148 @@
+#include "monoquad/sim/simulation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "monoquad/common/constants.h"
+
+namespace monoquad {
+namespace sim {
+
+namespace {
+std::uint64_t streamSeed(std::uint64_t seed, std::uint64_t stream) {
+  std::seed_seq seq{seed, stream};
+  std::uint32_t words[2];
+  seq.generate(words, words + 2);
+  return (static_cast<std::uint64_t>(words[0]) << 32) | words[1];
+}
+}  // namespace
+
+Simulation::Simulation(const common::Airframe& airframe, const Scenario& scenario,
+                       const SimulationParams& params, std::uint64_t seed)
+    : airframe_(airframe),
+      scenario_(scenario),
+      params_(params),
+      dynamics_(airframe, params.dynamics),
+      imu_(params.imu, streamSeed(seed, 1)),
+      hand_(makeTrajectory(scenario.motion)),
+      gate_(params.command_timeout),
+      duration_(params.duration > 0.0 ? params.duration : scenario.duration),
+      release_time_(scenario.releaseTime()),
+      held_(scenario.held && release_time_ > 0.0) {
+  if (params.imu.rate > params.dynamics.rate || params.camera_rate > params.dynamics.rate ||
+      params.button_rate > params.dynamics.rate) {
+    throw ScenarioError("IMU, camera and button rates must not exceed the physics rate");
+  }
+  KinematicState start = hand_->at(0.0);
+  if (!scenario.held) {  // free start at rest at the motion's origin
+    start = KinematicState{};
+    start.p_WB = scenario.motion.origin;
+    start.q_WB = Eigen::AngleAxisd(scenario.motion.yaw0, Eigen::Vector3d::UnitZ());
+  }
+  dynamics_.reset(start);
+  history_.push_back(currentTruth());
+}
+
+MotorCommandGate::Result Simulation::submitCommand(const RotorArray& delta, bool armed) {
+  return gate_.submit(time(), delta, armed);
+}
+
+TruthSample Simulation::currentTruth() const {
+  const BodyState& s = dynamics_.state();
+  TruthSample out;
+  out.t = time();
+  out.p_WB = s.p_WB;
+  out.v_WB = s.v_WB;
+  out.q_WB = s.q_WB;
+  out.omega_B = s.omega_B;
+  out.f_B = s.f_B;
+  return out;
+}
+
+TruthSample Simulation::handTruth(double t) const {
+  const KinematicState k = hand_->at(t);
+  TruthSample out;
+  out.t = t;
+  out.p_WB = k.p_WB;
+  out.v_WB = k.v_WB;
+  out.q_WB = k.q_WB;
+  out.omega_B = k.omega_B;
+  out.f_B = k.q_WB.conjugate() * (k.a_WB + Eigen::Vector3d(0.0, 0.0, common::kGravity));
+  return out;
+}
+
+TruthSample Simulation::interpolate(const TruthSample& a, const TruthSample& b, double t) const {
+  const double s = b.t > a.t ? std::clamp((t - a.t) / (b.t - a.t), 0.0, 1.0) : 1.0;
+  TruthSample out;
+  out.t = t;
+  out.p_WB = a.p_WB + s * (b.p_WB - a.p_WB);
+  out.v_WB = a.v_WB + s * (b.v_WB - a.v_WB);
+  out.q_WB = a.q_WB.slerp(s, b.q_WB);
+  out.omega_B = a.omega_B + s * (b.omega_B - a.omega_B);
+  out.f_B = b.f_B;  // force held constant over the step ending at b
+  return out;
+}
+
+TruthSample Simulation::truthAt(double t) const {
+  if (t <= history_.front().t) return history_.front();
+  for (std::size_t i = 1; i < history_.size(); ++i) {
+    if (t <= history_[i].t) return interpolate(history_[i - 1], history_[i], t);
+  }
+  return history_.back();
+}
+
+const StepEvents& Simulation::step() {
+  events_ = StepEvents{};
+  const double t0 = time();
+  const double dt = dynamics_.dt();
+  if (held_ && t0 >= release_time_ - 1e-12) {
+    held_ = false;
+    events_.released = true;
+  }
+  dynamics_.setCommand(gate_.at(t0));
+  dynamics_.setExternalForce(scenario_.pushForce(t0));
+  dynamics_.setWind(scenario_.windVelocity(t0));
+  const TruthSample before = history_.back();
+  if (held_) {
+    const KinematicState hand = hand_->at(t0 + dt);
+    dynamics_.step(&hand);
+  } else {
+    dynamics_.step();
+  }
+  events_.contact = dynamics_.contactEvent();
+  const TruthSample after = currentTruth();
+  history_.push_back(after);
+  while (history_.size() > 2 && history_[1].t < after.t - kHistorySpan) history_.pop_front();
+
+  // Samples in (t0, t1], by integer arithmetic on the step count so times never drift.
+  const std::uint64_t n1 = dynamics_.steps();
+  const int rate = params_.dynamics.rate;
+  if (next_imu_ * static_cast<std::uint64_t>(rate) <= n1 * static_cast<std::uint64_t>(params_.imu.rate)) {
+    const double t = static_cast<double>(next_imu_) / params_.imu.rate;
+    ++next_imu_;
+    const TruthSample truth = held_ ? handTruth(t) : interpolate(before, after, t);
+    // The IMU's rate and specific force (lever arm: omega x (omega x r) + alpha x r).
+    const Eigen::Matrix3d R_IB = airframe_.T_B_imu.linear().transpose();
+    const Eigen::Vector3d r_B = airframe_.T_B_imu.translation();
+    const Eigen::Vector3d& w = truth.omega_B;
+    const Eigen::Vector3d alpha = held_ ? Eigen::Vector3d::Zero() : dynamics_.state().alpha_B;
+    const Eigen::Vector3d f_imu_B = truth.f_B + w.cross(w.cross(r_B)) + alpha.cross(r_B);
+    events_.imu = imu_.measure(t, R_IB * w, R_IB * f_imu_B);
+    events_.imu_truth = truth;
+  }
+  if (static_cast<double>(next_camera_) * rate <= static_cast<double>(n1) * params_.camera_rate) {
+    const double t = static_cast<double>(next_camera_) / params_.camera_rate;
+    ++next_camera_;
+    if (!scenario_.cameraBlackout(t)) events_.camera_time = t;
+  }
+  if (next_button_ * static_cast<std::uint64_t>(rate) <= n1 * static_cast<std::uint64_t>(params_.button_rate)) {
+    const double t = static_cast<double>(next_button_) / params_.button_rate;
+    ++next_button_;
+    events_.button = scenario_.buttonPressed(t);
+  }
+  return events_;
+}
+
+}  // namespace sim
+}  // namespace monoquad
