@@ -3,9 +3,9 @@
 # the thesis' sigma_b = sigma_lambda = 1e-6 freeze bias and scale (no drift can be tracked).
 
 # Filter noise (thesis 4.31-4.33, Table 4.1)
-sigma_a: 0.8             # jerk density of the acceleration random walk [m/s^3/sqrt(Hz)] (thesis 0.5)
-sigma_b: 1.0e-2          # bias random walk [m/s^2/sqrt(s)] (thesis 1e-6); also absorbs slow tilt errors
-sigma_scale: 1.0e-3      # relative scale random walk [1/sqrt(s)] (thesis 1e-6 absolute)
+sigma_a: 0.6             # jerk density of the acceleration random walk [m/s^3/sqrt(Hz)] (thesis 0.5)
+sigma_b: 3.0e-3          # bias random walk [m/s^2/sqrt(s)] (thesis 1e-6); also absorbs slow tilt errors
+sigma_scale: 4.0e-4      # relative scale random walk [1/sqrt(s)] (thesis 1e-6 absolute)
 sigma_as: 0.08           # accelerometer noise per 400 Hz sample [m/s^2] (MPU6050: 400 ug/sqrt(Hz))
 sigma_vs: 0.005          # VO position noise [VO units] (thesis 0.005); match the VO's real error
 use_vo_covariance: false # true: use /vo/pose covariance instead of sigma_vs (if positive)

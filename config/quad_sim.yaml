@@ -7,8 +7,9 @@ lockstep:
   timeout: 1.0                # [s] wall: longest wait for /motor_command or /vo/status (counted)
   wait_command: true          # after each IMU sample, wait for the command answering it
   wait_vo: true               # before each frame, wait for the VO status of the previous one
+  wait_fusion: true           # after each IMU sample, wait for the /fusion/state answering it
 startup:
-  timeout: 20.0               # [s] wall: longest wait for the expected publishers to connect
+  timeout: 60.0               # [s] wall: longest wait for the expected nodes/publishers
   settle: 1.0                 # [s] wall: then let the rest of the node graph connect
 dynamics:
   rate: 1000                  # [Hz] physics steps

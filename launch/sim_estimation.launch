@@ -25,6 +25,7 @@
     <arg name="render" value="$(eval vo == 'real')"/>
     <arg name="expect_vo" value="true"/>
     <arg name="expect_command" value="false"/>
+    <arg name="expect_nodes" value="$(eval 'attitude_filter position_fuser estimation_monitor robot_state_publisher' + ('' if bag == '' else ' recorder'))"/>
   </include>
   <include if="$(eval vo == 'emulated')" file="$(find monoquad)/launch/include/vo_emulator.launch">
     <arg name="scenario_file" value="$(find monoquad)/config/sim_scenarios/estimation_$(arg trajectory).yaml"/>

@@ -26,6 +26,7 @@
     <arg name="render" value="$(eval vo == 'real')"/>
     <arg name="expect_vo" value="true"/>
     <arg name="expect_command" value="true"/>
+    <arg name="expect_nodes" value="$(eval 'controller mission flight_monitor robot_state_publisher ' + ('attitude_filter position_fuser' if estimator == 'full' else 'ground_truth_estimator') + ('' if bag == '' else ' recorder'))"/>
   </include>
 
   <include if="$(eval vo == 'emulated')" file="$(find monoquad)/launch/include/vo_emulator.launch">

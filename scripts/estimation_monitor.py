@@ -12,7 +12,7 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu
 from std_msgs.msg import String
 
-from monoquad_eval import fit_yaw_translation, quat_to_rpy, rms, wrap
+from monoquad_eval import align_by_heading, quat_to_rpy, rms, wrap
 
 
 class EstimationMonitor:
@@ -71,7 +71,8 @@ class EstimationMonitor:
             if tr is None or self.phase != FusionState.PHASE_HEALTHY:
                 return
             self.pos.append((msg.header.stamp.to_sec(), np.array([p.x, p.y, p.z]),
-                             self.rot(q) @ np.array([v.x, v.y, v.z]), tr[0], tr[1]))
+                             self.rot(q) @ np.array([v.x, v.y, v.z]), tr[0], tr[1],
+                             quat_to_rpy(q.w, q.x, q.y, q.z)[2], tr[2][2]))
 
     def on_fusion(self, msg):
         with self.lock:
@@ -88,7 +89,8 @@ class EstimationMonitor:
         if len(self.pos) > 50:
             t_start = self.pos[0][0]
             first = [x for x in self.pos if x[0] <= t_start + self.align_window]
-            R, t = fit_yaw_translation([x[1] for x in first], [x[3] for x in first])
+            R, t = align_by_heading([x[1] for x in first], [x[5] for x in first],
+                                    [x[3] for x in first], [x[6] for x in first])
             late = [x for x in self.pos if x[0] >= t_start + self.skip] or self.pos
             out["position_rms_m"] = rms([np.linalg.norm(R @ x[1] + t - x[3]) for x in late])
             out["velocity_rms_mps"] = rms([np.linalg.norm(R @ x[2] - x[4]) for x in late])

@@ -4,8 +4,9 @@ simulator's ground truth, and publishes the figures (latched /flight/report, YAM
 second and when the scenario ends; also writes them to ~report_path.
 
 The estimator's `world` frame starts where the VO initialised, so setpoints (in `world`) are
-mapped into the simulator's frame by a yaw + translation fit of /odom to /ground_truth/odom over
-the first seconds after each origin reset (the estimator's own error then shows up as error).
+mapped into the simulator's frame by the yaw and translation between /odom and
+/ground_truth/odom over the first healthy seconds after each origin reset (the estimator's own
+later error then shows up as tracking error).
 """
 import threading
 
@@ -16,7 +17,7 @@ from monoquad.msg import ControllerStatus, FusionState, PositionTarget
 from nav_msgs.msg import Odometry
 from std_msgs.msg import String
 
-from monoquad_eval import fit_yaw_translation
+from monoquad_eval import align_by_heading, quat_to_rpy
 
 HOLD_STATES = (ControllerStatus.STATE_POSITION_HOLD, ControllerStatus.STATE_TRACKING)
 
@@ -30,7 +31,7 @@ class FlightMonitor:
         self.report_path = rospy.get_param("~report_path", "")
         self.pushes = rospy.get_param("~scenario/pushes", [])  # [{t, duration, force}] from the scenario
         self.lock = threading.Lock()
-        self.truth = []  # (t, p)
+        self.truth_at = {}  # stamp [ns] -> true position, for pairing with /odom
         self.state = None
         self.state_log = []  # (t, state_name)
         self.hold_since = None
@@ -39,6 +40,7 @@ class FlightMonitor:
         self.align = None
         self.align_resets = -1
         self.origin_resets = 0
+        self.fusion_phase = None
         self.errors = []  # (t, error vector in sim frame, phase tag)
         self.est_errors = []
         self.last_true = None
@@ -76,7 +78,11 @@ class FlightMonitor:
                 self.open_loop_drift = max(self.open_loop_drift, drift)
             else:
                 self.open_loop_entry = None
-            self.truth.append(self.last_true)
+            q = msg.pose.pose.orientation
+            self.truth_at[msg.header.stamp.to_nsec()] = (self.last_true[1], quat_to_rpy(q.w, q.x, q.y, q.z)[2])
+            if len(self.truth_at) > 4000:
+                for k in sorted(self.truth_at)[:2000]:
+                    del self.truth_at[k]
             if self.setpoints and self.align is not None and self.hold_since is not None:
                 R, tr = self.align
                 p_sp = R @ self.setpoints[-1][1] + tr
@@ -84,21 +90,26 @@ class FlightMonitor:
 
     def on_odom(self, msg):
         with self.lock:
-            if self.last_true is None:
-                return
+            truth = self.truth_at.get(msg.header.stamp.to_nsec())
+            if truth is None or self.fusion_phase != FusionState.PHASE_HEALTHY:
+                return  # /odom stamps are IMU stamps, which the simulator also stamps truth with
+            p_true, yaw_true = truth
             t = msg.header.stamp.to_sec()
             p_est = self.vec(msg.pose.pose.position)
+            q = msg.pose.pose.orientation
+            yaw_est = quat_to_rpy(q.w, q.x, q.y, q.z)[2]
             if self.align_resets != self.origin_resets:
                 self.pairs = []
+                self.align = None
                 self.align_resets = self.origin_resets
                 self.align_start = t
-            if t - self.align_start <= self.align_window or self.align is None:
-                self.pairs.append((p_est, self.last_true[1]))
+            if t - self.align_start <= self.align_window or len(self.pairs) < 20:
+                self.pairs.append((p_est, yaw_est, p_true, yaw_true))
                 if len(self.pairs) >= 20:
-                    self.align = fit_yaw_translation([p[0] for p in self.pairs], [p[1] for p in self.pairs])
+                    self.align = align_by_heading(*zip(*self.pairs))
             if self.align is not None:
                 R, tr = self.align
-                self.est_errors.append((t, self.last_true[1] - (R @ p_est + tr)))
+                self.est_errors.append((t, p_true - (R @ p_est + tr)))
 
     def on_setpoint(self, msg):
         with self.lock:
@@ -118,6 +129,7 @@ class FlightMonitor:
     def on_fusion(self, msg):
         with self.lock:
             self.origin_resets = msg.origin_reset_count
+            self.fusion_phase = msg.phase
 
     def figures(self):
         out = {"complete": self.complete, "states": [f"{t}: {s}" for t, s in self.state_log]}

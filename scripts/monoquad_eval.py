@@ -4,16 +4,15 @@ import math
 import numpy as np
 
 
-def fit_yaw_translation(p_est, p_true):
-    """Least-squares yaw + translation with p_true ~= R_z(yaw) p_est + t (both frames z up)."""
-    a, b = np.asarray(p_est, dtype=float), np.asarray(p_true, dtype=float)
-    ca, cb = a.mean(axis=0), b.mean(axis=0)
-    da, db = a - ca, b - cb
-    s = np.sum(da[:, 0] * db[:, 1] - da[:, 1] * db[:, 0])
-    c = np.sum(da[:, 0] * db[:, 0] + da[:, 1] * db[:, 1])
-    yaw = math.atan2(s, c)
+def align_by_heading(p_est, yaw_est, p_true, yaw_true):
+    """Yaw + translation with p_true ~= R_z(yaw) p_est + t, the yaw taken from the heading
+    difference of the two orientation streams (well determined even when the vehicle hovers),
+    the translation from the mean position offset."""
+    d = np.asarray(yaw_true, dtype=float) - np.asarray(yaw_est, dtype=float)
+    yaw = math.atan2(np.mean(np.sin(d)), np.mean(np.cos(d)))
     R = np.array([[math.cos(yaw), -math.sin(yaw), 0.0], [math.sin(yaw), math.cos(yaw), 0.0], [0.0, 0.0, 1.0]])
-    return R, cb - R @ ca
+    t = np.mean(np.asarray(p_true, dtype=float) - np.asarray(p_est, dtype=float) @ R.T, axis=0)
+    return R, t
 
 
 def quat_to_rpy(w, x, y, z):

@@ -1,6 +1,9 @@
 #!/usr/bin/python3
 """Counts the test cases in the xunit files catkin writes and prints one closing line:
-'N passed, N failed, N skipped'. Exits 1 when any test failed or no test ran."""
+'N passed, N failed, N skipped'. Exits 1 when any test failed or no test ran.
+
+gtest files count one case per TEST; rostest files one case per <test> node (the rosunit-*.xml
+files repeat what the rostest file already says, so they are not counted again)."""
 import glob
 import os
 import sys
@@ -10,7 +13,8 @@ import xml.etree.ElementTree as ET
 def main(results_dir):
     passed = failed = skipped = 0
     failures = []
-    files = sorted(glob.glob(os.path.join(results_dir, "**", "*.xml"), recursive=True))
+    files = sorted(f for f in glob.glob(os.path.join(results_dir, "**", "*.xml"), recursive=True)
+                   if not os.path.basename(f).startswith("rosunit-"))
     for path in files:
         try:
             root = ET.parse(path).getroot()
@@ -25,7 +29,7 @@ def main(results_dir):
                 failures.append(f"{os.path.basename(path)}: no test cases, errors reported")
             continue
         for case in cases:
-            name = f"{case.get('classname', '')}.{case.get('name', '')}"
+            name = f"{os.path.basename(path)}: {case.get('classname', '')}.{case.get('name', '')}"
             if case.find("skipped") is not None or case.get("status") == "notrun":
                 skipped += 1
             elif case.find("failure") is not None or case.find("error") is not None:

@@ -9,6 +9,7 @@ motion:
   size: 1.0                   # [m] edge
   height: 0.0                 # [m] unused
   period: 16.0               # [s] one tour of the 8 corners
+  rest: 2.0                  # [s] still after power-on (gyro bias at rest)
   ramp: 2.0                  # [s] smooth start from rest
   tilt_amplitude_deg: 15.0   # roll/pitch wiggle (tilt stays <= 30 deg)
   yaw_amplitude_deg: 30.0

@@ -9,6 +9,7 @@ motion:
   size: 2.0                   # [m] random walk in a 2 m wide box
   height: 1.0                 # [m] vertical extent
   period: 10.0                 # [s] time scale of the walk
+  rest: 2.0                  # [s] still after power-on (gyro bias at rest)
   ramp: 2.0                  # [s] smooth start from rest
   tilt_amplitude_deg: 15.0   # roll/pitch wiggle (tilt stays <= 30 deg)
   yaw_amplitude_deg: 30.0

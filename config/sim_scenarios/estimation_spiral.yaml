@@ -9,6 +9,7 @@ motion:
   size: 1.0                   # [m] largest radius
   height: 0.3                 # [m] vertical wiggle
   period: 10.0                 # [s] one turn
+  rest: 2.0                  # [s] still after power-on (gyro bias at rest)
   ramp: 2.0                  # [s] smooth start from rest
   tilt_amplitude_deg: 15.0   # roll/pitch wiggle (tilt stays <= 30 deg)
   yaw_amplitude_deg: 30.0

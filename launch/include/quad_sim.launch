@@ -8,6 +8,7 @@
   <arg name="render" default="true" doc="false: camera_info only (VO emulator runs)"/>
   <arg name="expect_command" default="false" doc="wait at start for a /motor_command publisher"/>
   <arg name="expect_vo" default="false" doc="wait at start for a /vo/status publisher"/>
+  <arg name="expect_nodes" default="" doc="space-separated node names to wait for before time starts"/>
   <node pkg="monoquad" type="quad_sim" name="quad_sim" output="screen" required="true">
     <rosparam command="load" file="$(find monoquad)/config/quad_sim.yaml"/>
     <rosparam command="load" file="$(find monoquad)/config/camera.yaml" ns="camera"/>
@@ -19,5 +20,6 @@
     <param name="render" value="$(arg render)"/>
     <param name="startup/expect_command" value="$(arg expect_command)"/>
     <param name="startup/expect_vo" value="$(arg expect_vo)"/>
+    <param name="startup/expect_nodes" value="$(arg expect_nodes)"/>
   </node>
 </launch>

@@ -2,11 +2,15 @@
 // /imu/data_raw, /ground_truth/odom + TF world -> base_link_gt, /button, /sim/contact,
 // /sim/status, /camera/image_raw + /camera/camera_info; listens to /motor_command and, in
 // lockstep, /vo/status (docs/architecture.md "Time and lockstep", docs/sim.md).
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <sstream>
+#include <vector>
 
 #include <ros/callback_queue.h>
+
 #include <ros/ros.h>
 #include <geometry_msgs/TransformStamped.h>
 #include <nav_msgs/Odometry.h>
@@ -17,6 +21,7 @@
 #include <std_msgs/Bool.h>
 #include <tf2_ros/transform_broadcaster.h>
 
+#include "monoquad/FusionState.h"
 #include "monoquad/MotorCommand.h"
 #include "monoquad/SimContact.h"
 #include "monoquad/SimStatus.h"
@@ -72,6 +77,7 @@ class QuadSimNode {
 
  private:
   void onMotorCommand(const MotorCommand::ConstPtr& msg);
+  void onFusionState(const FusionState::ConstPtr& msg) { last_fusion_stamp_ = msg->header.stamp.toSec(); }
   void onVoStatus(const VoStatus::ConstPtr& msg) {
     if (std::isfinite(msg->header.stamp.toSec())) last_vo_stamp_ = std::max(last_vo_stamp_, msg->header.stamp.toSec());
   }
@@ -86,15 +92,15 @@ class QuadSimNode {
   ros::NodeHandle nh_;
   std::unique_ptr<sim::Simulation> sim_;
   ros::Publisher clock_pub_, imu_pub_, odom_pub_, button_pub_, contact_pub_, status_pub_, image_pub_, info_pub_;
-  ros::Subscriber cmd_sub_, vo_sub_;
+  ros::Subscriber cmd_sub_, vo_sub_, fusion_sub_;
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_;
   std::unique_ptr<sim::CameraRenderer> renderer_;
   sensor_msgs::CameraInfo camera_info_;
   sensor_msgs::Imu imu_msg_;
   common::RejectCounter rejects_;
-  bool realtime_ = false, wait_command_ = true, wait_vo_ = true;
+  bool realtime_ = false, wait_command_ = true, wait_vo_ = true, wait_fusion_ = true;
   double lockstep_timeout_ = 1.0;
-  double last_cmd_stamp_ = -INFINITY, last_vo_stamp_ = -INFINITY;
+  double last_cmd_stamp_ = -INFINITY, last_vo_stamp_ = -INFINITY, last_fusion_stamp_ = -INFINITY;
   double last_frame_stamp_ = -INFINITY;
   std::uint64_t disarmed_ = 0, lockstep_timeouts_ = 0;
   ros::WallTime wall_start_;
@@ -237,9 +243,12 @@ int QuadSimNode::run() {
   lockstep_timeout_ = reader.getDouble("lockstep/timeout", 1.0, Range::positive());
   wait_command_ = reader.getBool("lockstep/wait_command", true);
   wait_vo_ = reader.getBool("lockstep/wait_vo", true);
+  wait_fusion_ = reader.getBool("lockstep/wait_fusion", true);
   const bool expect_command = reader.getBool("startup/expect_command", false);
   const bool expect_vo = reader.getBool("startup/expect_vo", false);
-  const double startup_timeout = reader.getDouble("startup/timeout", 20.0, Range::nonNegative());
+  // Space-separated node names (resolved in this node's namespace) that must be registered.
+  const std::string expect_nodes = reader.getString("startup/expect_nodes", "");
+  const double startup_timeout = reader.getDouble("startup/timeout", 60.0, Range::nonNegative());
   const double startup_settle = reader.getDouble("startup/settle", 1.0, Range::closed(0.0, 60.0));
   std::string world_path = reader.getString("world", "");
   sim::SimulationParams params;
@@ -286,17 +295,33 @@ int QuadSimNode::run() {
   tf_ = std::make_unique<tf2_ros::TransformBroadcaster>();
   cmd_sub_ = nh_.subscribe("/motor_command", 10, &QuadSimNode::onMotorCommand, this, ros::TransportHints().tcpNoDelay());
   vo_sub_ = nh_.subscribe("/vo/status", 10, &QuadSimNode::onVoStatus, this, ros::TransportHints().tcpNoDelay());
+  fusion_sub_ = nh_.subscribe("/fusion/state", 10, &QuadSimNode::onFusionState, this,
+                              ros::TransportHints().tcpNoDelay());
 
   ROS_INFO_STREAM("quad_sim: scenario " << scenario_file << ", " << sim_->duration() << " s, seed " << seed
                   << (realtime_ ? ", real time" : ", lockstep"));
   // Time must not start before the nodes this run depends on are connected: otherwise a fast
   // lockstep run would be over (or past the release) before the controller even listens.
   const ros::WallTime startup_deadline = ros::WallTime::now() + ros::WallDuration(startup_timeout);
+  std::vector<std::string> missing_nodes;
   auto connected = [&] {
-    return (!expect_command || cmd_sub_.getNumPublishers() > 0) && (!expect_vo || vo_sub_.getNumPublishers() > 0);
+    missing_nodes.clear();
+    std::vector<std::string> nodes;
+    ros::master::getNodes(nodes);
+    std::istringstream names(expect_nodes);
+    for (std::string name; names >> name;) {
+      if (std::find(nodes.begin(), nodes.end(), ros::names::resolve(name)) == nodes.end()) missing_nodes.push_back(name);
+    }
+    return missing_nodes.empty() && (!expect_command || cmd_sub_.getNumPublishers() > 0) &&
+           (!expect_vo || vo_sub_.getNumPublishers() > 0);
   };
-  while (ros::ok() && !connected() && ros::WallTime::now() < startup_deadline) ros::WallDuration(0.05).sleep();
-  if (!connected()) ROS_WARN("quad_sim: expected /motor_command or /vo/status publishers did not connect; starting anyway");
+  while (ros::ok() && !connected() && ros::WallTime::now() < startup_deadline) ros::WallDuration(0.1).sleep();
+  if (!connected()) {
+    std::string list;
+    for (const auto& n : missing_nodes) list += " " + n;
+    ROS_WARN_STREAM("quad_sim: after " << startup_timeout << " s the expected nodes/publishers are not all up"
+                    << (list.empty() ? "" : " (missing:" + list + ")") << "; starting anyway");
+  }
   ros::WallDuration(startup_settle).sleep();  // the rest of the chain connects meanwhile
   wall_start_ = ros::WallTime::now();
   double pending_frame = -1.0;  // stamp of the frame waiting for the end of its exposure (< 0: none)
@@ -340,11 +365,9 @@ int QuadSimNode::run() {
         if (due > ros::WallTime::now()) (due - ros::WallTime::now()).sleep();
       }
       const double t_k = e.imu->t;
-      if (wait_command_) {
-        waitFor(cmd_sub_, [&] { return last_cmd_stamp_ >= t_k - 1e-9; });
-      } else {
-        ros::getGlobalCallbackQueue()->callAvailable();
-      }
+      if (wait_command_) waitFor(cmd_sub_, [&] { return last_cmd_stamp_ >= t_k - 1e-9; });
+      if (wait_fusion_) waitFor(fusion_sub_, [&] { return last_fusion_stamp_ >= t_k - 1e-9; });
+      if (!wait_command_ && !wait_fusion_) ros::getGlobalCallbackQueue()->callAvailable();
     }
   }
   publishStatus(sim_->time());

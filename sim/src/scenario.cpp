@@ -81,6 +81,7 @@ Scenario Scenario::fromYaml(const std::string& text, std::uint64_t seed, const s
     if (release >= 0.0) s.release_time = release;
     s.release_on_button = reader.getBool("release/on_button", false);
     s.release_delay = reader.getDouble("release/delay", s.release_delay, Range::nonNegative());
+    s.release_min_thrust = reader.getDouble("release/min_thrust", s.release_min_thrust, Range::closed(0.0, 2.0));
     makeTrajectory(s.motion);  // validates the motion now, not mid-run
 
     const YAML::Node root = YAML::Load(text);

@@ -92,11 +92,18 @@ TruthSample Simulation::truthAt(double t) const {
   return history_.back();
 }
 
+bool Simulation::handCanLetGo() const {
+  const RotorArray thrust = dynamics_.thrusts();
+  double total = 0.0;
+  for (double f : thrust) total += f;
+  return total >= scenario_.release_min_thrust * airframe_.weight(common::kGravity);
+}
+
 const StepEvents& Simulation::step() {
   events_ = StepEvents{};
   const double t0 = time();
   const double dt = dynamics_.dt();
-  if (held_ && t0 >= release_time_ - 1e-12) {
+  if (held_ && t0 >= release_time_ - 1e-12 && handCanLetGo()) {
     held_ = false;
     events_.released = true;
   }

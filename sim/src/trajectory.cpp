@@ -1,5 +1,6 @@
 #include "monoquad/sim/trajectory.h"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -80,7 +81,7 @@ class ScriptedTrajectory : public Trajectory {
     for (int i = 0; i < 2; ++i) tilt_[i] = randomWiggle(rng, tilt, f_att, {0.6, 0.4});
     yaw_ = randomWiggle(rng, yaw, f_att, {0.6, 0.4});
     if (hold) {
-      for (auto& w : pos_) w = randomWiggle(rng, spec.hold_wiggle, 0.3, {0.6, 0.4});
+      for (auto& w : pos_) w = randomWiggle(rng, spec.hold_wiggle, spec.hold_frequency, {0.6, 0.4});
     } else if (spec.type == "handheld") {
       // Smooth random walk in a box: |offset| <= size / 2 horizontally, height / 2 vertically.
       pos_[0] = randomWiggle(rng, 0.5 * spec.size, 1.0 / spec.period, {0.5, 0.3, 0.2});
@@ -90,7 +91,7 @@ class ScriptedTrajectory : public Trajectory {
   }
 
   KinematicState at(double t) const override {
-    const Jet tau = warpedTime(t, spec_.ramp);
+    const Jet tau = warpedTime(std::max(0.0, t - spec_.rest), spec_.ramp);
     const Jet3 p = position(tau);
     const Jet roll = tilt_[0](tau), pitch = tilt_[1](tau), yaw = spec_.yaw0 + yaw_(tau);
     KinematicState s;
@@ -169,12 +170,14 @@ TrajectorySpec TrajectorySpec::fromParams(common::ParamReader& reader, std::uint
   s.size = reader.getDouble("size", s.size, Range::closed(0.0, 20.0));
   s.height = reader.getDouble("height", s.height, Range::closed(0.0, 10.0));
   s.period = reader.getDouble("period", s.period, Range::closed(1.0, 1000.0));
+  s.rest = reader.getDouble("rest", s.rest, Range::closed(0.0, 1000.0));
   s.ramp = reader.getDouble("ramp", s.ramp, Range::closed(0.0, 100.0));
   s.tilt_amplitude = reader.getDouble("tilt_amplitude_deg", s.tilt_amplitude * kRadToDeg,
                                       Range::closed(0.0, kMaxRollPitchAmplitude * kRadToDeg)) * kDegToRad;
   s.yaw_amplitude = reader.getDouble("yaw_amplitude_deg", s.yaw_amplitude * kRadToDeg,
                                      Range::closed(0.0, 180.0)) * kDegToRad;
   s.hold_wiggle = reader.getDouble("hold_wiggle", s.hold_wiggle, Range::closed(0.0, 0.5));
+  s.hold_frequency = reader.getDouble("hold_frequency", s.hold_frequency, Range::closed(0.01, 3.0));
   s.hold_tilt = reader.getDouble("hold_tilt_deg", s.hold_tilt * kRadToDeg,
                                  Range::closed(0.0, kMaxRollPitchAmplitude * kRadToDeg)) * kDegToRad;
   return s;

@@ -132,6 +132,26 @@ TEST(Simulation, EventRatesAndHandOver) {
   EXPECT_LT(v_release.norm(), 0.5);
 }
 
+TEST(Simulation, HandKeepsHoldingWhileTheRotorsAreIdle) {
+  // A launch the controller refused (motors off) must not drop the vehicle; once the rotors
+  // carry half the weight the hand lets go.
+  const Scenario s = Scenario::fromYaml(kFull, 1);
+  Simulation sim(testing::airframe(), s, simParams(), 1);
+  while (sim.time() < 4.5) {
+    sim.submitCommand({0.0, 0.0, 0.0, 0.0}, false);
+    EXPECT_FALSE(sim.step().released);
+  }
+  EXPECT_TRUE(sim.held());
+  const double hover = hoverDelta(sim.dynamics().airframe());
+  bool released = false;
+  while (sim.time() < 5.0 && !released) {
+    sim.submitCommand({hover, hover, hover, hover}, true);
+    released = sim.step().released;
+  }
+  EXPECT_TRUE(released);
+  EXPECT_GT(sim.time(), 4.5);
+}
+
 TEST(Simulation, CameraBlackoutSkipsFrames) {
   const Scenario s = Scenario::fromYaml(kFull, 1);  // blackout 14 to 15 s
   SimulationParams params = simParams();

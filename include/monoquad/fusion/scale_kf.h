@@ -34,13 +34,16 @@ using MeasJacobian = Eigen::Matrix<double, 3, kStateDim>;
 
 // Noise model. The random walks are continuous-time densities.
 struct KfNoise {
-  double sigma_a = 0.8;      // jerk density n_a [m/s^3/sqrt(Hz)], thesis sigma_a (4.31)
-  double sigma_b = 1e-2;     // bias random walk n_b [m/s^2/sqrt(s)], thesis sigma_b (4.32)
-  double sigma_s = 1e-3;     // relative scale random walk [1/sqrt(s)]: sigma_mu = sigma_s mu, (4.33)
+  double sigma_a = 0.6;      // jerk density n_a [m/s^3/sqrt(Hz)], thesis sigma_a (4.31)
+  double sigma_b = 3e-3;     // bias random walk n_b [m/s^2/sqrt(s)], thesis sigma_b (4.32)
+  double sigma_s = 4e-4;     // relative scale random walk [1/sqrt(s)]: sigma_mu = sigma_s mu, (4.33)
   double sigma_as = 0.08;    // accelerometer white noise per sample [m/s^2], thesis sigma_as
   double sigma_vs = 0.005;   // vision position noise [VO units], thesis sigma_vs
   double vision_mu_sigmas = 2.0;  // k of the bound mu + k sigma_mu for the vision noise
   double vision_mu_floor = 0.2;   // [m/VO unit] lower bound of that mu (1 / largest scale)
+  // Once std(mu)/mu is below this, the constraint is linearised at the predicted measurement
+  // p / mu instead of the measured pbar (see updateVision).
+  double vision_linearise_rel_std = 0.05;
 };
 
 // Outcome of one measurement update.

@@ -42,6 +42,9 @@ struct Scenario {
   double release_time = std::numeric_limits<double>::infinity();  // scripted release [s]
   bool release_on_button = false;  // let go release_delay after the first button press
   double release_delay = 0.5;      // [s]
+  // The hand lets go only once the rotors carry this fraction of the weight, as a person does
+  // when the motors spin up (a launch the controller refused never drops the vehicle).
+  double release_min_thrust = 0.5;
   std::vector<Interval> buttons;            // pressed during each interval (press or hold)
   std::vector<VectorEvent> pushes;          // force [N] on the CoM
   std::vector<VectorEvent> wind;            // air velocity [m/s]

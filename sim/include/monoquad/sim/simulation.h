@@ -75,6 +75,7 @@ class Simulation {
 
  private:
   TruthSample handTruth(double t) const;
+  bool handCanLetGo() const;  // the rotors carry scenario.release_min_thrust of the weight
   TruthSample interpolate(const TruthSample& a, const TruthSample& b, double t) const;
   TruthSample currentTruth() const;
 

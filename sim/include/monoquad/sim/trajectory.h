@@ -48,16 +48,18 @@ struct TrajectorySpec {
   double size = 1.0;         // [m]: figure8 / spiral / helix radius, cube edge, handheld box half-width x 2
   double height = 0.5;       // [m]: helix climb, figure8 / spiral vertical wiggle
   double period = 10.0;      // [s]: one loop (figure8, spiral, helix, cube), handheld time scale
+  double rest = 0.0;         // [s] still at the start (power-on at rest, thesis 5.4)
   double ramp = 2.0;         // [s]: the motion speeds up smoothly from rest over this time
   double tilt_amplitude = 15.0 * 3.14159265358979323846 / 180.0;  // [rad] roll/pitch wiggle
   double yaw_amplitude = 30.0 * 3.14159265358979323846 / 180.0;   // [rad]
   double hold_wiggle = 0.03;  // [m] hand_hold position wiggle
+  double hold_frequency = 0.3;  // [Hz] base frequency of the hand_hold position wiggle
   double hold_tilt = 3.0 * 3.14159265358979323846 / 180.0;  // [rad] hand_hold attitude wiggle
   std::uint64_t seed = 0;     // handheld phases/frequencies and the hand wiggle phases
 
   static const std::vector<std::string>& types();
-  // Reads type, origin, yaw0_deg, size, height, period, ramp, tilt_amplitude_deg,
-  // yaw_amplitude_deg, hold_wiggle, hold_tilt_deg.
+  // Reads type, origin, yaw0_deg, size, height, period, rest, ramp, tilt_amplitude_deg,
+  // yaw_amplitude_deg, hold_wiggle, hold_frequency, hold_tilt_deg.
   static TrajectorySpec fromParams(common::ParamReader& reader, std::uint64_t seed);
 };
 
