@@ -11,7 +11,10 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 # Modules to build (default: all that exist). A developer may build a subset:
 #   -DMONOQUAD_MODULES="common;attitude"
 set(MONOQUAD_ALL_MODULES common sim attitude fusion control vo planning)
-set(MONOQUAD_MODULES "${MONOQUAD_ALL_MODULES}" CACHE STRING "monoquad modules to build")
+set(MONOQUAD_MODULES "all" CACHE STRING "monoquad modules to build (all, or a list)")
+if(MONOQUAD_MODULES STREQUAL "all")
+  set(MONOQUAD_MODULES ${MONOQUAD_ALL_MODULES})
+endif()
 
 find_package(catkin REQUIRED COMPONENTS
   roscpp rostest rosbag std_msgs std_srvs sensor_msgs nav_msgs geometry_msgs visualization_msgs

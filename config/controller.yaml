@@ -28,7 +28,7 @@ limits:
   max_speed: 2.0                # [m/s] setpoint velocity bound
   max_accel: 4.0                # [m/s^2] setpoint acceleration bound
 setpoint:
-  timeout: 0.5                  # [s] without /setpoint: POSITION_HOLD at the last one
+  timeout: 1.0                  # [s] without /setpoint: POSITION_HOLD at the last one
 estimate:
   odom_timeout: 0.1             # [s] older /odom counts as lost
   delay_compensation: true      # predict /odom to the IMU time with the IMU (thesis 5.2.4)

@@ -39,7 +39,7 @@ max_state_variance: 10000.0       # any variance above -> diverged -> lost
 
 # Delay buffer (thesis 5.2.4): latency comes from the stamps
 history: 0.5                     # [s] of filter states and IMU samples kept
-inertial_bridge: 5.0              # [s] IMU-only propagation after a loss, seeds the re-initialisation
+inertial_bridge: 1.0              # [s] IMU-only propagation after a loss, seeds the re-initialisation
 max_imu_gap: 0.1                 # [s] IMU gap -> lost
 latency_filter_gain: 0.1
 

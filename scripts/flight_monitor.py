@@ -8,12 +8,13 @@ mapped into the simulator's frame by the yaw and translation between /odom and
 /ground_truth/odom over the first healthy seconds after each origin reset (the estimator's own
 later error then shows up as tracking error).
 """
+import bisect
 import threading
 
 import numpy as np
 import rospy
 import yaml
-from monoquad.msg import ControllerStatus, FusionState, PositionTarget
+from monoquad.msg import ControllerStatus, FusionState, PositionTarget, SimContact
 from nav_msgs.msg import Odometry
 from std_msgs.msg import String
 
@@ -35,7 +36,8 @@ class FlightMonitor:
         self.state = None
         self.state_log = []  # (t, state_name)
         self.hold_since = None
-        self.setpoints = []  # (t, p*)
+        self.setpoints = []  # the last (t, p*, v*, a*), sorted by t
+        self.setpoint_stamps = []
         self.pairs = []  # (t, p_est, p_true) for the alignment
         self.align = None
         self.align_resets = -1
@@ -49,12 +51,15 @@ class FlightMonitor:
         self.open_loop_drift = 0.0
         self.open_loop_periods = 0
         self.resumed_after_loss = False
+        self.crashes = 0
+        self.touchdowns = []  # impact speeds [m/s]
         self.pub = rospy.Publisher("/flight/report", String, queue_size=1, latch=True)
         rospy.Subscriber("/ground_truth/odom", Odometry, self.on_truth, queue_size=100)
         rospy.Subscriber("/odom", Odometry, self.on_odom, queue_size=100)
         rospy.Subscriber("/setpoint", PositionTarget, self.on_setpoint, queue_size=100)
         rospy.Subscriber("/controller/status", ControllerStatus, self.on_status, queue_size=100)
         rospy.Subscriber("/fusion/state", FusionState, self.on_fusion, queue_size=100)
+        rospy.Subscriber("/sim/contact", SimContact, self.on_contact, queue_size=10)
         rospy.Timer(rospy.Duration(1.0), self.publish)
 
     @staticmethod
@@ -85,7 +90,14 @@ class FlightMonitor:
                     del self.truth_at[k]
             if self.setpoints and self.align is not None and self.hold_since is not None:
                 R, tr = self.align
-                p_sp = R @ self.setpoints[-1][1] + tr
+                # rospy runs each subscription in its own thread, so truth may be processed late:
+                # compare it with the setpoint of its own time, not the newest one.
+                k = bisect.bisect_right(self.setpoint_stamps, t) - 1
+                if k < 0:
+                    return
+                t_sp, p, v, a = self.setpoints[k]
+                dt = min(max(t - t_sp, 0.0), 0.1)  # the setpoint's own trajectory at the truth's time
+                p_sp = R @ (p + v * dt + 0.5 * a * dt * dt) + tr
                 self.errors.append((t, self.last_true[1] - p_sp, self.state))
 
     def on_odom(self, msg):
@@ -113,7 +125,12 @@ class FlightMonitor:
 
     def on_setpoint(self, msg):
         with self.lock:
-            self.setpoints.append((msg.header.stamp.to_sec(), self.vec(msg.position)))
+            t = msg.header.stamp.to_sec()
+            if self.setpoint_stamps and t < self.setpoint_stamps[-1]:
+                return  # out of order: keep the history sorted
+            self.setpoints.append((t, self.vec(msg.position), self.vec(msg.velocity), self.vec(msg.acceleration)))
+            self.setpoint_stamps.append(t)
+            del self.setpoints[:-500], self.setpoint_stamps[:-500]
 
     def on_status(self, msg):
         with self.lock:
@@ -125,6 +142,13 @@ class FlightMonitor:
             if msg.state in HOLD_STATES and self.open_loop_periods > 0:
                 self.resumed_after_loss = True
             self.state = msg.state
+
+    def on_contact(self, msg):
+        with self.lock:
+            if msg.event == SimContact.CRASH:
+                self.crashes += 1
+            elif msg.event == SimContact.TOUCHDOWN:
+                self.touchdowns.append(float(msg.impact_speed))
 
     def on_fusion(self, msg):
         with self.lock:
@@ -156,6 +180,9 @@ class FlightMonitor:
         out["open_loop_periods"] = self.open_loop_periods
         out["open_loop_drift_max_m"] = self.open_loop_drift
         out["resumed_hold_after_loss"] = self.resumed_after_loss
+        out["crashes"] = self.crashes
+        out["touchdown_speeds_mps"] = self.touchdowns
+        out["final_state"] = self.state_log[-1][1] if self.state_log else None
         return out
 
     def push_recovery(self, push, until):

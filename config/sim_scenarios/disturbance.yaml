@@ -18,8 +18,8 @@ release:
 buttons:                 # pressed during [time, time + duration): short = press, long = hold
   - {time: 12.0, duration: 0.2}
 pushes:                  # force [N] on the CoM, world axes
-  - {start: 22.0, duration: 1.5, force: [-1.2, 0.0, -0.6]}
-  - {start: 32.0, duration: 1.5, force: [-1.2, 0.0, -0.6]}
-  - {start: 42.0, duration: 1.5, force: [-1.2, 0.0, -0.6]}
+  - {start: 22.0, duration: 1.5, force: [-2.6, 0.0, -1.2]}
+  - {start: 32.0, duration: 1.5, force: [-2.6, 0.0, -1.2]}
+  - {start: 42.0, duration: 1.5, force: [-2.6, 0.0, -1.2]}
 wind:                    # air velocity [m/s], world axes
   - {start: 49.0, duration: 5.0, velocity: [0.0, 1.0, 0.0]}

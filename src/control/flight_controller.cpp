@@ -130,6 +130,17 @@ bool FlightController::setFusion(const FusionInput& fusion) {
   return true;
 }
 
+PositionSetpoint FlightController::setpointAt(double t) const {
+  // A setpoint is a sample of the mission's trajectory: carried forward to now with its own
+  // v* and a*, so a late or sparse /setpoint stream (a loaded CPU) does not make the reference
+  // stall and jump (it did by up to 10 cm at 0.5 m/s in sim_flight).
+  PositionSetpoint s = setpoint_.setpoint;
+  const double dt = std::clamp(t - setpoint_.t, 0.0, params_.setpoint_timeout);
+  s.p_W += s.v_W * dt + 0.5 * s.a_W * dt * dt;
+  s.v_W += s.a_W * dt;
+  return s;
+}
+
 bool FlightController::setSetpoint(const SetpointInput& in) {
   new_reject_kind_.clear();
   const PositionSetpoint& s = in.setpoint;
@@ -335,7 +346,7 @@ MotorOutput FlightController::step(const ImuSample& imu) {
   Eigen::Vector3d a_des;
   double heading = hold_.heading;
   if (positionLoopEngaged(state)) {
-    if (state == FlightState::kTracking) hold_ = setpoint_.setpoint;
+    if (state == FlightState::kTracking) hold_ = setpointAt(t);
     heading = hold_.heading;
     const bool hold_integral = state == FlightState::kLaunch || limited_prev_;
     a_des = position_.update(dt, p_pred_W_, v_pred_W_, a_filt_W_, hold_, hold_integral);

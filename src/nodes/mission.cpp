@@ -37,7 +37,7 @@ class MissionNode {
     setpoint_pub_ = nh_.advertise<PositionTarget>("setpoint", 10);
     status_pub_ = nh_.advertise<std_msgs::String>("mission/status", 1, true);
     status_sub_ = nh_.subscribe("controller/status", 10, &MissionNode::onStatus, this);
-    odom_sub_ = nh_.subscribe("odom", 20, &MissionNode::onOdom, this, ros::TransportHints().tcpNoDelay());
+    odom_sub_ = nh_.subscribe("odom", 200, &MissionNode::onOdom, this, ros::TransportHints().tcpNoDelay());
     setPhase(Phase::kWaiting);
   }
 

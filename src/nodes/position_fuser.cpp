@@ -55,6 +55,7 @@ class PositionFuserNode {
   void onImu(const sensor_msgs::Imu::ConstPtr& msg) {
     std::lock_guard<std::mutex> lock(mutex_);
     last_imu_arrival_ = ros::Time::now();
+    last_arrival_stamp_ = msg->header.stamp;
     imu_silent_reported_ = false;
     fusion::ImuSample imu;
     imu.t = msg->header.stamp.toSec();
@@ -123,7 +124,9 @@ class PositionFuserNode {
         imu_silent_reported_ = true;
         fuser_.reportImuTimeout(silence);
         ROS_WARN("position_fuser: no /imu/data for %.2f s", silence);
-        publishState(ros::Time::now());
+        // Stamped with the last IMU sample, not now: /fusion/state is the lockstep
+        // simulator's acknowledgement, and a later stamp would let it run ahead unprocessed.
+        publishState(last_arrival_stamp_);
       }
       call_reset = fuser_.takeVoResetRequest();
       flushLog();
@@ -227,6 +230,7 @@ class PositionFuserNode {
   common::RejectCounter node_rejects_;
   bool use_vo_covariance_ = false;
   double imu_timeout_ = 0.2;
+  ros::Time last_arrival_stamp_;  // stamp of the newest /imu/data received
   bool publish_tf_ = true;
   std::string world_frame_, base_frame_;
   double orientation_std_ = 0.01, angular_velocity_std_ = 0.005;

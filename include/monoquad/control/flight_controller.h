@@ -148,6 +148,7 @@ class FlightController {
   void onTransition(double t, const Eigen::Matrix3d& R_ES);
   void followOriginReset(double t);
   MotorOutput idle(double t);
+  PositionSetpoint setpointAt(double t) const;  // the latest setpoint carried forward to t
 
   ControllerParams params_;
   common::Airframe airframe_;
