@@ -1,12 +1,16 @@
 #!/usr/bin/python3
 """Flight monitor: measures how well the vehicle flew a sim_flight scenario, against the
 simulator's ground truth, and publishes the figures (latched /flight/report, YAML text) once a
-second and when the scenario ends; also writes them to ~report_path.
+second and just before the scenario ends; also writes them to ~report_path.
 
 The estimator's `world` frame starts where the VO initialised, so setpoints (in `world`) are
 mapped into the simulator's frame by the yaw and translation between /odom and
 /ground_truth/odom over the first healthy seconds after each origin reset (the estimator's own
 later error then shows up as tracking error).
+
+rospy runs every subscription in its own thread, so the streams arrive in no particular order
+relative to each other: the callbacks only store samples, and the figures are computed from the
+stored streams by stamp.
 """
 import bisect
 import threading
@@ -21,127 +25,76 @@ from std_msgs.msg import String
 from monoquad_eval import align_by_heading, quat_to_rpy
 
 HOLD_STATES = (ControllerStatus.STATE_POSITION_HOLD, ControllerStatus.STATE_TRACKING)
+OPEN_LOOP = ControllerStatus.STATE_OPEN_LOOP_HOVER
+
+
+def vec(p):
+    return np.array([p.x, p.y, p.z])
 
 
 class FlightMonitor:
     def __init__(self):
         self.duration = rospy.get_param("~duration", 0.0) or rospy.get_param("~scenario/duration", 0.0)
         self.complete_margin = rospy.get_param("~complete_margin", 2.0)  # [s] sim time before the end
-        self.align_window = rospy.get_param("~align_window", 3.0)
-        self.settle_time = rospy.get_param("~settle_time", 5.0)
+        self.align_window = rospy.get_param("~align_window", 3.0)  # [s] healthy /odom used per origin
+        self.settle_time = rospy.get_param("~settle_time", 5.0)  # [s] after the first hold, not scored
+        self.decimation = rospy.get_param("~decimation", 4)  # score every n-th truth sample (100 Hz)
         self.report_path = rospy.get_param("~report_path", "")
-        self.pushes = rospy.get_param("~scenario/pushes", [])  # [{t, duration, force}] from the scenario
+        self.pushes = rospy.get_param("~scenario/pushes", [])  # [{start, duration, force}]
         self.lock = threading.Lock()
-        self.truth_at = {}  # stamp [ns] -> true position, for pairing with /odom
-        self.state = None
-        self.state_log = []  # (t, state_name)
-        self.hold_since = None
-        self.setpoints = []  # the last (t, p*, v*, a*), sorted by t
-        self.setpoint_stamps = []
-        self.pairs = []  # (t, p_est, p_true) for the alignment
-        self.align = None
-        self.align_resets = -1
+        self.truth = {}  # stamp [ns] -> (p, yaw)
+        self.setpoints = {}  # stamp [s] -> (p*, v*, a*)
+        self.states = []  # (t, state, name) transitions
+        self.pairs = {}  # origin reset count -> [(t, p_est, yaw_est, p_true, yaw_true)]
+        self.healthy_odom = []  # (t, origin reset count, p_est)
         self.origin_resets = 0
         self.fusion_phase = None
-        self.errors = []  # (t, error vector in sim frame, phase tag)
-        self.est_errors = []
-        self.last_true = None
-        self.complete = False
-        self.open_loop_entry = None  # truth position when the estimate was lost
-        self.open_loop_drift = 0.0
-        self.open_loop_periods = 0
-        self.resumed_after_loss = False
         self.crashes = 0
         self.touchdowns = []  # impact speeds [m/s]
+        self.last_truth_t = -1.0
+        self.complete = False
         self.pub = rospy.Publisher("/flight/report", String, queue_size=1, latch=True)
-        rospy.Subscriber("/ground_truth/odom", Odometry, self.on_truth, queue_size=100)
-        rospy.Subscriber("/odom", Odometry, self.on_odom, queue_size=100)
-        rospy.Subscriber("/setpoint", PositionTarget, self.on_setpoint, queue_size=100)
+        rospy.Subscriber("/ground_truth/odom", Odometry, self.on_truth, queue_size=1000)
+        rospy.Subscriber("/odom", Odometry, self.on_odom, queue_size=1000)
+        rospy.Subscriber("/setpoint", PositionTarget, self.on_setpoint, queue_size=200)
         rospy.Subscriber("/controller/status", ControllerStatus, self.on_status, queue_size=100)
-        rospy.Subscriber("/fusion/state", FusionState, self.on_fusion, queue_size=100)
+        rospy.Subscriber("/fusion/state", FusionState, self.on_fusion, queue_size=1000)
         rospy.Subscriber("/sim/contact", SimContact, self.on_contact, queue_size=10)
-        rospy.Timer(rospy.Duration(1.0), self.publish)
-
-    @staticmethod
-    def vec(p):
-        return np.array([p.x, p.y, p.z])
+        rospy.Timer(rospy.Duration(rospy.get_param("~report_period", 5.0)), self.publish)
 
     def on_truth(self, msg):
         t = msg.header.stamp.to_sec()
-        if not self.complete and self.duration > 0 and t >= self.duration - self.complete_margin:
-            # Report before the simulator ends the launch, so a rostest checker sees it.
-            with self.lock:
-                self.complete = True
-            self.publish()
+        q = msg.pose.pose.orientation
         with self.lock:
-            self.last_true = (t, self.vec(msg.pose.pose.position))
-            if self.state == ControllerStatus.STATE_OPEN_LOOP_HOVER:
-                if self.open_loop_entry is None:
-                    self.open_loop_entry = self.last_true[1]
-                    self.open_loop_periods += 1
-                drift = float(np.linalg.norm(self.last_true[1] - self.open_loop_entry))
-                self.open_loop_drift = max(self.open_loop_drift, drift)
-            else:
-                self.open_loop_entry = None
-            q = msg.pose.pose.orientation
-            self.truth_at[msg.header.stamp.to_nsec()] = (self.last_true[1], quat_to_rpy(q.w, q.x, q.y, q.z)[2])
-            if len(self.truth_at) > 4000:
-                for k in sorted(self.truth_at)[:2000]:
-                    del self.truth_at[k]
-            if self.setpoints and self.align is not None and self.hold_since is not None:
-                R, tr = self.align
-                # rospy runs each subscription in its own thread, so truth may be processed late:
-                # compare it with the setpoint of its own time, not the newest one.
-                k = bisect.bisect_right(self.setpoint_stamps, t) - 1
-                if k < 0:
-                    return
-                t_sp, p, v, a = self.setpoints[k]
-                dt = min(max(t - t_sp, 0.0), 0.1)  # the setpoint's own trajectory at the truth's time
-                p_sp = R @ (p + v * dt + 0.5 * a * dt * dt) + tr
-                self.errors.append((t, self.last_true[1] - p_sp, self.state))
+            self.truth[msg.header.stamp.to_nsec()] = (vec(msg.pose.pose.position), quat_to_rpy(q.w, q.x, q.y, q.z)[2])
+            self.last_truth_t = max(self.last_truth_t, t)
+            finishing = not self.complete and self.duration > 0 and t >= self.duration - self.complete_margin
+            if finishing:
+                self.complete = True
+        if finishing:  # report before the simulator ends the launch, so a rostest checker sees it
+            self.publish()
 
     def on_odom(self, msg):
         with self.lock:
-            truth = self.truth_at.get(msg.header.stamp.to_nsec())
-            if truth is None or self.fusion_phase != FusionState.PHASE_HEALTHY:
-                return  # /odom stamps are IMU stamps, which the simulator also stamps truth with
-            p_true, yaw_true = truth
-            t = msg.header.stamp.to_sec()
-            p_est = self.vec(msg.pose.pose.position)
+            if self.fusion_phase != FusionState.PHASE_HEALTHY:
+                return
             q = msg.pose.pose.orientation
-            yaw_est = quat_to_rpy(q.w, q.x, q.y, q.z)[2]
-            if self.align_resets != self.origin_resets:
-                self.pairs = []
-                self.align = None
-                self.align_resets = self.origin_resets
-                self.align_start = t
-            if t - self.align_start <= self.align_window or len(self.pairs) < 20:
-                self.pairs.append((p_est, yaw_est, p_true, yaw_true))
-                if len(self.pairs) >= 20:
-                    self.align = align_by_heading(*zip(*self.pairs))
-            if self.align is not None:
-                R, tr = self.align
-                self.est_errors.append((t, p_true - (R @ p_est + tr)))
+            self.healthy_odom.append((msg.header.stamp.to_nsec(), self.origin_resets, vec(msg.pose.pose.position),
+                                      quat_to_rpy(q.w, q.x, q.y, q.z)[2]))
 
     def on_setpoint(self, msg):
         with self.lock:
-            t = msg.header.stamp.to_sec()
-            if self.setpoint_stamps and t < self.setpoint_stamps[-1]:
-                return  # out of order: keep the history sorted
-            self.setpoints.append((t, self.vec(msg.position), self.vec(msg.velocity), self.vec(msg.acceleration)))
-            self.setpoint_stamps.append(t)
-            del self.setpoints[:-500], self.setpoint_stamps[:-500]
+            self.setpoints[msg.header.stamp.to_sec()] = (vec(msg.position), vec(msg.velocity), vec(msg.acceleration))
 
     def on_status(self, msg):
         with self.lock:
-            t = msg.header.stamp.to_sec()
-            if msg.state != self.state:
-                self.state_log.append((round(t, 3), msg.state_name))
-            if msg.state in HOLD_STATES and self.hold_since is None:
-                self.hold_since = t
-            if msg.state in HOLD_STATES and self.open_loop_periods > 0:
-                self.resumed_after_loss = True
-            self.state = msg.state
+            if not self.states or msg.state != self.states[-1][1]:
+                self.states.append((msg.header.stamp.to_sec(), msg.state, msg.state_name))
+
+    def on_fusion(self, msg):
+        with self.lock:
+            self.origin_resets = msg.origin_reset_count
+            self.fusion_phase = msg.phase
 
     def on_contact(self, msg):
         with self.lock:
@@ -150,61 +103,113 @@ class FlightMonitor:
             elif msg.event == SimContact.TOUCHDOWN:
                 self.touchdowns.append(float(msg.impact_speed))
 
-    def on_fusion(self, msg):
-        with self.lock:
-            self.origin_resets = msg.origin_reset_count
-            self.fusion_phase = msg.phase
+    def alignments(self):
+        """(t_from, R, t) per origin: /odom -> truth over the first healthy seconds."""
+        segments = {}
+        for stamp, origin, p_est, yaw_est in sorted(self.healthy_odom, key=lambda x: x[0]):
+            truth = self.truth.get(stamp)
+            if truth is None:
+                continue
+            seg = segments.setdefault(origin, [])
+            if not seg or stamp * 1e-9 - seg[0][0] <= self.align_window:
+                seg.append((stamp * 1e-9, p_est, yaw_est, truth[0], truth[1]))
+        out = []
+        for seg in segments.values():
+            if len(seg) >= 20:
+                _, pe, ye, pt, yt = zip(*seg)
+                out.append((seg[0][0],) + align_by_heading(pe, ye, pt, yt))
+        return sorted(out, key=lambda x: x[0])
 
-    def figures(self):
-        out = {"complete": self.complete, "states": [f"{t}: {s}" for t, s in self.state_log]}
-        if self.hold_since is None or not self.errors:
-            out["flying"] = False
-            return out
-        out["flying"] = True
-        t0 = self.hold_since + self.settle_time
-        errs = [(t, e, s) for t, e, s in self.errors if t >= t0]
-        if errs:
-            e = np.array([x[1] for x in errs])
-            norms = np.linalg.norm(e, axis=1)
-            in_hold = np.array([x[2] in HOLD_STATES for x in errs])
-            out["tracking_rms_m"] = float(np.sqrt(np.mean(norms[in_hold] ** 2))) if in_hold.any() else None
-            out["tracking_max_m"] = float(norms[in_hold].max()) if in_hold.any() else None
-            out["samples"] = len(errs)
-        if self.est_errors:
-            ee = np.array([np.linalg.norm(x[1]) for x in self.est_errors if x[0] >= t0])
-            if ee.size:
-                out["estimate_rms_m"] = float(np.sqrt(np.mean(ee ** 2)))
-        starts = [p["start"] for p in self.pushes[1:]] + [float("inf")]
-        out["pushes"] = [self.push_recovery(p, until) for p, until in zip(self.pushes, starts)]
-        out["origin_resets"] = int(self.origin_resets)
-        out["open_loop_periods"] = self.open_loop_periods
-        out["open_loop_drift_max_m"] = self.open_loop_drift
-        out["resumed_hold_after_loss"] = self.resumed_after_loss
-        out["crashes"] = self.crashes
-        out["touchdown_speeds_mps"] = self.touchdowns
-        out["final_state"] = self.state_log[-1][1] if self.state_log else None
+    def errors(self, aligns):
+        """(t, truth - setpoint in the simulator's frame, controller state) per truth sample."""
+        sp_t = sorted(self.setpoints)
+        align_t = [a[0] for a in aligns]
+        state_t = [s[0] for s in self.states]
+        out = []
+        for stamp in sorted(self.truth)[::self.decimation]:
+            t = stamp * 1e-9
+            k, j = bisect.bisect_right(sp_t, t) - 1, bisect.bisect_right(align_t, t) - 1
+            if k < 0 or j < 0:
+                continue
+            i = bisect.bisect_right(state_t, t) - 1
+            p, v, a = self.setpoints[sp_t[k]]
+            dt = min(t - sp_t[k], 0.1)  # the setpoint's own trajectory at the truth's time
+            _, R, tr = aligns[j]
+            state = self.states[i][1] if i >= 0 else None
+            out.append((t, self.truth[stamp][0] - (R @ (p + v * dt + 0.5 * a * dt * dt) + tr), state))
         return out
 
-    def push_recovery(self, push, until):
+    def figures(self):
+        out = {"complete": self.complete, "states": [f"{round(t, 3)}: {n}" for t, _, n in self.states]}
+        holds = [t for t, s, _ in self.states if s in HOLD_STATES]
+        aligns = self.alignments()
+        errs = self.errors(aligns) if holds and aligns else []
+        out["flying"] = bool(errs)
+        if errs:
+            t0 = holds[0] + self.settle_time
+            scored = np.array([np.linalg.norm(e) for t, e, s in errs if t >= t0 and s in HOLD_STATES])
+            if scored.size:
+                out["tracking_rms_m"] = float(np.sqrt(np.mean(scored ** 2)))
+                out["tracking_max_m"] = float(scored.max())
+                out["samples"] = int(scored.size)
+            est = []
+            align_t = [a[0] for a in aligns]
+            for stamp, _, p_est, _ in self.healthy_odom:
+                j = bisect.bisect_right(align_t, stamp * 1e-9) - 1
+                truth = self.truth.get(stamp)
+                if j >= 0 and truth is not None and stamp * 1e-9 >= t0:
+                    _, R, tr = aligns[j]
+                    est.append(np.linalg.norm(truth[0] - (R @ p_est + tr)))
+            if est:
+                out["estimate_rms_m"] = float(np.sqrt(np.mean(np.square(est))))
+            starts = [p["start"] for p in self.pushes[1:]] + [float("inf")]
+            out["pushes"] = [self.push_recovery(errs, p, until) for p, until in zip(self.pushes, starts)]
+        out.update(self.open_loop_figures())
+        out["origin_resets"] = int(self.origin_resets)
+        out["crashes"] = self.crashes
+        out["touchdown_speeds_mps"] = self.touchdowns
+        out["final_state"] = self.states[-1][2] if self.states else None
+        return out
+
+    def open_loop_figures(self):
+        """Drift of the true position while the controller flew without an estimate
+        (OPEN_LOOP_HOVER), and whether position hold came back afterwards."""
+        periods, drift, resumed = 0, 0.0, False
+        bounds = [(t, s) for t, s, _ in self.states] + [(float("inf"), None)]
+        if not any(s == OPEN_LOOP for _, s in bounds):
+            return {"open_loop_periods": 0, "open_loop_drift_max_m": 0.0, "resumed_hold_after_loss": False}
+        stamps = sorted(self.truth)
+        times = np.array(stamps) * 1e-9
+        positions = np.array([self.truth[k][0] for k in stamps])
+        for (t_in, s), (t_out, s_next) in zip(bounds[:-1], bounds[1:]):
+            if s != OPEN_LOOP:
+                continue
+            periods += 1
+            resumed = resumed or s_next in HOLD_STATES
+            inside = positions[(times >= t_in) & (times < t_out)]
+            if len(inside):
+                drift = max(drift, float(np.linalg.norm(inside - inside[0], axis=1).max()))
+        return {"open_loop_periods": periods, "open_loop_drift_max_m": drift, "resumed_hold_after_loss": resumed}
+
+    @staticmethod
+    def push_recovery(errs, push, until):
         """Recovery after a scripted push: time from the end of the push until the error stays
         within 5 cm, the peak displacement, and the overshoot past the setpoint (fraction)."""
         t_end = push["start"] + push.get("duration", 0.0)
-        after = [(t, e) for t, e, _ in self.errors if push["start"] <= t < until]
+        after = [(t, e) for t, e, _ in errs if push["start"] <= t < until]
         if not after:
             return {"start": push["start"], "measured": False}
-        e = np.array([x[1] for x in after])
         ts = np.array([x[0] for x in after])
+        e = np.array([x[1] for x in after])
         norms = np.linalg.norm(e, axis=1)
         k_peak = int(np.argmax(norms))
         direction = e[k_peak] / max(norms[k_peak], 1e-9)
-        along = e[k_peak:] @ direction
-        overshoot = max(0.0, -float(along.min())) / max(float(norms[k_peak]), 1e-9)
+        overshoot = max(0.0, -float((e[k_peak:] @ direction).min())) / max(float(norms[k_peak]), 1e-9)
         outside = np.nonzero(norms > 0.05)[0]
+        settled = outside.size == 0 or outside[-1] < len(ts) - 1
         t_settled = ts[outside[-1]] if outside.size else ts[0]
-        settled_in_window = outside.size == 0 or outside[-1] < len(ts) - 1
         return {"start": push["start"], "measured": True, "peak_m": float(norms[k_peak]),
-                "recovery_s": float(t_settled - t_end) if settled_in_window else None,
-                "overshoot": overshoot}
+                "recovery_s": float(t_settled - t_end) if settled else None, "overshoot": overshoot}
 
     def publish(self, _event=None):
         with self.lock:
