@@ -13,6 +13,7 @@ relative to each other: the callbacks only store samples, and the figures are co
 stored streams by stamp.
 """
 import bisect
+import copy
 import threading
 
 import numpy as np
@@ -42,6 +43,8 @@ class FlightMonitor:
         self.report_path = rospy.get_param("~report_path", "")
         self.pushes = rospy.get_param("~scenario/pushes", [])  # [{start, duration, force}]
         self.lock = threading.Lock()
+        self.write_lock = threading.Lock()
+        self.final_written = False
         self.truth = {}  # stamp [ns] -> (p, yaw)
         self.setpoints = {}  # stamp [s] -> (p*, v*, a*)
         self.states = []  # (t, state, name) transitions
@@ -132,8 +135,10 @@ class FlightMonitor:
             if k < 0 or j < 0:
                 continue
             i = bisect.bisect_right(state_t, t) - 1
+            dt = t - sp_t[k]  # the setpoint's own trajectory at the truth's time
+            if dt > 0.1:
+                continue  # no setpoint near this time (the mission paused, or one was dropped)
             p, v, a = self.setpoints[sp_t[k]]
-            dt = min(t - sp_t[k], 0.1)  # the setpoint's own trajectory at the truth's time
             _, R, tr = aligns[j]
             state = self.states[i][1] if i >= 0 else None
             out.append((t, self.truth[stamp][0] - (R @ (p + v * dt + 0.5 * a * dt * dt) + tr), state))
@@ -212,12 +217,22 @@ class FlightMonitor:
                 "recovery_s": float(t_settled - t_end) if settled else None, "overshoot": overshoot}
 
     def publish(self, _event=None):
+        # Scored on a snapshot, so the callbacks are not held up (and drop nothing) meanwhile.
         with self.lock:
-            text = yaml.safe_dump(self.figures(), sort_keys=False)
-        self.pub.publish(String(data=text))
-        if self.report_path:
-            with open(self.report_path, "w") as f:
-                f.write(text)
+            snapshot = copy.copy(self)
+            snapshot.truth, snapshot.setpoints = dict(self.truth), dict(self.setpoints)
+            snapshot.states, snapshot.healthy_odom = list(self.states), list(self.healthy_odom)
+            snapshot.touchdowns = list(self.touchdowns)
+        figures = snapshot.figures()
+        text = yaml.safe_dump(figures, sort_keys=False)
+        with self.write_lock:  # the timer and the end-of-run report race: the final one wins
+            if self.final_written:
+                return
+            self.final_written = figures["complete"]
+            self.pub.publish(String(data=text))
+            if self.report_path:
+                with open(self.report_path, "w") as f:
+                    f.write(text)
 
 
 if __name__ == "__main__":

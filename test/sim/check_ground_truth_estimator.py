@@ -27,16 +27,15 @@ class GroundTruthEstimator(unittest.TestCase):
         matched = 0
         for stamp, imu in got["/imu/data"].items():
             raw, truth = got["/imu/data_raw"].get(stamp), got["/ground_truth/odom"].get(stamp)
-            if raw is None or truth is None:
-                continue
+            odom, state = got["/odom"].get(stamp), got["/fusion/state"].get(stamp)
+            if raw is None or truth is None or odom is None or state is None:
+                continue  # the subscriptions started and stopped at slightly different samples
             matched += 1
             self.assertEqual(imu.angular_velocity, raw.angular_velocity)
             self.assertEqual(imu.linear_acceleration, raw.linear_acceleration)
             self.assertEqual(imu.orientation, truth.pose.pose.orientation)
-            odom = got["/odom"][stamp]
             self.assertEqual((odom.header.frame_id, odom.child_frame_id), ("world", "base_link"))
             self.assertEqual(odom.pose.pose, truth.pose.pose)
-            state = got["/fusion/state"][stamp]
             self.assertEqual(state.phase, FusionState.PHASE_HEALTHY)
             self.assertEqual(state.scale, 1.0)
         self.assertGreater(matched, 700)
