@@ -21,6 +21,9 @@ import subprocess
 import sys
 import tempfile
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from monoquad_eval import quat_to_rpy, wrap  # noqa: E402
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 VENV = os.path.join(ROOT, "build", "venv_attitude")
 VENV_PY = os.path.join(VENV, "bin", "python")
@@ -56,15 +59,7 @@ def quat_mul(a, b):
 
 
 def rpy(q):
-    w, x, y, z = q
-    roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
-    pitch = math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
-    yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-    return roll, pitch, yaw
-
-
-def wrap(a):
-    return (a + math.pi) % (2 * math.pi) - math.pi
+    return quat_to_rpy(*q)
 
 
 def slerp(a, b, s):
