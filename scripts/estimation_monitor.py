@@ -27,6 +27,7 @@ class EstimationMonitor:
         self.pos = []  # (t, p_est, v_est, p_true, v_true)
         self.scale = []  # (t, scale)
         self.phase = None
+        self.origin_resets = 0  # each (re)initialisation starts a new `world` origin
         self.pub = rospy.Publisher("/estimation/report", String, queue_size=1, latch=True)
         rospy.Subscriber("/ground_truth/odom", Odometry, self.on_truth, queue_size=400)
         rospy.Subscriber("/imu/data", Imu, self.on_imu, queue_size=400)
@@ -72,11 +73,12 @@ class EstimationMonitor:
                 return
             self.pos.append((msg.header.stamp.to_sec(), np.array([p.x, p.y, p.z]),
                              self.rot(q) @ np.array([v.x, v.y, v.z]), tr[0], tr[1],
-                             quat_to_rpy(q.w, q.x, q.y, q.z)[2], tr[2][2]))
+                             quat_to_rpy(q.w, q.x, q.y, q.z)[2], tr[2][2], self.origin_resets))
 
     def on_fusion(self, msg):
         with self.lock:
             self.phase = msg.phase
+            self.origin_resets = msg.origin_reset_count
             self.scale.append((msg.header.stamp.to_sec(), msg.scale))
 
     def figures(self):
@@ -87,13 +89,23 @@ class EstimationMonitor:
             out["roll_rms_deg"], out["pitch_rms_deg"], out["yaw_rms_deg"] = (rms(a[:, i]) for i in range(3))
             out["yaw_final_deg"] = float(np.degrees(self.att[-1][3]))
         if len(self.pos) > 50:
+            # One alignment per origin, from its first seconds; scored after the start-up skip.
             t_start = self.pos[0][0]
-            first = [x for x in self.pos if x[0] <= t_start + self.align_window]
-            R, t = align_by_heading([x[1] for x in first], [x[5] for x in first],
-                                    [x[3] for x in first], [x[6] for x in first])
-            late = [x for x in self.pos if x[0] >= t_start + self.skip] or self.pos
-            out["position_rms_m"] = rms([np.linalg.norm(R @ x[1] + t - x[3]) for x in late])
-            out["velocity_rms_mps"] = rms([np.linalg.norm(R @ x[2] - x[4]) for x in late])
+            p_err, v_err = [], []
+            for origin in sorted({x[7] for x in self.pos}):
+                seg = [x for x in self.pos if x[7] == origin]
+                first = [x for x in seg if x[0] <= seg[0][0] + self.align_window]
+                if len(first) < 20:
+                    continue
+                R, t = align_by_heading([x[1] for x in first], [x[5] for x in first],
+                                        [x[3] for x in first], [x[6] for x in first])
+                for x in seg:
+                    if x[0] >= t_start + self.skip:
+                        p_err.append(np.linalg.norm(R @ x[1] + t - x[3]))
+                        v_err.append(np.linalg.norm(R @ x[2] - x[4]))
+            out["position_rms_m"] = rms(p_err)
+            out["velocity_rms_mps"] = rms(v_err)
+            out["origin_resets"] = int(self.origin_resets)
         if self.scale:
             out["scale_final"] = float(self.scale[-1][1])
             out["scale_error_pct"] = float(100.0 * (self.scale[-1][1] / self.true_scale - 1.0))
