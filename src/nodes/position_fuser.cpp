@@ -54,7 +54,7 @@ class PositionFuserNode {
  private:
   void onImu(const sensor_msgs::Imu::ConstPtr& msg) {
     std::lock_guard<std::mutex> lock(mutex_);
-    last_imu_arrival_ = ros::Time::now();
+    last_imu_arrival_ = ros::WallTime::now();
     last_arrival_stamp_ = msg->header.stamp;
     imu_silent_reported_ = false;
     fusion::ImuSample imu;
@@ -119,7 +119,11 @@ class PositionFuserNode {
     bool call_reset = false;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      const double silence = (ros::Time::now() - last_imu_arrival_).toSec();
+      // Wall time: a stalled IMU stream is a wall-clock event. In simulation the sim clock can
+      // jump ahead of a node's callbacks by a burst of /clock messages under load, which made a
+      // sim-time watchdog report silences that never happened (the lockstep simulator cannot
+      // run ahead of the fuser).
+      const double silence = (ros::WallTime::now() - last_imu_arrival_).toSec();
       if (!last_imu_arrival_.isZero() && silence > imu_timeout_ && !imu_silent_reported_) {
         imu_silent_reported_ = true;
         fuser_.reportImuTimeout(silence);
@@ -234,7 +238,7 @@ class PositionFuserNode {
   bool publish_tf_ = true;
   std::string world_frame_, base_frame_;
   double orientation_std_ = 0.01, angular_velocity_std_ = 0.005;
-  ros::Time last_imu_arrival_;
+  ros::WallTime last_imu_arrival_;
   bool imu_silent_reported_ = false;
   sensor_msgs::Imu last_imu_;
 
