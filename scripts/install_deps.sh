@@ -19,6 +19,7 @@ PACKAGES=(
   libgtest-dev googletest
   python3-numpy python3-yaml python3-venv python3-matplotlib
   libyaml-cpp-dev rosbash topic-tools python3-tf2-ros tf2-tools python3-sensor-msgs python3-nav-msgs python3-geometry-msgs
+  python3-visualization-msgs
   rviz xvfb xauth imagemagick
   python3-std-srvs  # std_srvs/Trigger (/vo/reset, /fusion/reset) from rostest scripts
   python3-skimage  # ships skimage/data/gravel.png, the ground of config/worlds/gravel.yaml

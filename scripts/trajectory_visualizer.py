@@ -1,10 +1,16 @@
 #!/usr/bin/python3
 """Turns odometry streams into what rviz shows for a flight: the true and estimated
 trajectories (nav_msgs/Path), the setpoint trail, and the estimate's 3-sigma position
-ellipsoid. Used by playback.launch and sim_flight.launch gui:=true."""
+ellipsoid. Used by playback.launch and sim_flight.launch gui:=true.
+
+The estimate lives in `world`, whose origin is where the VO initialised; the truth is drawn in
+that frame too, moved by the heading and position offset at the first /odom (the estimator's
+later error then shows as the gap between the two paths)."""
+import math
+
 import numpy as np
 import rospy
-from geometry_msgs.msg import PoseStamped
+from geometry_msgs.msg import Point, PoseStamped
 from monoquad.msg import PositionTarget
 from nav_msgs.msg import Odometry, Path
 from visualization_msgs.msg import Marker
@@ -38,11 +44,44 @@ class PathTrail:
         self.pub.publish(self.path)
 
 
+class TruthInWorld:
+    """Ground truth moved into the estimator's `world` at the first /odom."""
+
+    def __init__(self, trail):
+        self.trail = trail
+        self.recent = {}  # stamp [ns] -> truth pose, to pair with /odom
+        self.offset = None  # (yaw, R, t): p_world = R p_truth + t
+
+    @staticmethod
+    def yaw(q):
+        return math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
+
+    def on_truth(self, msg):
+        self.recent[msg.header.stamp.to_nsec()] = msg.pose.pose
+        if len(self.recent) > 2000:
+            for k in sorted(self.recent)[:1000]:
+                del self.recent[k]
+        if self.offset is None:
+            return
+        _, R, t = self.offset
+        p = msg.pose.pose.position
+        q = R @ np.array([p.x, p.y, p.z]) + t
+        self.trail.add(msg.header.stamp, Point(*q))
+
+    def on_odom(self, msg):
+        truth = self.recent.get(msg.header.stamp.to_nsec())
+        if self.offset is not None or truth is None:
+            return
+        yaw = self.yaw(msg.pose.pose.orientation) - self.yaw(truth.orientation)
+        R = np.array([[math.cos(yaw), -math.sin(yaw), 0.0], [math.sin(yaw), math.cos(yaw), 0.0], [0.0, 0.0, 1.0]])
+        e, p = msg.pose.pose.position, truth.position
+        self.offset = (yaw, R, np.array([e.x, e.y, e.z]) - R @ np.array([p.x, p.y, p.z]))
+
+
 def on_odom(msg, args):
-    trail, ellipsoid = args
+    trail, ellipsoid, truth = args
     trail.add(msg.header.stamp, msg.pose.pose.position, msg.pose.pose.orientation)
-    if ellipsoid is None:
-        return
+    truth.on_odom(msg)
     cov = np.array(msg.pose.covariance).reshape(6, 6)[:3, :3]
     if not np.all(np.isfinite(cov)):
         return
@@ -72,7 +111,8 @@ if __name__ == "__main__":
     estimate = PathTrail("/viz/estimate_path", "world")
     setpoints = PathTrail("/viz/setpoint_path", "world")
     ellipsoid = rospy.Publisher("/viz/uncertainty", Marker, queue_size=1)
-    rospy.Subscriber("/ground_truth/odom", Odometry, on_odom, (truth, None), queue_size=50)
-    rospy.Subscriber("/odom", Odometry, on_odom, (estimate, ellipsoid), queue_size=50)
+    truth_in_world = TruthInWorld(truth)
+    rospy.Subscriber("/ground_truth/odom", Odometry, truth_in_world.on_truth, queue_size=200)
+    rospy.Subscriber("/odom", Odometry, on_odom, (estimate, ellipsoid, truth_in_world), queue_size=200)
     rospy.Subscriber("/setpoint", PositionTarget, lambda m: setpoints.add(m.header.stamp, m.position), queue_size=50)
     rospy.spin()

@@ -299,12 +299,19 @@ void PositionFuser::processVo(const VoSample& vo) {
   }
   const Eigen::Vector3d z = visionPositionE(q_ES, vo.q_VS, vo.pbar_VS);  // thesis (4.26)
   const double gate = phase_ == Phase::Healthy ? params_.gate_nis : params_.init_gate_nis;
-  UpdateResult result;
+  Eigen::Matrix3d R_vs = params_.noise.sigma_vs * params_.noise.sigma_vs * Eigen::Matrix3d::Identity();
   if (vo.has_cov) {
     const Eigen::Matrix3d R_EV = visionToEarth(q_ES, vo.q_VS);
-    result = kf_.updateVision(z, R_EV * vo.cov_VS * R_EV.transpose(), gate);
-  } else {
-    result = kf_.updateVision(z, gate);
+    R_vs = R_EV * vo.cov_VS * R_EV.transpose();
+  }
+  UpdateResult result = kf_.updateVision(z, R_vs, gate);
+  if (!result.applied && phase_ == Phase::Healthy && result.nis <= params_.init_gate_nis) {
+    // Soft gate: a VO that disagrees moderately (not a giant jump) is applied with its noise
+    // inflated by NIS / gate instead of being dropped. Hard rejection let an overconfident
+    // filter drift away from a VO that was still tracking (rejections piled up over 4 s at a
+    // square corner until the fuser declared itself lost); jumps are still rejected.
+    result = kf_.updateVision(z, (result.nis / gate) * R_vs, 0.0);
+    ++vo_softened_count_;
   }
   last_nis_ = result.nis;
   mean_nis_ += params_.nis_filter_gain * (result.nis - mean_nis_);
@@ -524,6 +531,7 @@ FuserStatus PositionFuser::status() const {
   s.vo_latency = vo_latency_;
   s.origin_reset_count = origin_reset_count_;
   s.vo_rejected_count = vo_rejected_count_;
+  s.vo_softened_count = vo_softened_count_;
   s.bad_input_count = static_cast<std::uint32_t>(rejects_.total());
   s.last_vision_nis = last_nis_;
   s.mean_vision_nis = mean_nis_;

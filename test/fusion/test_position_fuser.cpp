@@ -312,7 +312,10 @@ TEST(PositionFuser, VoJumpsGatedThenLost) {
   EXPECT_GT(t_lost, 11.0);
   EXPECT_LT(t_lost, 11.5);
   EXPECT_TRUE(fuser.takeVoResetRequest());
-  EXPECT_GE(fuser.status().vo_rejected_count, 9u);
+  // The single jump is dropped or, by the soft gate, applied with its noise inflated by NIS / gate
+  // (the error bound above holds either way); the corrupted map is rejected until lost.
+  EXPECT_GE(fuser.status().vo_rejected_count + fuser.status().vo_softened_count, 9u);
+  EXPECT_GE(fuser.status().vo_rejected_count, 8u);
 }
 
 // Missing IMU: a gap longer than max_imu_gap, or the node's timeout, stops the filter.

@@ -101,6 +101,7 @@ struct FuserStatus {
   double vo_latency = 0.0;            // [s] filtered (IMU time at arrival - image stamp)
   std::uint32_t origin_reset_count = 0;
   std::uint32_t vo_rejected_count = 0;
+  std::uint32_t vo_softened_count = 0;  // VO applied with inflated noise by the soft gate
   std::uint32_t bad_input_count = 0;
   double position_std = 0.0;          // [m] sqrt(trace(P_pp))
   double last_vision_nis = 0.0;
@@ -222,6 +223,7 @@ class PositionFuser {
 
   std::uint32_t origin_reset_count_ = 0;
   std::uint32_t vo_rejected_count_ = 0;
+  std::uint32_t vo_softened_count_ = 0;
   common::RejectCounter rejects_;
   std::vector<std::string> log_;
 };
