@@ -19,6 +19,14 @@ initial_accel_std: 0.5           # [m/s^2]
 initial_bias_std: 0.2            # [m/s^2]
 reinit_from_last_scale: true     # re-initialise from the last healthy scale ...
 reinit_inverse_scale_rel_std: 0.3  # ... with this relative std of 1/lambda
+scale_handover:                  # re-initialisation in hover: new scale = VO scene depth / camera height
+  enabled: true                  # (height carried over the loss by the IMU-only bridge)
+  rel_std: 0.02                  # relative std of the hand-over (floor flatness, depth noise)
+  max_bridge: 5.0                # [s] longest bridge whose height is trusted
+  min_height: 0.2                # [m] camera lower than this: no hand-over
+  floor_gain: 0.05               # running mean of the floor height over VO frames while healthy
+  converged_rel_std: 0.04        # std(lambda)/lambda for HEALTHY after a hand-over
+  camera_axis_S: [0.0, 0.0, -1.0]  # optical axis in the IMU frame (config/airframe.urdf)
 init_good_count: 20              # consecutive good VO measurements before the filter starts
 vo_max_speed: 10.0               # [VO units/s] faster VO motion is a jump
 

@@ -7,6 +7,7 @@ scale:
 noise:
   position_sigma: 0.005        # [VO units] per axis (thesis Table 4.1)
   orientation_sigma_deg: 0.2   # [deg] per axis
+  scene_depth_rel_sigma: 0.01  # relative noise of VoStatus.scene_depth (mean depth of the view)
 drift:                 # random walks, restarted with every map
   position: 0.0        # [VO units / sqrt(s)]
   yaw_deg: 0.0         # [deg / sqrt(s)]

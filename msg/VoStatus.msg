@@ -10,6 +10,8 @@ float32 tracking_quality      # [0, 1]: 1 = as many tracked features as wanted
 uint32 n_tracked_features     # features matched in this frame
 uint32 n_map_points           # points in the local map
 uint32 n_keyframes
+float32 scene_depth           # [VO units] mean depth of the tracked points along the optical axis
+                              # (0: unknown); the fuser's scale hand-over across re-initialisations
 float32 processing_time       # [s] wall time spent on this frame
 uint32 frame_count            # frames processed since start
 uint32 reset_count            # map (re)initialisations since start

@@ -178,11 +178,13 @@ class FlightMonitor:
 
     def open_loop_figures(self):
         """Drift of the true position while the controller flew without an estimate
-        (OPEN_LOOP_HOVER), and whether position hold came back afterwards."""
-        periods, drift, resumed = 0, 0.0, False
+        (OPEN_LOOP_HOVER), its longest stay there, and whether position hold came back after
+        every such period."""
+        periods, drift, resumed, longest = 0, 0.0, True, 0.0
         bounds = [(t, s) for t, s, _ in self.states] + [(float("inf"), None)]
         if not any(s == OPEN_LOOP for _, s in bounds):
-            return {"open_loop_periods": 0, "open_loop_drift_max_m": 0.0, "resumed_hold_after_loss": False}
+            return {"open_loop_periods": 0, "open_loop_drift_max_m": 0.0, "open_loop_longest_s": 0.0,
+                    "resumed_hold_after_loss": False}
         stamps = sorted(self.truth)
         times = np.array(stamps) * 1e-9
         positions = np.array([self.truth[k][0] for k in stamps])
@@ -190,11 +192,14 @@ class FlightMonitor:
             if s != OPEN_LOOP:
                 continue
             periods += 1
-            resumed = resumed or s_next in HOLD_STATES
+            resumed = resumed and s_next in HOLD_STATES
+            if s_next is not None:
+                longest = max(longest, t_out - t_in)
             inside = positions[(times >= t_in) & (times < t_out)]
             if len(inside):
                 drift = max(drift, float(np.linalg.norm(inside - inside[0], axis=1).max()))
-        return {"open_loop_periods": periods, "open_loop_drift_max_m": drift, "resumed_hold_after_loss": resumed}
+        return {"open_loop_periods": periods, "open_loop_drift_max_m": drift, "open_loop_longest_s": longest,
+                "resumed_hold_after_loss": resumed}
 
     @staticmethod
     def push_recovery(errs, push, until):

@@ -13,6 +13,7 @@
 
 #include "monoquad/FusionState.h"
 #include "monoquad/common/input_guard.h"
+#include "../../src/nodes/ros_conversions.h"
 #include "../../src/nodes/ros_params.h"
 
 namespace monoquad {
@@ -76,10 +77,7 @@ class GroundTruthEstimator {
     geometry_msgs::TransformStamped tf;
     tf.header = odom.header;
     tf.child_frame_id = "base_link";
-    tf.transform.translation.x = odom.pose.pose.position.x;
-    tf.transform.translation.y = odom.pose.pose.position.y;
-    tf.transform.translation.z = odom.pose.pose.position.z;
-    tf.transform.rotation = odom.pose.pose.orientation;
+    tf.transform = ros_conv::toTransformMsg(odom.pose.pose);
     tf_.sendTransform(tf);
 
     FusionState state;

@@ -30,6 +30,7 @@
 #include "monoquad/sim/camera_renderer.h"
 #include "monoquad/sim/simulation.h"
 #include "monoquad/sim/world.h"
+#include "../../src/nodes/ros_conversions.h"
 #include "../../src/nodes/ros_params.h"
 
 namespace monoquad {
@@ -37,25 +38,10 @@ namespace {
 
 using common::ParamReader;
 using common::Range;
+using namespace ros_conv;
 
 std::string resolvePath(const std::string& path) {
   return path.empty() || path[0] == '/' ? path : ros_nodes::packageFile(path);
-}
-
-void fillPose(const sim::TruthSample& s, geometry_msgs::Pose& pose) {
-  pose.position.x = s.p_WB.x();
-  pose.position.y = s.p_WB.y();
-  pose.position.z = s.p_WB.z();
-  pose.orientation.w = s.q_WB.w();
-  pose.orientation.x = s.q_WB.x();
-  pose.orientation.y = s.q_WB.y();
-  pose.orientation.z = s.q_WB.z();
-}
-
-void fillVector(const Eigen::Vector3d& v, geometry_msgs::Vector3& out) {
-  out.x = v.x();
-  out.y = v.y();
-  out.z = v.z();
 }
 
 sensor_msgs::CameraInfo cameraInfo(const sim::CameraModel& c) {
@@ -158,8 +144,8 @@ void QuadSimNode::publishImu(const sim::StepEvents& e) {
   clock_pub_.publish(clock);
 
   imu_msg_.header.stamp = stamp;
-  fillVector(e.imu->gyro, imu_msg_.angular_velocity);
-  fillVector(e.imu->accel, imu_msg_.linear_acceleration);
+  imu_msg_.angular_velocity = toVector3Msg(e.imu->gyro);
+  imu_msg_.linear_acceleration = toVector3Msg(e.imu->accel);
   imu_pub_.publish(imu_msg_);
 
   const sim::TruthSample& s = e.imu_truth;
@@ -167,18 +153,15 @@ void QuadSimNode::publishImu(const sim::StepEvents& e) {
   odom.header.stamp = stamp;
   odom.header.frame_id = "world";
   odom.child_frame_id = "base_link_gt";
-  fillPose(s, odom.pose.pose);
-  fillVector(s.q_WB.conjugate() * s.v_WB, odom.twist.twist.linear);  // child frame (nav_msgs)
-  fillVector(s.omega_B, odom.twist.twist.angular);
+  odom.pose.pose = toPoseMsg(s.p_WB, s.q_WB);
+  odom.twist.twist.linear = toVector3Msg(s.q_WB.conjugate() * s.v_WB);  // child frame (nav_msgs)
+  odom.twist.twist.angular = toVector3Msg(s.omega_B);
   odom_pub_.publish(odom);
 
   geometry_msgs::TransformStamped tf;
   tf.header = odom.header;
   tf.child_frame_id = odom.child_frame_id;
-  tf.transform.translation.x = s.p_WB.x();
-  tf.transform.translation.y = s.p_WB.y();
-  tf.transform.translation.z = s.p_WB.z();
-  tf.transform.rotation = odom.pose.pose.orientation;
+  tf.transform = toTransformMsg(odom.pose.pose);
   tf_->sendTransform(tf);
 }
 
@@ -340,9 +323,7 @@ int QuadSimNode::run() {
       c.in_contact = sim_->dynamics().inContact();
       c.impact_speed = e.contact->impact_speed;
       c.tilt = e.contact->tilt;
-      c.position.x = e.contact->p_WB.x();
-      c.position.y = e.contact->p_WB.y();
-      c.position.z = e.contact->p_WB.z();
+      c.position = toPointMsg(e.contact->p_WB);
       contact_pub_.publish(c);
       if (c.event == SimContact::CRASH) ROS_WARN("quad_sim: crash at %.3f s (%.2f m/s)", t, c.impact_speed);
     }

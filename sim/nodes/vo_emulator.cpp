@@ -21,6 +21,7 @@
 #include <sensor_msgs/point_cloud2_iterator.h>
 #include <std_srvs/Trigger.h>
 
+#include "../../src/nodes/ros_conversions.h"
 #include "../../src/nodes/ros_params.h"
 #include "monoquad/common/input_guard.h"
 #include "monoquad/common/time_buffer.h"
@@ -31,6 +32,7 @@ namespace monoquad {
 namespace {
 
 using sim::VoStage;
+using namespace ros_conv;
 static_assert(static_cast<int>(VoStage::kPaused) == monoquad::VoStatus::STAGE_PAUSED &&
                   static_cast<int>(VoStage::kInitializing) == monoquad::VoStatus::STAGE_INITIALIZING &&
                   static_cast<int>(VoStage::kTracking) == monoquad::VoStatus::STAGE_TRACKING &&
@@ -98,10 +100,8 @@ class VoEmulatorNode {
 
   void onTruth(const nav_msgs::Odometry::ConstPtr& msg) {
     const double t = msg->header.stamp.toSec();
-    const auto& P = msg->pose.pose.position;
-    const auto& Q = msg->pose.pose.orientation;
-    const Eigen::Vector3d p(P.x, P.y, P.z);
-    const common::Quat q(Q.w, Q.x, Q.y, Q.z);
+    const Eigen::Vector3d p = toEigen(msg->pose.pose.position);
+    const common::Quat q = toQuat(msg->pose.pose.orientation);
     if (!p.allFinite() || !q.allFinite() || std::abs(q.norm() - 1.0) > 0.01) {
       reject("ground truth non-finite or non-unit", "stamp " + std::to_string(t));
       return;
@@ -121,8 +121,7 @@ class VoEmulatorNode {
   }
 
   void onImu(const sensor_msgs::Imu::ConstPtr& msg) {
-    const auto& Q = msg->orientation;
-    const common::Quat q(Q.w, Q.x, Q.y, Q.z);
+    const common::Quat q = toQuat(msg->orientation);
     if (!q.allFinite() || std::abs(q.norm() - 1.0) > 0.05 || msg->orientation_covariance[0] < 0.0) {
       reject("/imu/data without a valid orientation", "stamp " + std::to_string(msg->header.stamp.toSec()));
       return;
@@ -237,17 +236,8 @@ class VoEmulatorNode {
       geometry_msgs::PoseWithCovarianceStamped pose;
       pose.header.stamp = stamp;
       pose.header.frame_id = "vision";
-      const Eigen::Vector3d& p = out.T_V_B.translation();
-      const common::Quat q = common::rotationToQuat(out.T_V_B.linear());
-      pose.pose.pose.position.x = p.x();
-      pose.pose.pose.position.y = p.y();
-      pose.pose.pose.position.z = p.z();
-      pose.pose.pose.orientation.w = q[0];
-      pose.pose.pose.orientation.x = q[1];
-      pose.pose.pose.orientation.y = q[2];
-      pose.pose.pose.orientation.z = q[3];
-      for (int i = 0; i < 6; ++i)
-        for (int j = 0; j < 6; ++j) pose.pose.covariance[6 * i + j] = out.pose_covariance(i, j);
+      pose.pose.pose = toPoseMsg(out.T_V_B.translation(), common::rotationToQuat(out.T_V_B.linear()));
+      setCovarianceBlock(pose.pose.covariance, out.pose_covariance);
       pose_pub_.publish(pose);
     }
     if (out.keyframe) publishMap(stamp, out);
@@ -259,6 +249,7 @@ class VoEmulatorNode {
     status.n_tracked_features = out.n_tracked_features;
     status.n_map_points = out.n_map_points;
     status.n_keyframes = out.n_keyframes;
+    status.scene_depth = static_cast<float>(out.scene_depth);
     status.processing_time = static_cast<float>(out.processing_time);
     status.frame_count = out.frame_count;
     status.reset_count = out.reset_count;
@@ -282,11 +273,8 @@ class VoEmulatorNode {
       const sim::VoMapPoint& mp = out.map[i];
       monoquad::MapPoint& m = map.points[i];
       m.id = mp.id;
-      m.position.x = mp.p_V.x();
-      m.position.y = mp.p_V.y();
-      m.position.z = mp.p_V.z();
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) m.covariance[3 * r + c] = mp.cov_V(r, c);
+      m.position = toPointMsg(mp.p_V);
+      setCovarianceBlock(m.covariance, mp.cov_V);
       m.n_observations = mp.n_observations;
       *x = static_cast<float>(mp.p_V.x());
       *y = static_cast<float>(mp.p_V.y());

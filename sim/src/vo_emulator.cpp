@@ -32,6 +32,8 @@ VoEmulatorParams VoEmulatorParams::fromParams(common::ParamReader& r) {
   p.position_sigma = r.getDouble("noise/position_sigma", p.position_sigma, Range::nonNegative());
   p.orientation_sigma =
       r.getDouble("noise/orientation_sigma_deg", 0.2, Range::closed(0.0, 10.0)) * common::kDegToRad;
+  p.scene_depth_rel_sigma =
+      r.getDouble("noise/scene_depth_rel_sigma", p.scene_depth_rel_sigma, Range::closed(0.0, 0.5));
   p.drift_position = r.getDouble("drift/position", p.drift_position, Range::nonNegative());
   p.drift_yaw = r.getDouble("drift/yaw_deg", 0.0, Range::closed(0.0, 10.0)) * common::kDegToRad;
   p.drift_scale = r.getDouble("drift/scale", p.drift_scale, Range::closed(0.0, 1.0));
@@ -418,6 +420,10 @@ VoOutput VoEmulator::processFrame(const VoFrameInput& in) {
   if (stage_ == VoStage::kTracking) {
     const bool first = map_->n_keyframes == 0;
     makePose(in, out);
+    // The mean depth of the tracked points (SVO's frame scene depth), in VO units. Its noise is
+    // a hash of the frame number: it leaves the pose noise stream as it was.
+    const std::uint64_t h = mix(frame_count_ ^ 0xde97ULL ^ (params_.seed << 20));
+    out.scene_depth = scale() * depth * std::max(0.0, 1.0 + params_.scene_depth_rel_sigma * normalOf(mix(h), mix(h + 1)));
     const double moved = (T_W_C.translation() - map_->p_W_last_kf).norm();
     if (first || moved > params_.keyframe_distance * std::max(map_->kf_height, params_.min_height)) {
       makeMap(T_W_C, out);

@@ -34,6 +34,20 @@ FuserParams loadFuserParams(common::ParamReader& r) {
   p.reinit_from_last_scale = r.getBool("reinit_from_last_scale", p.reinit_from_last_scale);
   p.reinit_inverse_scale_rel_std =
       r.getDouble("reinit_inverse_scale_rel_std", p.reinit_inverse_scale_rel_std, Range::closed(1e-3, 10.0));
+  FuserParams::ScaleHandover& h = p.handover;
+  h.enabled = r.getBool("scale_handover/enabled", h.enabled);
+  h.rel_std = r.getDouble("scale_handover/rel_std", h.rel_std, Range::closed(1e-4, 1.0));
+  h.max_bridge = r.getDouble("scale_handover/max_bridge", h.max_bridge, Range::closed(0.0, 30.0));
+  h.min_height = r.getDouble("scale_handover/min_height", h.min_height, Range::positive());
+  h.floor_gain = r.getDouble("scale_handover/floor_gain", h.floor_gain, Range::closed(1e-3, 1.0));
+  h.converged_rel_std =
+      r.getDouble("scale_handover/converged_rel_std", h.converged_rel_std, Range::closed(1e-4, 1.0));
+  const std::vector<double> axis = r.getDoubleList("scale_handover/camera_axis_S", {0.0, 0.0, -1.0}, 3);
+  h.camera_axis_S = Eigen::Vector3d(axis[0], axis[1], axis[2]);
+  if (!(h.camera_axis_S.norm() > 0.5)) {
+    throw common::ParamError("parameter 'scale_handover/camera_axis_S' must be a direction (non-zero)");
+  }
+  h.camera_axis_S.normalize();
   p.init_good_count = r.getInt("init_good_count", p.init_good_count, Range::closed(1, 1000));
   p.vo_max_speed = r.getDouble("vo_max_speed", p.vo_max_speed, Range::positive());
   p.vo_loss_timeout = r.getDouble("vo_loss_timeout", p.vo_loss_timeout, Range::closed(0.05, 10.0));
@@ -212,12 +226,21 @@ bool PositionFuser::addVo(const VoSample& in) {
   return true;
 }
 
-void PositionFuser::addVoStatus(double t, VoStage stage, std::uint32_t reset_count) {
+void PositionFuser::addVoStatus(double t, VoStage stage, std::uint32_t reset_count, double scene_depth) {
   if (!std::isfinite(t)) {
     reject("vo_status_not_finite", "VO status with a non-finite stamp");
     return;
   }
+  if (!std::isfinite(scene_depth) || scene_depth < 0.0) {
+    reject("vo_status_bad_depth", "VO status with a negative or non-finite scene depth");
+    scene_depth = 0.0;
+  }
   const bool vo_reinitialised = have_status_ && reset_count != vo_reset_count_;
+  if (vo_reinitialised) scene_depths_.clear();  // depths of the old map are in its units
+  if (scene_depth > 0.0 && (scene_depths_.empty() || t > scene_depths_.back().first)) {
+    scene_depths_.emplace_back(t, scene_depth);
+    while (scene_depths_.front().first < t - params_.history) scene_depths_.pop_front();
+  }
   have_status_ = true;
   vo_stage_ = stage;
   vo_reset_count_ = reset_count;
@@ -241,6 +264,39 @@ void PositionFuser::processPendingVo() {
     pending_vo_.pop_front();
     processVo(vo);
   }
+}
+
+bool PositionFuser::sceneDepthAt(double t, double& depth) const {
+  // The nearest status within a few frames: status and pose of one frame travel on separate
+  // topics, in either order, and the depth changes slowly.
+  constexpr double kMaxStampDistance = 0.1;  // [s]
+  double best = kMaxStampDistance;
+  bool found = false;
+  for (auto it = scene_depths_.rbegin(); it != scene_depths_.rend() && it->first >= t - kMaxStampDistance; ++it) {
+    if (std::abs(it->first - t) <= best) {
+      best = std::abs(it->first - t);
+      depth = it->second;
+      found = true;
+    }
+  }
+  return found;
+}
+
+double PositionFuser::cameraHeight(double depth, const common::Quat& q_ES, double mu) const {
+  // The depth is along the optical axis: a camera tilted by theta over a plane sees the floor
+  // at depth h / cos(theta) in the image centre.
+  const double cos_tilt = -(common::quatToRotation(q_ES) * params_.handover.camera_axis_S).z();
+  return depth * mu * cos_tilt;
+}
+
+void PositionFuser::updateFloor(const VoSample& vo, const common::Quat& q_ES) {
+  double depth = 0.0;
+  if (!params_.handover.enabled || phase_ != Phase::Healthy || !sceneDepthAt(vo.t, depth)) return;
+  const double h = cameraHeight(depth, q_ES, kf_.x()[kS]);
+  if (!(h > params_.handover.min_height)) return;
+  const double z_floor = kf_.x()[kP + 2] - h;
+  floor_z_E_ = have_floor_ ? floor_z_E_ + params_.handover.floor_gain * (z_floor - floor_z_E_) : z_floor;
+  have_floor_ = true;
 }
 
 bool PositionFuser::orientationAt(double t, common::Quat& q_ES) const {
@@ -319,6 +375,7 @@ void PositionFuser::processVo(const VoSample& vo) {
     consecutive_rejects_ = 0;
     have_good_vo_ = true;
     last_good_vo_t_ = vo.t;
+    updateFloor(vo, q_ES);
   } else {
     ++vo_rejected_count_;
     ++consecutive_rejects_;
@@ -330,12 +387,6 @@ void PositionFuser::processVo(const VoSample& vo) {
 }
 
 void PositionFuser::initialiseAt(const VoSample& vo, const common::Quat& q_ES) {
-  const bool from_last = params_.reinit_from_last_scale && have_last_scale_;
-  const double lambda0 = from_last ? last_healthy_scale_ : params_.initial_scale;
-  const double mu0 = 1.0 / lambda0;
-  const double sigma_mu0 =
-      from_last ? params_.reinit_inverse_scale_rel_std * mu0 : params_.initial_inverse_scale_std;
-  const double var_mu = sigma_mu0 * sigma_mu0;
   const Eigen::Vector3d pbar_E = visionPositionE(q_ES, vo.q_VS, vo.pbar_VS);
   const Eigen::Vector3d vbar_E = trackVelocity();
 
@@ -347,10 +398,39 @@ void PositionFuser::initialiseAt(const VoSample& vo, const common::Quat& q_ES) {
   }
   // Re-initialisation after a loss: velocity, acceleration and bias from the IMU-only
   // propagation at the image time (metric, independent of the VO's new scale).
-  const bool inertial = inertial_ && rollBackTo(vo.t);
+  const bool bridged = inertial_ && rollBackTo(vo.t);
+  const double bridge_age = vo.t - inertial_since_;
+  const bool inertial = bridged && bridge_age <= params_.inertial_bridge;
   inertial_ = false;
   const StateVec x_dr = kf_.x();
   const StateCov P_dr = kf_.P();
+
+  // Initial scale: hand-over from the camera height, else the last healthy scale, else lambda0.
+  double mu0 = 1.0 / params_.initial_scale;
+  double sigma_mu0 = params_.initial_inverse_scale_std;
+  const char* scale_source = "initial_scale";
+  std::string handover_source;
+  double depth = 0.0;
+  const double height = bridged && have_floor_ ? x_dr[kP + 2] - floor_z_E_ : 0.0;
+  handed_over_ = params_.handover.enabled && bridged && bridge_age <= params_.handover.max_bridge &&
+                 height > params_.handover.min_height && sceneDepthAt(vo.t, depth);
+  if (handed_over_) {
+    // cameraHeight(depth, q, mu) = height gives mu; the height's variance comes from the bridge.
+    mu0 = height / cameraHeight(depth, q_ES, 1.0);
+    const double rel = params_.handover.rel_std;
+    sigma_mu0 = mu0 * std::sqrt(rel * rel + P_dr(kP + 2, kP + 2) / (height * height));
+    std::ostringstream src;
+    src << "hand-over from the camera height " << height << " +- " << std::sqrt(P_dr(kP + 2, kP + 2)) << " m";
+    handover_source = src.str();
+    scale_source = handover_source.c_str();
+    ++handover_count_;
+  } else if (params_.reinit_from_last_scale && have_last_scale_) {
+    mu0 = 1.0 / last_healthy_scale_;
+    sigma_mu0 = params_.reinit_inverse_scale_rel_std * mu0;
+    scale_source = "last healthy scale";
+  }
+  const double lambda0 = 1.0 / mu0;
+  const double var_mu = sigma_mu0 * sigma_mu0;
 
   StateVec x0 = StateVec::Zero();
   x0.segment<3>(kP) = mu0 * pbar_E;
@@ -378,8 +458,17 @@ void PositionFuser::initialiseAt(const VoSample& vo, const common::Quat& q_ES) {
   if (inertial) {
     x0.segment<9>(kV) = x_dr.segment<9>(kV);
     P0.block<9, 9>(kV, kV) = P_dr.block<9, 9>(kV, kV);
+  } else if (bridged) {
+    // Too old for the velocity, but the accelerometer bias changes slowly (its random walk
+    // grew the covariance over the bridge): restarting it from zero would let it trade
+    // against the new, weakly observed scale.
+    x0.segment<3>(kB) = x_dr.segment<3>(kB);
+    P0.block<3, 3>(kB, kB) = P_dr.block<3, 3>(kB, kB);
   }
   kf_.reset(x0, P0);
+  // The floor in the new origin frame, so that a second loss before HEALTHY hands over too.
+  have_floor_ = handed_over_;
+  if (handed_over_) floor_z_E_ = x0[kP + 2] - height;
   filter_t_ = vo.t;
   running_ = true;
   snapshots_.clear();
@@ -390,7 +479,8 @@ void PositionFuser::initialiseAt(const VoSample& vo, const common::Quat& q_ES) {
   converging_ = false;
   mean_nis_ = 3.0;  // the expected value: no verdict before the VO has spoken
   std::ostringstream why;
-  why << consecutive_good_ << " consecutive good VO measurements, lambda0 = " << lambda0;
+  why << consecutive_good_ << " consecutive good VO measurements, lambda0 = " << lambda0 << " ("
+      << scale_source << ", std " << sigma_mu0 / mu0 * 100.0 << " %)";
   setPhase(Phase::Initialising, why.str());
   repropagate();
 }
@@ -467,7 +557,9 @@ void PositionFuser::checkHealth() {
       return;
     }
     // INITIALISING -> HEALTHY once the scale is certain and steady for converged_hold.
-    const bool certain = in_range && std::sqrt(kf_.P()(kS, kS)) < params_.converged_scale_rel_std * kf_.x()[kS] &&
+    const double rel_std_needed =
+        handed_over_ ? params_.handover.converged_rel_std : params_.converged_scale_rel_std;
+    const bool certain = in_range && std::sqrt(kf_.P()(kS, kS)) < rel_std_needed * kf_.x()[kS] &&
                          mean_nis_ < params_.max_mean_nis;
     if (phase_ == Phase::Initialising) {
       if (!certain || (converging_ && std::abs(lambda / converging_scale_ - 1.0) > params_.converged_scale_rel_std)) {
@@ -490,7 +582,8 @@ void PositionFuser::checkHealth() {
     }
     return;
   }
-  if (inertial_ && (now - inertial_since_ > params_.inertial_bridge || !kf_.isHealthy(params_.max_state_variance))) {
+  const double bridge = std::max(params_.inertial_bridge, params_.handover.enabled ? params_.handover.max_bridge : 0.0);
+  if (inertial_ && (now - inertial_since_ > bridge || !kf_.isHealthy(params_.max_state_variance))) {
     inertial_ = false;
     snapshots_.clear();
   }
@@ -536,6 +629,8 @@ FuserStatus PositionFuser::status() const {
   s.last_vision_nis = last_nis_;
   s.mean_vision_nis = mean_nis_;
   s.consecutive_good_vo = consecutive_good_;
+  s.scale_handed_over = running_ && handed_over_;
+  s.handover_count = handover_count_;
   return s;
 }
 

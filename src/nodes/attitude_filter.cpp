@@ -13,6 +13,7 @@
 
 #include "monoquad/VoStatus.h"
 #include "monoquad/attitude/attitude_filter.h"
+#include "ros_conversions.h"
 #include "ros_params.h"
 
 namespace monoquad {
@@ -20,6 +21,7 @@ namespace ros_nodes {
 namespace {
 
 using attitude::AttitudeFilter;
+using namespace ros_conv;
 
 class AttitudeFilterNode {
  public:
@@ -38,9 +40,8 @@ class AttitudeFilterNode {
  private:
   void onImu(const sensor_msgs::Imu::ConstPtr& raw) {
     const double t = raw->header.stamp.toSec();
-    const Eigen::Vector3d gyro(raw->angular_velocity.x, raw->angular_velocity.y, raw->angular_velocity.z);
-    const Eigen::Vector3d accel(raw->linear_acceleration.x, raw->linear_acceleration.y,
-                                raw->linear_acceleration.z);
+    const Eigen::Vector3d gyro = toEigen(raw->angular_velocity);
+    const Eigen::Vector3d accel = toEigen(raw->linear_acceleration);
     const auto result = filter_.addImu(t, gyro, accel);
     logNewRejects();
     if (result == AttitudeFilter::ImuResult::kRejected) {
@@ -59,17 +60,9 @@ class AttitudeFilterNode {
   void publish(const sensor_msgs::Imu& raw) {
     sensor_msgs::Imu out;
     out.header = raw.header;
-    const attitude::Quat& q = filter_.q_ES();
-    out.orientation.w = q[0];
-    out.orientation.x = q[1];
-    out.orientation.y = q[2];
-    out.orientation.z = q[3];
-    const Eigen::Matrix3d P = filter_.orientationCovariance();
-    for (int i = 0; i < 9; ++i) out.orientation_covariance[i] = P(i / 3, i % 3);
-    const Eigen::Vector3d& w = filter_.correctedRate_S();
-    out.angular_velocity.x = w.x();
-    out.angular_velocity.y = w.y();
-    out.angular_velocity.z = w.z();
+    out.orientation = toQuatMsg(filter_.q_ES());
+    setCovarianceBlock(out.orientation_covariance, filter_.orientationCovariance());
+    out.angular_velocity = toVector3Msg(filter_.correctedRate_S());
     out.angular_velocity_covariance = raw.angular_velocity_covariance;
     out.linear_acceleration = raw.linear_acceleration;
     out.linear_acceleration_covariance = raw.linear_acceleration_covariance;
@@ -87,8 +80,7 @@ class AttitudeFilterNode {
   }
 
   void onVoPose(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& msg) {
-    const auto& o = msg->pose.pose.orientation;
-    filter_.addVision(msg->header.stamp.toSec(), attitude::Quat(o.w, o.x, o.y, o.z));
+    filter_.addVision(msg->header.stamp.toSec(), toQuat(msg->pose.pose.orientation));
     logNewRejects();
   }
 

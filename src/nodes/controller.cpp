@@ -19,6 +19,7 @@
 #include "monoquad/MotorCommand.h"
 #include "monoquad/PositionTarget.h"
 #include "monoquad/control/flight_controller.h"
+#include "ros_conversions.h"
 #include "ros_params.h"
 
 namespace monoquad {
@@ -26,15 +27,10 @@ namespace {
 
 using control::FlightController;
 
-geometry_msgs::Vector3 toMsg(const Eigen::Vector3d& v) {
-  geometry_msgs::Vector3 m;
-  m.x = v.x();
-  m.y = v.y();
-  m.z = v.z();
-  return m;
-}
-Eigen::Vector3d fromMsg(const geometry_msgs::Vector3& m) { return {m.x, m.y, m.z}; }
-common::Quat fromMsg(const geometry_msgs::Quaternion& q) { return common::Quat(q.w, q.x, q.y, q.z); }
+using ros_conv::toEigen;
+using ros_conv::toQuat;
+using ros_conv::toQuatMsg;
+using ros_conv::toVector3Msg;
 
 class ControllerNode {
  public:
@@ -104,9 +100,9 @@ class ControllerNode {
   void onImu(const sensor_msgs::Imu::ConstPtr& msg) {
     control::ImuSample s;
     s.t = msg->header.stamp.toSec();
-    s.q_ES = fromMsg(msg->orientation);
-    s.omega_S = fromMsg(msg->angular_velocity);
-    s.accel_S = fromMsg(msg->linear_acceleration);
+    s.q_ES = toQuat(msg->orientation);
+    s.omega_S = toEigen(msg->angular_velocity);
+    s.accel_S = toEigen(msg->linear_acceleration);
     const control::MotorOutput out = controller_->step(s);
     logReject("/imu/data");
 
@@ -135,10 +131,9 @@ class ControllerNode {
   void onOdom(const nav_msgs::Odometry::ConstPtr& msg) {
     control::Odometry o;
     o.t = msg->header.stamp.toSec();
-    const auto& p = msg->pose.pose.position;
-    o.p_ES = Eigen::Vector3d(p.x, p.y, p.z);
-    o.q_ES = fromMsg(msg->pose.pose.orientation);
-    o.v_S = fromMsg(msg->twist.twist.linear);  // child frame base_link
+    o.p_ES = toEigen(msg->pose.pose.position);
+    o.q_ES = toQuat(msg->pose.pose.orientation);
+    o.v_S = toEigen(msg->twist.twist.linear);  // child frame base_link
     controller_->setOdometry(o);
     logReject("/odom");
   }
@@ -146,10 +141,9 @@ class ControllerNode {
   void onSetpoint(const PositionTarget::ConstPtr& msg) {
     control::SetpointInput in;
     in.t = msg->header.stamp.toSec();
-    const auto& p = msg->position;
-    in.setpoint.p_W = Eigen::Vector3d(p.x, p.y, p.z);
-    in.setpoint.v_W = fromMsg(msg->velocity);
-    in.setpoint.a_W = fromMsg(msg->acceleration);
+    in.setpoint.p_W = toEigen(msg->position);
+    in.setpoint.v_W = toEigen(msg->velocity);
+    in.setpoint.a_W = toEigen(msg->acceleration);
     in.setpoint.heading = msg->heading;
     const auto clamped = controller_->status().clamped_setpoints;
     controller_->setSetpoint(in);
@@ -164,7 +158,7 @@ class ControllerNode {
     control::FusionInput f;
     f.healthy = msg->phase == FusionState::PHASE_HEALTHY;
     f.origin_reset_count = msg->origin_reset_count;
-    f.accel_bias_S = fromMsg(msg->accel_bias);
+    f.accel_bias_S = toEigen(msg->accel_bias);
     controller_->setFusion(f);
     logReject("/fusion/state");
   }
@@ -182,7 +176,7 @@ class ControllerNode {
     m.attitude_loop_engaged = st.attitude_loop;
     m.acceleration_loop_engaged = st.acceleration_loop;
     m.position_loop_engaged = st.position_loop;
-    m.position_error = toMsg(st.position_error_W);
+    m.position_error = toVector3Msg(st.position_error_W);
     m.rejected_input_count = st.rejected_inputs;
     m.clamped_setpoint_count = st.clamped_setpoints;
     m.origin_reset_count = st.origin_resets;
@@ -194,16 +188,12 @@ class ControllerNode {
     ControllerDebug m;
     m.header.stamp = stamp;
     m.header.frame_id = "world";
-    m.accel_desired = toMsg(d.accel_des_W);
+    m.accel_desired = toVector3Msg(d.accel_des_W);
     m.thrust_desired = d.thrust_des;
-    const common::Quat q = common::rotationToQuat(d.R_ES_des);
-    m.attitude_desired.w = q[0];
-    m.attitude_desired.x = q[1];
-    m.attitude_desired.y = q[2];
-    m.attitude_desired.z = q[3];
-    m.attitude_error = toMsg(d.e_R);
-    m.rate_error = toMsg(d.e_Omega);
-    m.moment_desired = toMsg(d.moment_des);
+    m.attitude_desired = toQuatMsg(common::rotationToQuat(d.R_ES_des));
+    m.attitude_error = toVector3Msg(d.e_R);
+    m.rate_error = toVector3Msg(d.e_Omega);
+    m.moment_desired = toVector3Msg(d.moment_des);
     m.thrust_limit_beta = d.beta;
     debug_pub_.publish(m);
   }

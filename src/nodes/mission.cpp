@@ -14,6 +14,7 @@
 #include "monoquad/PositionTarget.h"
 #include "monoquad/common/rotation.h"
 #include "monoquad/control/setpoint_script.h"
+#include "ros_conversions.h"
 #include "ros_params.h"
 
 namespace monoquad {
@@ -74,7 +75,7 @@ class MissionNode {
 
   // The controller's setpoint in use: p - (p - p*).
   Eigen::Vector3d controllerSetpoint() const {
-    return p_odom_ - Eigen::Vector3d(status_.position_error.x, status_.position_error.y, status_.position_error.z);
+    return p_odom_ - ros_conv::toEigen(status_.position_error);
   }
 
   void onOdom(const nav_msgs::Odometry::ConstPtr& msg) {
@@ -86,7 +87,7 @@ class MissionNode {
     const double dt = have_odom_ ? std::min(t - t_odom_, kMaxScriptStep) : 0.0;
     t_odom_ = t;
     have_odom_ = true;
-    p_odom_ = Eigen::Vector3d(p.x, p.y, p.z);
+    p_odom_ = ros_conv::toEigen(p);
     if (!have_status_) return;
     const bool holding = status_.state == ControllerStatus::STATE_POSITION_HOLD;
     const bool flying = holding || status_.state == ControllerStatus::STATE_TRACKING;
@@ -94,8 +95,7 @@ class MissionNode {
     switch (phase_) {
       case Phase::kWaiting:
         if (holding) {
-          const auto& q = msg->pose.pose.orientation;
-          heading_ = common::yawOf(common::quatToRotation(common::Quat(q.w, q.x, q.y, q.z)));
+          heading_ = common::yawOf(common::quatToRotation(ros_conv::toQuat(msg->pose.pose.orientation)));
           anchor_ = controllerSetpoint();
           delay_left_ = script_.startDelay();
           setPhase(Phase::kDelay);
@@ -139,15 +139,9 @@ class MissionNode {
     // stamped before an origin reset into the new frame.
     m.header.stamp = stamp;
     m.header.frame_id = "world";
-    m.position.x = anchor_.x() + s.p_W.x();
-    m.position.y = anchor_.y() + s.p_W.y();
-    m.position.z = anchor_.z() + s.p_W.z();
-    m.velocity.x = s.v_W.x();
-    m.velocity.y = s.v_W.y();
-    m.velocity.z = s.v_W.z();
-    m.acceleration.x = s.a_W.x();
-    m.acceleration.y = s.a_W.y();
-    m.acceleration.z = s.a_W.z();
+    m.position = ros_conv::toPointMsg(anchor_ + s.p_W);
+    m.velocity = ros_conv::toVector3Msg(s.v_W);
+    m.acceleration = ros_conv::toVector3Msg(s.a_W);
     m.heading = heading_ + s.heading;
     m.heading_rate = 0.0;
     setpoint_pub_.publish(m);

@@ -17,6 +17,7 @@
 #include "monoquad/FusionState.h"
 #include "monoquad/VoStatus.h"
 #include "monoquad/fusion/position_fuser.h"
+#include "ros_conversions.h"
 #include "ros_params.h"
 
 namespace monoquad {
@@ -25,6 +26,7 @@ namespace {
 
 using fusion::FuserOutput;
 using fusion::FuserStatus;
+using namespace ros_conv;
 
 class PositionFuserNode {
  public:
@@ -59,10 +61,9 @@ class PositionFuserNode {
     imu_silent_reported_ = false;
     fusion::ImuSample imu;
     imu.t = msg->header.stamp.toSec();
-    imu.q_ES = common::Quat(msg->orientation.w, msg->orientation.x, msg->orientation.y, msg->orientation.z);
-    imu.gyro_S = Eigen::Vector3d(msg->angular_velocity.x, msg->angular_velocity.y, msg->angular_velocity.z);
-    imu.accel_S = Eigen::Vector3d(msg->linear_acceleration.x, msg->linear_acceleration.y,
-                                  msg->linear_acceleration.z);
+    imu.q_ES = toQuat(msg->orientation);
+    imu.gyro_S = toEigen(msg->angular_velocity);
+    imu.accel_S = toEigen(msg->linear_acceleration);
     const bool accepted = fuser_.addImu(imu);
     if (accepted) {
       last_imu_ = *msg;
@@ -76,15 +77,10 @@ class PositionFuserNode {
     std::lock_guard<std::mutex> lock(mutex_);
     fusion::VoSample vo;
     vo.t = msg->header.stamp.toSec();
-    const auto& p = msg->pose.pose.position;
-    const auto& q = msg->pose.pose.orientation;
-    vo.pbar_VS = Eigen::Vector3d(p.x, p.y, p.z);
-    vo.q_VS = common::Quat(q.w, q.x, q.y, q.z);
+    vo.pbar_VS = toEigen(msg->pose.pose.position);
+    vo.q_VS = toQuat(msg->pose.pose.orientation);
     if (use_vo_covariance_) {
-      const auto& c = msg->pose.covariance;  // row-major 6x6, position first
-      Eigen::Matrix3d cov;
-      for (int r = 0; r < 3; ++r)
-        for (int k = 0; k < 3; ++k) cov(r, k) = c[6 * r + k];
+      const Eigen::Matrix3d cov = covarianceBlock(msg->pose.covariance);  // position block
       vo.has_cov = true;
       vo.cov_VS = 0.5 * (cov + cov.transpose());
     }
@@ -101,7 +97,8 @@ class PositionFuserNode {
       }
       return;
     }
-    fuser_.addVoStatus(msg->header.stamp.toSec(), static_cast<fusion::VoStage>(msg->stage), msg->reset_count);
+    fuser_.addVoStatus(msg->header.stamp.toSec(), static_cast<fusion::VoStage>(msg->stage), msg->reset_count,
+                       msg->scene_depth);
     flushLog();
   }
 
@@ -159,49 +156,32 @@ class PositionFuserNode {
     odom.header.stamp = last_imu_.header.stamp;
     odom.header.frame_id = world_frame_;
     odom.child_frame_id = base_frame_;
-    odom.pose.pose.position.x = out.p_ES.x();
-    odom.pose.pose.position.y = out.p_ES.y();
-    odom.pose.pose.position.z = out.p_ES.z();
-    odom.pose.pose.orientation.w = out.q_ES[0];
-    odom.pose.pose.orientation.x = out.q_ES[1];
-    odom.pose.pose.orientation.y = out.q_ES[2];
-    odom.pose.pose.orientation.z = out.q_ES[3];
+    odom.pose.pose = toPoseMsg(out.p_ES, out.q_ES);
     const bool imu_has_orientation_cov = last_imu_.orientation_covariance[0] > 0.0;
     const bool imu_has_rate_cov = last_imu_.angular_velocity_covariance[0] > 0.0;
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) {
-        odom.pose.covariance[6 * r + c] = out.cov_p(r, c);
-        odom.pose.covariance[6 * (r + 3) + c + 3] =
-            imu_has_orientation_cov ? last_imu_.orientation_covariance[3 * r + c]
-                                    : (r == c ? orientation_std_ * orientation_std_ : 0.0);
-      }
-    }
+    setCovarianceBlock(odom.pose.covariance, out.cov_p);
+    setCovarianceBlock(odom.pose.covariance,
+                       imu_has_orientation_cov ? covarianceBlock(last_imu_.orientation_covariance)
+                                               : diagonalCovariance(orientation_std_),
+                       3);
     // REP-105: the twist is expressed in child_frame_id (base_link).
     const Eigen::Matrix3d R_ES = common::quatToRotation(out.q_ES);
     const Eigen::Vector3d v_S = R_ES.transpose() * out.v_ES;
     const Eigen::Matrix3d cov_v_S = R_ES.transpose() * out.cov_v * R_ES;
-    odom.twist.twist.linear.x = v_S.x();
-    odom.twist.twist.linear.y = v_S.y();
-    odom.twist.twist.linear.z = v_S.z();
+    odom.twist.twist.linear = toVector3Msg(v_S);
     odom.twist.twist.angular = last_imu_.angular_velocity;
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) {
-        odom.twist.covariance[6 * r + c] = cov_v_S(r, c);
-        odom.twist.covariance[6 * (r + 3) + c + 3] =
-            imu_has_rate_cov ? last_imu_.angular_velocity_covariance[3 * r + c]
-                             : (r == c ? angular_velocity_std_ * angular_velocity_std_ : 0.0);
-      }
-    }
+    setCovarianceBlock(odom.twist.covariance, cov_v_S);
+    setCovarianceBlock(odom.twist.covariance,
+                       imu_has_rate_cov ? covarianceBlock(last_imu_.angular_velocity_covariance)
+                                        : diagonalCovariance(angular_velocity_std_),
+                       3);
     odom_pub_.publish(odom);
 
     if (publish_tf_) {
       geometry_msgs::TransformStamped tf;
       tf.header = odom.header;
       tf.child_frame_id = base_frame_;
-      tf.transform.translation.x = out.p_ES.x();
-      tf.transform.translation.y = out.p_ES.y();
-      tf.transform.translation.z = out.p_ES.z();
-      tf.transform.rotation = odom.pose.pose.orientation;
+      tf.transform = toTransformMsg(odom.pose.pose);
       tf_broadcaster_.sendTransform(tf);
     }
   }
@@ -216,9 +196,7 @@ class PositionFuserNode {
                         std::isfinite(s.position_std);
     msg.scale = finite ? s.scale : 0.0;
     msg.scale_variance = finite ? s.scale_variance : 0.0;
-    msg.accel_bias.x = finite ? s.accel_bias.x() : 0.0;
-    msg.accel_bias.y = finite ? s.accel_bias.y() : 0.0;
-    msg.accel_bias.z = finite ? s.accel_bias.z() : 0.0;
+    msg.accel_bias = toVector3Msg(finite ? s.accel_bias : Eigen::Vector3d(Eigen::Vector3d::Zero()));
     msg.position_std = finite ? s.position_std : 0.0;
     msg.time_since_vo = s.time_since_vo;
     msg.vo_latency = s.vo_latency;

@@ -35,6 +35,11 @@ struct SimConfig {
   Eigen::Vector3d rot_amplitude{0.3, 0.3, 0.8};  // roll, pitch, yaw [rad]
   Eigen::Vector3d rot_omega{0.9, 1.2, 0.5};      // [rad/s]
   double duration = 20.0;                    // [s]
+  // From settle_from the translation fades over settle_time to settle_level of the amplitude:
+  // a hover after the excitation (settle_from < 0: never).
+  double settle_from = -1.0;                 // [s]
+  double settle_time = 2.0;                  // [s]
+  double settle_level = 0.003;
   double imu_rate = 400.0;                   // [Hz]
   double vo_rate = 40.0;                     // [Hz]
   double accel_density = 400e-6 * common::kGravity;  // [m/s^2/sqrt(Hz)] MPU6050
@@ -42,6 +47,9 @@ struct SimConfig {
   double attitude_error = 0.0;               // [rad] amplitude of a slow tilt error of q_ES
   double scale = 1.26;                       // lambda [VO units/m]
   double scale_drift = 0.0;                  // relative lambda change per second
+  double reinit_scale_factor = 1.0;          // each new map's scale = the previous one's x this
+  double floor_z = -1.5;                     // [m] ground height (camera looks along -z of S)
+  bool scene_depth = true;                   // VoStatus carries the scene depth
   double vo_sigma = 0.005;                   // [VO units]
   double vo_latency = 0.02;                  // [s]
   double vo_start = 0.1;                     // [s] VO tracking from here
@@ -61,11 +69,23 @@ inline SimConfig hoverConfig() {
 
 inline Truth truthAt(const SimConfig& c, double t) {
   Truth s;
+  // Envelope e(t) of the translation and its derivatives (cosine blend from 1 to settle_level).
+  double e = 1.0, de = 0.0, dde = 0.0;
+  if (c.settle_from >= 0.0 && t > c.settle_from) {
+    const double u = std::min(1.0, (t - c.settle_from) / c.settle_time);
+    const double k = common::kPi / c.settle_time, span = 1.0 - c.settle_level;
+    e = c.settle_level + span * 0.5 * (1.0 + std::cos(common::kPi * u));
+    if (u < 1.0) {
+      de = -span * 0.5 * k * std::sin(common::kPi * u);
+      dde = -span * 0.5 * k * k * std::cos(common::kPi * u);
+    }
+  }
   for (int i = 0; i < 3; ++i) {
     const double arg = c.omega[i] * t + c.phase[i];
-    s.p[i] = c.amplitude[i] * std::sin(arg);
-    s.v[i] = c.amplitude[i] * c.omega[i] * std::cos(arg);
-    s.a[i] = -c.amplitude[i] * c.omega[i] * c.omega[i] * std::sin(arg);
+    const double w = c.omega[i], A = c.amplitude[i];
+    s.p[i] = e * A * std::sin(arg);
+    s.v[i] = de * A * std::sin(arg) + e * A * w * std::cos(arg);
+    s.a[i] = dde * A * std::sin(arg) + 2.0 * de * A * w * std::cos(arg) - e * A * w * w * std::sin(arg);
   }
   const Eigen::Vector3d rpy = c.rot_amplitude.cwiseProduct(
       Eigen::Vector3d(std::sin(c.rot_omega[0] * t), std::sin(c.rot_omega[1] * t + 0.5),
@@ -81,6 +101,7 @@ struct Event {
   VoSample vo;
   VoStage stage = VoStage::Tracking;
   std::uint32_t reset_count = 0;
+  double scene_depth = 0.0;
 };
 
 // The generated stream, in arrival order, and the VO map origin over time.
@@ -97,7 +118,13 @@ struct SimData {
     }
     return o;
   }
-  double scaleAt(double t) const { return config.scale * (1.0 + config.scale_drift * t); }
+  double scaleAt(double t) const {
+    double map_factor = 1.0;
+    for (std::size_t i = 1; i < origins.size(); ++i) {
+      if (origins[i].first <= t) map_factor *= config.reinit_scale_factor;
+    }
+    return map_factor * config.scale * (1.0 + config.scale_drift * t);
+  }
 };
 
 inline bool inDropout(const SimConfig& c, double t) {
@@ -164,13 +191,18 @@ inline SimData generate(const SimConfig& c) {
     was_out = false;
     st.reset_count = reset_count;
     st.stage = t < tracking_from ? VoStage::Initializing : VoStage::Tracking;
+    const Truth s = truthAt(c, t);
+    const double lambda = data.scaleAt(t);
+    if (c.scene_depth && st.stage == VoStage::Tracking) {
+      // Depth along the optical axis (-z of S) of the floor straight ahead.
+      const double cos_tilt = s.R_ES(2, 2);
+      st.scene_depth = lambda * (s.p.z() - c.floor_z) / cos_tilt;
+    }
     data.events.push_back(st);
     if (st.stage != VoStage::Tracking) continue;
 
-    const Truth s = truthAt(c, t);
     Event e{Event::kVo, t + c.vo_latency, {}, {}};
     e.vo.t = t;
-    const double lambda = c.scale * (1.0 + c.scale_drift * t);
     e.vo.pbar_VS = lambda * (s.p - origin) + c.vo_sigma * Eigen::Vector3d(n01(rng), n01(rng), n01(rng));
     e.vo.q_VS = common::rotationToQuat(s.R_ES);
     data.events.push_back(e);
@@ -187,7 +219,7 @@ inline void feed(PositionFuser& fuser, const Event& e) {
   switch (e.kind) {
     case Event::kImu: fuser.addImu(e.imu); break;
     case Event::kVo: fuser.addVo(e.vo); break;
-    case Event::kStatus: fuser.addVoStatus(e.vo.t, e.stage, e.reset_count); break;
+    case Event::kStatus: fuser.addVoStatus(e.vo.t, e.stage, e.reset_count, e.scene_depth); break;
   }
 }
 

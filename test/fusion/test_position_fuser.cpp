@@ -156,6 +156,96 @@ TEST(PositionFuser, DropoutDetectedReinitialisedReconverged) {
   EXPECT_LT(std::sqrt(se_p / n), 0.02);  // relative to the new origin
 }
 
+namespace {
+
+struct HoverDropoutResult {
+  double t_back_healthy = -1.0;     // first HEALTHY after the VO returned
+  double max_scale_err = 0.0;       // relative, after the re-initialisation
+  double max_scale_sigmas = 0.0;    // the same in units of the filter's own std(lambda)
+  double rms_p_after = 0.0;         // [m] from 1 s after the VO returned
+  double rms_v_after = 0.0;         // [m/s]
+  std::uint32_t handovers = 0;
+  bool handed_over_at_healthy = false;
+};
+
+// Excited hand-held motion, then a hover from 8 s, a VO blackout at 14-16 s+ in the hover and
+// a new map whose scale is 30 % larger (as a re-initialised SVO picks its own scale).
+HoverDropoutResult runHoverDropout(const FuserParams& params, double dropout_s, bool scene_depth) {
+  SimConfig c;
+  c.duration = 24.0;
+  c.settle_from = 8.0;
+  c.dropouts = {{14.0, 14.0 + dropout_s}};
+  c.reinit_scale_factor = 1.3;
+  c.scene_depth = scene_depth;
+  const SimData data = generate(c);
+  const double t_return = 14.0 + dropout_s;
+  PositionFuser fuser(params);
+  HoverDropoutResult res;
+  bool reinit = false;
+  double se_p = 0.0, se_v = 0.0;
+  int n = 0;
+  run(fuser, data, [&](const Record& r) {
+    if (r.t < t_return) return;
+    if (r.valid) reinit = true;
+    if (reinit && r.valid) {
+      const double err = std::abs(r.scale / r.scale_true - 1.0);
+      res.max_scale_err = std::max(res.max_scale_err, err);
+      res.max_scale_sigmas = std::max(res.max_scale_sigmas, err / (std::sqrt(r.P(kS, kS)) / r.x[kS]));
+    }
+    if (r.phase == Phase::Healthy && res.t_back_healthy < 0.0) {
+      res.t_back_healthy = r.t - t_return;
+      res.handed_over_at_healthy = fuser.status().scale_handed_over;
+    }
+    if (r.t > t_return + 1.0 && r.valid) {
+      se_p += r.p_err.squaredNorm();
+      se_v += r.v_err.squaredNorm();
+      ++n;
+    }
+  });
+  res.handovers = fuser.status().handover_count;
+  res.rms_p_after = n ? std::sqrt(se_p / n) : std::numeric_limits<double>::infinity();
+  res.rms_v_after = n ? std::sqrt(se_v / n) : std::numeric_limits<double>::infinity();
+  return res;
+}
+
+}  // namespace
+
+// Issue 5 in hover: a VO dropout while hovering (no excitation, the new map's scale is
+// unobservable) re-converges within 2 s of the VO returning, through the scale hand-over
+// from the camera height carried over the loss by the IMU. 2 s and 3 s (issue 6) blackouts.
+// The hand-over is as good as the IMU-only height over the loss (here 2.3 and 3.4 cm at
+// 1.5 m): the scale is claimed with that uncertainty, and the error stays within it.
+TEST(PositionFuser, HoverDropoutReconvergesThroughScaleHandover) {
+  for (const double dropout : {2.0, 3.0}) {
+    const HoverDropoutResult r = runHoverDropout(FuserParams(), dropout, true);
+    std::printf("hover, %.0f s dropout, new map scale x1.3: HEALTHY %.3f s after the VO returned, max scale "
+                "error %.2f %% (%.2f sigma), then position RMS %.4f m, velocity RMS %.4f m/s\n",
+                dropout, r.t_back_healthy, 100.0 * r.max_scale_err, r.max_scale_sigmas, r.rms_p_after,
+                r.rms_v_after);
+    EXPECT_EQ(r.handovers, 1u);
+    EXPECT_TRUE(r.handed_over_at_healthy);
+    EXPECT_GT(r.t_back_healthy, 0.0);
+    EXPECT_LT(r.t_back_healthy, 2.0);
+    EXPECT_LT(r.max_scale_err, 0.05);
+    EXPECT_LT(r.max_scale_sigmas, 3.0);
+    EXPECT_LT(r.rms_p_after, 0.02);
+    EXPECT_LT(r.rms_v_after, 0.05);
+  }
+}
+
+// Without a scene depth (or with the hand-over disabled) the re-initialised scale is not
+// claimed in hover: the fuser stays INITIALISING rather than fly on a guessed scale.
+TEST(PositionFuser, HoverDropoutWithoutDepthDoesNotClaimScale) {
+  const HoverDropoutResult no_depth = runHoverDropout(FuserParams(), 2.0, false);
+  EXPECT_EQ(no_depth.handovers, 0u);
+  EXPECT_LT(no_depth.t_back_healthy, 0.0);
+  FuserParams off;
+  off.handover.enabled = false;
+  const HoverDropoutResult disabled = runHoverDropout(off, 2.0, true);
+  EXPECT_EQ(disabled.handovers, 0u);
+  EXPECT_LT(disabled.t_back_healthy, 0.0);
+}
+
 // A short loss (< 0.5 s, 5.2.3) is bridged by the IMU without re-initialisation.
 TEST(PositionFuser, ShortDropoutBridged) {
   SimConfig c;
@@ -392,6 +482,9 @@ TEST(PositionFuser, ParamsValidated) {
   auto src2 = common::YamlParamSource::fromString("sigma_vs: -1\n");
   common::ParamReader r2(src2);
   EXPECT_THROW(loadFuserParams(r2), common::ParamError);
+  auto src3 = common::YamlParamSource::fromString("scale_handover:\n  camera_axis_S: [0, 0, 0]\n");
+  common::ParamReader r4(src3);
+  EXPECT_THROW(loadFuserParams(r4), common::ParamError);
   auto ok = common::YamlParamSource::fromFile(std::string(MONOQUAD_SOURCE_DIR) + "/config/position_fuser.yaml");
   common::ParamReader r3(ok);
   const FuserParams p = loadFuserParams(r3);

@@ -211,6 +211,30 @@ TEST(VoEmulator, ScaleIsTheParameterInBothModes) {
   EXPECT_NEAR(emu.scale(), 1.0 / depth, 1e-12);
 }
 
+// VoStatus.scene_depth: the view's mean depth in VO units (lambda x metres), with its
+// configured relative noise; what the fuser's scale hand-over needs (docs/fusion.md).
+TEST(VoEmulator, SceneDepthIsTheScaledViewDepthWithItsNoise) {
+  VoEmulatorParams p = quiet();
+  p.scale = 1.26;
+  p.scene_depth_rel_sigma = 0.01;
+  VoEmulator emu(p, cameraExtrinsic(), richFloor(), Footprint());
+  const FrameLog r = run(emu, handheld, 0.0, 800);
+  std::vector<double> rel;
+  for (std::size_t k = 0; k < r.out.size(); ++k) {
+    if (r.out[k].stage != VoStage::kTracking) {
+      EXPECT_EQ(r.out[k].scene_depth, 0.0);
+      continue;
+    }
+    double depth = 0.0;
+    emu.viewQuality(r.truth[k] * cameraExtrinsic(), &depth);
+    ASSERT_GT(depth, 0.5);
+    rel.push_back(r.out[k].scene_depth / (p.scale * depth) - 1.0);
+  }
+  ASSERT_GT(rel.size(), 500u);
+  EXPECT_NEAR(meanOf(rel), 0.0, 0.002);
+  EXPECT_NEAR(sigmaOf(rel), 0.01, 0.001);
+}
+
 TEST(VoEmulator, NoiseStatisticsMatchTheParameters) {
   VoEmulatorParams noisy;  // defaults: 0.005 VO units, 0.2 deg
   VoEmulator emu_noisy(noisy, cameraExtrinsic(), richFloor(), Footprint());

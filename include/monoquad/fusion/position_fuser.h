@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <deque>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -47,6 +48,20 @@ struct FuserParams {
   // 1 s scale re-convergence (5.2.2) needs the head start.
   bool reinit_from_last_scale = true;
   double reinit_inverse_scale_rel_std = 0.3;  // std of mu0 relative to 1/last scale
+  // Scale hand-over across a VO re-initialisation: the new map's scale is unobservable in
+  // hover (no excitation), but its scene depth (VoStatus.scene_depth, VO units) divided by the
+  // metric camera height carried through the loss by the IMU-only bridge gives it directly.
+  // The floor height in E is learnt from the scene depth while healthy; the floor is assumed
+  // flat (a downward camera over the ground, thesis 5.4).
+  struct ScaleHandover {
+    bool enabled = true;
+    double rel_std = 0.02;           // relative std of the hand-over (floor flatness, depth noise)
+    double max_bridge = 5.0;         // [s] longest IMU-only bridge whose height is trusted
+    double min_height = 0.2;         // [m] lower camera heights give no hand-over
+    double floor_gain = 0.05;        // first-order mean of the floor height over VO frames
+    double converged_rel_std = 0.04;  // std(lambda)/lambda for HEALTHY after a hand-over
+    Eigen::Vector3d camera_axis_S{0.0, 0.0, -1.0};  // optical axis in the IMU frame (unit)
+  } handover;
 
   int init_good_count = 20;              // consecutive good VO measurements, thesis 5.2.2
   double vo_max_speed = 10.0;            // [VO units/s] faster VO motion is a jump (5.2.2)
@@ -69,6 +84,7 @@ struct FuserParams {
   double history = 0.5;                  // [s] of filter states / IMU samples kept
   // [s] after a VO loss the filter keeps propagating on the IMU alone (not published) for
   // this long; a re-initialisation within it starts from its velocity, acceleration and bias.
+  // (The bridge itself runs on for handover.max_bridge for the camera height.)
   double inertial_bridge = 5.0;
   double max_imu_gap = 0.1;              // [s] a longer IMU gap -> lost
   double latency_filter_gain = 0.1;      // first-order filter on the measured VO latency
@@ -107,6 +123,8 @@ struct FuserStatus {
   double last_vision_nis = 0.0;
   double mean_vision_nis = 0.0;       // running mean (3 for a consistent filter)
   int consecutive_good_vo = 0;
+  bool scale_handed_over = false;     // the running filter's scale came from the hand-over
+  std::uint32_t handover_count = 0;
 };
 
 // The estimate at the newest IMU stamp.
@@ -130,7 +148,8 @@ class PositionFuser {
   bool addImu(const ImuSample& imu);
   bool addVo(const VoSample& vo);
   // Per-frame VO status; a new reset_count means the VO re-initialised (new origin).
-  void addVoStatus(double t, VoStage stage, std::uint32_t reset_count);
+  // scene_depth: the frame's mean scene depth [VO units] (0: unknown, no scale hand-over).
+  void addVoStatus(double t, VoStage stage, std::uint32_t reset_count, double scene_depth = 0.0);
   // /fusion/reset: drop the filter, ask the VO to re-initialise, wait for it.
   void reset();
   // The node reports an IMU stream that stopped (no sample for `silence` wall seconds).
@@ -175,6 +194,13 @@ class PositionFuser {
   void stepImu(const ImuSample& imu);
   void checkHealth();
   bool orientationAt(double t, common::Quat& q_ES) const;
+  // Scene depth [VO units] of the VO frame nearest to stamp t (within 0.1 s); false if none.
+  bool sceneDepthAt(double t, double& depth) const;
+  // Metric camera height above the floor for a frame of scene depth `depth` [VO units] at
+  // orientation q_ES and inverse scale mu: depth mu cos(tilt of the optical axis).
+  double cameraHeight(double depth, const common::Quat& q_ES, double mu) const;
+  // While healthy: the floor height in E from this frame (the filter is at vo.t).
+  void updateFloor(const VoSample& vo, const common::Quat& q_ES);
 
   FuserParams params_;
   ScaleKf kf_;
@@ -213,6 +239,11 @@ class PositionFuser {
 
   bool have_latency_ = false;
   double vo_latency_ = 0.0;
+  std::deque<std::pair<double, double>> scene_depths_;  // (image stamp, depth [VO units])
+  bool have_floor_ = false;
+  double floor_z_E_ = 0.0;            // [m] floor height in the current E (origin frame)
+  bool handed_over_ = false;          // the running filter's scale came from the hand-over
+  std::uint32_t handover_count_ = 0;
   bool have_last_scale_ = false;
   double last_healthy_scale_ = 0.0;
   double last_nis_ = 0.0;

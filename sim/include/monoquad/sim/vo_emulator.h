@@ -43,6 +43,7 @@ struct VoEmulatorParams {
   // White noise per frame.
   double position_sigma = 0.005;                    // [VO units], thesis Table 4.1
   double orientation_sigma = 0.2 * common::kDegToRad;  // [rad] per axis (body side)
+  double scene_depth_rel_sigma = 0.01;              // relative noise of the reported scene depth
   // Random walks, restarted with every map.
   double drift_position = 0.0;  // [VO units / sqrt(s)]
   double drift_yaw = 0.0;       // [rad / sqrt(s)]
@@ -135,6 +136,7 @@ struct VoOutput {
   std::uint32_t frame_count = 0;
   std::uint32_t reset_count = 0;
   bool has_pose = false;         // only while TRACKING
+  double scene_depth = 0.0;      // [VO units] mean depth of the view along the optical axis (tracking)
   Eigen::Isometry3d T_V_B = Eigen::Isometry3d::Identity();  // translation [VO units]
   Eigen::Matrix<double, 6, 6> pose_covariance = Eigen::Matrix<double, 6, 6>::Zero();  // x y z rx ry rz
   bool keyframe = false;         // map is set on keyframes only
