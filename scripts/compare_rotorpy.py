@@ -7,11 +7,11 @@ thrust limit, yaw-moment ratio and motor time constant from config/propulsion.ya
 from the controller test plant (test/control/closed_loop.h: RK4 rigid body, 25 ms motor lag,
 perfect state, the same trajectories), printed by the gtest ClosedLoop.CompareTrajectoriesWithRotorpy.
 Both: trajectory starts at rest at the hold point, 400 Hz control, error |p - p*(t)|.
-With --sim-bag, ours for the square also comes from a recorded sim_flight scenario:=square
-flight in our simulator (Bullet, with drag; /setpoint against /ground_truth/odom, so fly it with
-estimator:=ground_truth), over the part where the square's setpoint moves horizontally.
+With --sim-bag, ours also comes from recorded sim_flight scenario:=square and scenario:=circle
+flights in our simulator (Bullet, with drag; /setpoint against /ground_truth/odom, so fly them
+with estimator:=ground_truth), over the part where the setpoint moves horizontally.
 
-  python3 scripts/compare_rotorpy.py [--test-binary PATH] [--sim-bag square.bag]
+  python3 scripts/compare_rotorpy.py [--test-binary PATH] [--sim-bag square=sq.bag --sim-bag circle=ci.bag]
 
 rotorpy is installed on first use into build/venv_rotorpy (git-ignored); the script re-runs
 itself with that interpreter.
@@ -213,7 +213,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     build = os.environ.get("MONOQUAD_BUILD_DIR", os.path.join(ROOT, "build"))
     ap.add_argument("--test-binary", default=os.path.join(build, ".ws", "devel", "lib", "monoquad", "test_control"))
-    ap.add_argument("--sim-bag", default="", help="sim_flight scenario:=square estimator:=ground_truth bag")
+    ap.add_argument("--sim-bag", action="append", default=[], metavar="NAME=BAG",
+                    help="square=BAG or circle=BAG: a sim_flight scenario:=NAME estimator:=ground_truth bag")
     args = ap.parse_args()
     params = airframe(np, yaml)
     mine = ours(args.test_binary)
@@ -221,19 +222,22 @@ def main():
     print("%-8s %22s %22s" % ("", "rotorpy SE3Control", "monoquad (test plant)"))
     print("%-8s %10s %11s %10s %11s" % ("", "max", "RMS", "max", "RMS"))
     worse = False
+    rotorpy_max = {}
     for name, make in (("square", square_trajectory), ("circle", circle_trajectory)):
         traj, duration = make(np)
         r_max, r_rms = fly_rotorpy(np, params, traj, duration)
         o_max, o_rms = mine[name]
         worse |= o_max > r_max
-        if name == "square":
-            square_rotorpy_max = r_max
+        rotorpy_max[name] = r_max
         print("%-8s %10.4f %11.4f %10.4f %11.4f" % (name, r_max, r_rms, o_max, o_rms))
-    if args.sim_bag:
-        s_max, s_rms = sim_bag_errors(args.sim_bag)
-        worse |= s_max > square_rotorpy_max
-        print("%-8s %22s %10.4f %11.4f   (monoquad in quad_sim, ground truth, %s)" % ("square", "", s_max, s_rms,
-                                                                                   os.path.basename(args.sim_bag)))
+    for spec in args.sim_bag:
+        name, _, path = spec.partition("=")
+        if name not in rotorpy_max or not path:
+            sys.exit("--sim-bag wants square=BAG or circle=BAG, got %r" % spec)
+        s_max, s_rms = sim_bag_errors(path)
+        worse |= s_max > rotorpy_max[name]
+        print("%-8s %22s %10.4f %11.4f   (monoquad in quad_sim, ground truth, %s)" % (name, "", s_max, s_rms,
+                                                                                   os.path.basename(path)))
     print("monoquad no worse than rotorpy: %s" % ("no" if worse else "yes"))
     return 1 if worse else 0
 

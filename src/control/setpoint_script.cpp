@@ -80,18 +80,18 @@ void SetpointScript::setWaypoints(const std::vector<Eigen::Vector4d>& waypoints,
   updateDuration();
 }
 
-void SetpointScript::setFigure8(double amplitude_x, double amplitude_y, double period, double laps,
-                                double ramp_time) {
-  figure8_ = true;
-  f8_ax_ = amplitude_x;
-  f8_ay_ = amplitude_y;
+void SetpointScript::setPattern(Pattern pattern, double amplitude_x, double amplitude_y, double period,
+                                double laps, double ramp_time) {
+  pattern_ = pattern;
+  pattern_ax_ = amplitude_x;
+  pattern_ay_ = amplitude_y;
   // The phase theta runs 2 pi laps at 2 pi / period with the same smooth ramps.
-  f8_phase_ = SmoothProfile(2.0 * common::kPi * laps, 2.0 * common::kPi / period, ramp_time);
+  pattern_phase_ = SmoothProfile(2.0 * common::kPi * laps, 2.0 * common::kPi / period, ramp_time);
   updateDuration();
 }
 
 void SetpointScript::updateDuration() {
-  duration_ = waypoints_end_ + (figure8_ ? f8_phase_.duration() : 0.0) + end_hold_;
+  duration_ = waypoints_end_ + (pattern_ != Pattern::kNone ? pattern_phase_.duration() : 0.0) + end_hold_;
 }
 
 PositionSetpoint SetpointScript::at(double t) const {
@@ -105,14 +105,23 @@ PositionSetpoint SetpointScript::at(double t) const {
     out.v_W += seg.unit * v;
     out.a_W += seg.unit * a;
   }
-  if (figure8_ && t > waypoints_end_) {
+  if (pattern_ != Pattern::kNone && t > waypoints_end_) {
     double th, thd, thdd;
-    f8_phase_.sample(t - waypoints_end_, th, thd, thdd);
-    const double s = std::sin(th), c = std::cos(th), s2 = std::sin(2.0 * th), c2 = std::cos(2.0 * th);
-    // x = A_x sin(theta), y = A_y sin(theta) cos(theta) = A_y/2 sin(2 theta).
-    const Eigen::Vector3d f(f8_ax_ * s, 0.5 * f8_ay_ * s2, 0.0);
-    const Eigen::Vector3d df(f8_ax_ * c, f8_ay_ * c2, 0.0);
-    const Eigen::Vector3d ddf(-f8_ax_ * s, -2.0 * f8_ay_ * s2, 0.0);
+    pattern_phase_.sample(t - waypoints_end_, th, thd, thdd);
+    const double s = std::sin(th), c = std::cos(th), ax = pattern_ax_, ay = pattern_ay_;
+    // The curve f(theta) and its derivatives df/dtheta, d2f/dtheta2; both curves start at f = 0.
+    Eigen::Vector3d f, df, ddf;
+    if (pattern_ == Pattern::kFigure8) {
+      // y = A_y sin(theta) cos(theta) = A_y/2 sin(2 theta).
+      const double s2 = std::sin(2.0 * th), c2 = std::cos(2.0 * th);
+      f << ax * s, 0.5 * ay * s2, 0.0;
+      df << ax * c, ay * c2, 0.0;
+      ddf << -ax * s, -2.0 * ay * s2, 0.0;
+    } else {
+      f << ax * (c - 1.0), ay * s, 0.0;
+      df << -ax * s, ay * c, 0.0;
+      ddf << -ax * c, -ay * s, 0.0;
+    }
     out.p_W = last_point_ + f;
     out.v_W = df * thd;
     out.a_W = ddf * thd * thd + df * thdd;
@@ -137,13 +146,19 @@ SetpointScript SetpointScript::load(common::ParamReader& r) {
   const double ramp = r.getDouble("mission/ramp_time", 1.0, Range::closed(0.0, 10.0));
   const bool blend = r.getBool("mission/blend_corners", true);
   script.setWaypoints(waypoints, speed, ramp, blend);
-  const std::string pattern = r.getString("mission/pattern", "none", {"none", "figure8"});
+  const std::string pattern = r.getString("mission/pattern", "none", {"none", "figure8", "circle"});
   if (pattern == "figure8") {
-    script.setFigure8(r.getDouble("mission/figure8/amplitude_x", 1.0, Range::positive()),
+    script.setPattern(Pattern::kFigure8, r.getDouble("mission/figure8/amplitude_x", 1.0, Range::positive()),
                       r.getDouble("mission/figure8/amplitude_y", 1.0, Range::positive()),
                       r.getDouble("mission/figure8/period", 12.0, Range::closed(2.0, 120.0)),
                       r.getDouble("mission/figure8/laps", 2.0, Range::positive()),
                       r.getDouble("mission/figure8/ramp_time", 3.0, Range::nonNegative()));
+  } else if (pattern == "circle") {
+    const double radius = r.getDouble("mission/circle/radius", 1.0, Range::positive());
+    const double speed = r.getDouble("mission/circle/speed", 0.5, Range::closed(0.01, 3.0));
+    script.setPattern(Pattern::kCircle, radius, radius, 2.0 * common::kPi * radius / speed,
+                      r.getDouble("mission/circle/laps", 2.0, Range::positive()),
+                      r.getDouble("mission/circle/ramp_time", 2.0, Range::nonNegative()));
   }
   script.setEndHold(r.getDouble("mission/end_hold", 5.0, Range::nonNegative()));
   return script;

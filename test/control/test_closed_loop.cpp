@@ -405,38 +405,14 @@ TEST(ClosedLoop, CompareTrajectoriesWithRotorpy) {
   }
   {
     // Circle of radius 1 m at 0.5 m/s, two laps, starting and ending at rest at the hold point.
-    const double radius = 1.0, speed = 0.5;
-    const SmoothProfile phase(2.0 * 2.0 * common::kPi, speed / radius, 2.0);
+    SetpointScript circle;
+    circle.setPattern(SetpointScript::Pattern::kCircle, 1.0, 1.0, 2.0 * common::kPi * 1.0 / 0.5, 2.0, 2.0);
     ClosedLoop loop(params, c);
     handLaunch(loop);
     loop.run(3.0);
-    const Eigen::Vector3d hold = loop.controller().status().setpoint_W;
-    auto circle = [&](double t) {
-      double th, thd, thdd;
-      phase.sample(t, th, thd, thdd);
-      PositionSetpoint s;
-      s.p_W = hold + radius * Eigen::Vector3d(std::cos(th) - 1.0, std::sin(th), 0.0);
-      const Eigen::Vector3d d(-std::sin(th), std::cos(th), 0.0), dd(-std::cos(th), -std::sin(th), 0.0);
-      s.v_W = radius * d * thd;
-      s.a_W = radius * (dd * thd * thd + d * thdd);
-      return s;
-    };
-    double max_err = 0.0, sum = 0.0, t0 = loop.time();
-    int n = 0, k = 0;
-    loop.run(phase.duration(), [&] {
-      const double ts = loop.time() - t0;
-      if (k++ % 8 == 0) {
-        SetpointInput in;
-        in.t = loop.time();
-        in.setpoint = circle(ts);
-        loop.controller().setSetpoint(in);
-      }
-      const double e = (loop.state().p - circle(ts).p_W).norm();
-      max_err = std::max(max_err, e);
-      sum += e * e;
-      ++n;
-    });
-    std::printf("[ compare ] circle max %.4f rms %.4f\n", max_err, std::sqrt(sum / n));
+    double rms = 0.0;
+    const double max_err = flyScript(loop, circle, &rms);
+    std::printf("[ compare ] circle max %.4f rms %.4f\n", max_err, rms);
     EXPECT_LT(max_err, 0.04);
   }
 }

@@ -4,6 +4,7 @@
 #include <dirent.h>
 
 #include "monoquad/common/params.h"
+#include "monoquad/common/constants.h"
 #include "monoquad/control/setpoint_script.h"
 
 using namespace monoquad;
@@ -64,9 +65,28 @@ TEST(SetpointScript, BlendedSquareIsSmoothAndStaysNearTheSquare) {
 TEST(SetpointScript, Figure8AroundTheLastWaypoint) {
   SetpointScript s;
   s.setWaypoints({{0, 0, 0.5, 1.0}}, 0.25, 1.0, true);
-  s.setFigure8(1.0, 1.0, 10.0, 2.0, 3.0);
+  s.setPattern(SetpointScript::Pattern::kFigure8, 1.0, 1.0, 10.0, 2.0, 3.0);
   expectConsistent(s, 1e-3, 1e-2);
   EXPECT_LT((s.at(s.duration()).p_W - Eigen::Vector3d(0, 0, 0.5)).norm(), 1e-9);
+}
+
+// Circle of radius 1 m at 0.5 m/s (period 4 pi s): on the circle, at the cruise speed, back at
+// the start at rest.
+TEST(SetpointScript, CircleFromTheLastWaypoint) {
+  SetpointScript s;
+  s.setWaypoints({{0, 0, 0.5, 1.0}}, 0.25, 1.0, true);
+  s.setPattern(SetpointScript::Pattern::kCircle, 1.0, 1.0, 4.0 * common::kPi, 2.0, 2.0);
+  expectConsistent(s, 1e-3, 1e-2);
+  const Eigen::Vector3d centre(-1.0, 0.0, 0.5);
+  double vmax = 0.0;
+  for (double t = 5.0; t < s.duration(); t += 0.05) {
+    const PositionSetpoint p = s.at(t);
+    EXPECT_NEAR((p.p_W - centre).norm(), 1.0, 1e-9) << t;
+    vmax = std::max(vmax, p.v_W.norm());
+  }
+  EXPECT_NEAR(vmax, 0.5, 1e-6);
+  EXPECT_LT((s.at(s.duration()).p_W - Eigen::Vector3d(0, 0, 0.5)).norm(), 1e-9);
+  EXPECT_EQ(s.at(s.duration()).v_W.norm(), 0.0);
 }
 
 TEST(SetpointScript, EveryMissionFileLoads) {

@@ -46,9 +46,12 @@ class SetpointScript {
   // with the next segment when `blend` (the next segment starts during this one's ramp-down).
   void setWaypoints(const std::vector<Eigen::Vector4d>& waypoints, double speed, double ramp_time,
                     bool blend);
-  // Figure-8 (lemniscate of Gerono) around the last waypoint after the waypoints:
-  // x = A_x sin(theta), y = A_y sin(theta) cos(theta), theta with smooth ramps.
-  void setFigure8(double amplitude_x, double amplitude_y, double period, double laps,
+  // A closed curve flown from the last waypoint after the waypoints, its phase theta running
+  // `laps` x 2 pi at 2 pi / period with smooth ramps (rest to rest):
+  //   kFigure8 (lemniscate of Gerono): x = A_x sin(theta), y = A_y sin(theta) cos(theta);
+  //   kCircle: x = A_x (cos(theta) - 1), y = A_y sin(theta) (radius A_x = A_y, counter-clockwise).
+  enum class Pattern { kNone, kFigure8, kCircle };
+  void setPattern(Pattern pattern, double amplitude_x, double amplitude_y, double period, double laps,
                   double ramp_time);
   void setEndHold(double seconds) { end_hold_ = seconds; updateDuration(); }
 
@@ -60,9 +63,9 @@ class SetpointScript {
   std::vector<Segment> segments_;
   double waypoints_end_ = 0.0;
   Eigen::Vector3d last_point_ = Eigen::Vector3d::Zero();
-  bool figure8_ = false;
-  double f8_ax_ = 0.0, f8_ay_ = 0.0;
-  SmoothProfile f8_phase_;
+  Pattern pattern_ = Pattern::kNone;
+  double pattern_ax_ = 0.0, pattern_ay_ = 0.0;
+  SmoothProfile pattern_phase_;
   double end_hold_ = 0.0;
   double duration_ = 0.0;
 };
