@@ -25,7 +25,7 @@ class EstimationMonitor:
         self.truth = {}  # stamp -> (p, v_world, rpy)
         self.att = []  # (t, d_roll, d_pitch, d_yaw)
         self.pos = []  # (t, p_est, v_est, p_true, v_true)
-        self.scale = []  # (t, scale)
+        self.scale = []  # (t, scale, phase, origin_reset_count)
         self.phase = None
         self.origin_resets = 0  # each (re)initialisation starts a new `world` origin
         self.pub = rospy.Publisher("/estimation/report", String, queue_size=1, latch=True)
@@ -79,7 +79,7 @@ class EstimationMonitor:
         with self.lock:
             self.phase = msg.phase
             self.origin_resets = msg.origin_reset_count
-            self.scale.append((msg.header.stamp.to_sec(), msg.scale))
+            self.scale.append((msg.header.stamp.to_sec(), msg.scale, msg.phase, msg.origin_reset_count))
 
     def figures(self):
         out = {}
@@ -109,6 +109,22 @@ class EstimationMonitor:
         if self.scale:
             out["scale_final"] = float(self.scale[-1][1])
             out["scale_error_pct"] = float(100.0 * (self.scale[-1][1] / self.true_scale - 1.0))
+            out.update(self.convergence_figures())
+        return out
+
+    def convergence_figures(self):
+        """The first initialisation (from lambda0): when it started, when it became HEALTHY, and
+        how long after the start the scale entered 2 % of the truth for good (issue 5: <= 5 s)."""
+        first = [x for x in self.scale if x[3] == 1]
+        if not first:
+            return {}
+        t_init = first[0][0]
+        out = {"init_time_s": float(t_init)}
+        healthy = [x[0] for x in first if x[2] == FusionState.PHASE_HEALTHY]
+        if healthy:
+            out["healthy_after_init_s"] = float(healthy[0] - t_init)
+        off = [x[0] for x in first if abs(x[1] / self.true_scale - 1.0) > 0.02]
+        out["scale_within_2pct_after_init_s"] = float((off[-1] if off else t_init) - t_init)
         return out
 
     def publish(self, _event=None):

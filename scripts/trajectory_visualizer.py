@@ -5,14 +5,21 @@ ellipsoid. Used by playback.launch and sim_flight.launch gui:=true.
 
 The estimate lives in `world`, whose origin is where the VO initialised; the truth is drawn in
 that frame too, moved by the heading and position offset at the first /odom (the estimator's
-later error then shows as the gap between the two paths)."""
+later error then shows as the gap between the two paths).
+
+The VO map (/vo/points, unscaled, frame `vision`) cannot be placed by TF: `world` and `vision`
+differ by a scale. It is republished metric in `world` as /viz/map_points: p_E = mu R_EV pbar_V
+(thesis 4.26 and pbar = lambda p, mu = 1 / FusionState.scale), with R_EV = R_ES R_VS^T from the
+orientations of /odom and /vo/pose at the same stamp."""
 import math
 
 import numpy as np
 import rospy
-from geometry_msgs.msg import Point, PoseStamped
-from monoquad.msg import PositionTarget
+from geometry_msgs.msg import Point, PoseStamped, PoseWithCovarianceStamped
+from monoquad.msg import FusionState, PositionTarget
 from nav_msgs.msg import Odometry, Path
+from sensor_msgs import point_cloud2
+from sensor_msgs.msg import PointCloud2
 from visualization_msgs.msg import Marker
 
 
@@ -78,6 +85,48 @@ class TruthInWorld:
         self.offset = (yaw, R, np.array([e.x, e.y, e.z]) - R @ np.array([p.x, p.y, p.z]))
 
 
+def rotation(q):
+    w, x, y, z = q.w, q.x, q.y, q.z
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+
+
+class MapInWorld:
+    """/vo/points (vision, VO units) -> /viz/map_points (world, metres) while the fuser runs."""
+    USABLE = (FusionState.PHASE_INITIALISING, FusionState.PHASE_HEALTHY)
+
+    def __init__(self):
+        self.pub = rospy.Publisher("/viz/map_points", PointCloud2, queue_size=1, latch=True)
+        self.odom_R = {}     # stamp [ns] -> R_ES
+        self.R_EV = None
+        self.mu = None       # 1 / lambda [m per VO unit]
+
+    def on_odom(self, msg):
+        self.odom_R[msg.header.stamp.to_nsec()] = rotation(msg.pose.pose.orientation)
+        if len(self.odom_R) > 2000:
+            for k in sorted(self.odom_R)[:1000]:
+                del self.odom_R[k]
+
+    def on_vo_pose(self, msg):
+        R_ES = self.odom_R.get(msg.header.stamp.to_nsec())
+        if R_ES is not None:
+            self.R_EV = R_ES @ rotation(msg.pose.pose.orientation).T
+
+    def on_fusion(self, msg):
+        self.mu = 1.0 / msg.scale if msg.phase in self.USABLE and msg.scale > 0 else None
+
+    def on_points(self, msg):
+        if self.R_EV is None or self.mu is None:
+            return
+        pts = np.array(list(point_cloud2.read_points(msg, field_names=("x", "y", "z"), skip_nans=True)))
+        if pts.size == 0:
+            return
+        header = msg.header
+        header.frame_id = "world"
+        self.pub.publish(point_cloud2.create_cloud_xyz32(header, (self.mu * pts @ self.R_EV.T).tolist()))
+
+
 def on_odom(msg, args):
     trail, ellipsoid, truth = args
     trail.add(msg.header.stamp, msg.pose.pose.position, msg.pose.pose.orientation)
@@ -112,6 +161,11 @@ if __name__ == "__main__":
     setpoints = PathTrail("/viz/setpoint_path", "world")
     ellipsoid = rospy.Publisher("/viz/uncertainty", Marker, queue_size=1)
     truth_in_world = TruthInWorld(truth)
+    map_in_world = MapInWorld()
+    rospy.Subscriber("/odom", Odometry, map_in_world.on_odom, queue_size=200)
+    rospy.Subscriber("/vo/pose", PoseWithCovarianceStamped, map_in_world.on_vo_pose, queue_size=50)
+    rospy.Subscriber("/fusion/state", FusionState, map_in_world.on_fusion, queue_size=50)
+    rospy.Subscriber("/vo/points", PointCloud2, map_in_world.on_points, queue_size=5)
     rospy.Subscriber("/ground_truth/odom", Odometry, truth_in_world.on_truth, queue_size=200)
     rospy.Subscriber("/odom", Odometry, on_odom, (estimate, ellipsoid, truth_in_world), queue_size=200)
     rospy.Subscriber("/setpoint", PositionTarget, lambda m: setpoints.add(m.header.stamp, m.position), queue_size=50)
