@@ -52,7 +52,7 @@ max_imu_gap: 0.1                 # [s] IMU gap -> lost
 latency_filter_gain: 0.1
 
 # Node
-imu_timeout: 0.2                 # [s] (wall time) without /imu/data -> lost
+imu_timeout: 0.2                 # [s] without /imu/data on the wall clock and the ROS clock -> lost
 publish_tf: true
 world_frame: world
 base_frame: base_link

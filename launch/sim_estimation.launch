@@ -7,6 +7,7 @@
   <arg name="seed" default="1"/>
   <arg name="duration" default="0" doc="[s] sim time; 0: the scenario's own"/>
   <arg name="bag" default=""/>
+  <arg name="record_speed" default="1.0" doc="with bag: the lockstep at most this x real time, so that rosbag record keeps every message"/>
   <arg name="realtime" default="false"/>
   <arg name="vo" default="emulated" doc="emulated or real"/>
   <arg name="gui" default="false"/>
@@ -22,6 +23,7 @@
     <arg name="seed" value="$(arg seed)"/>
     <arg name="duration" value="$(arg duration)"/>
     <arg name="realtime" value="$(arg realtime)"/>
+    <arg name="max_speed" value="$(eval 0 if bag == '' else record_speed)"/>
     <arg name="render" value="$(eval vo == 'real')"/>
     <arg name="expect_vo" value="true"/>
     <arg name="expect_command" value="false"/>

@@ -8,6 +8,7 @@
   <arg name="duration" default="0" doc="[s] sim time; 0: the scenario's own"/>
   <arg name="gui" default="false" doc="rviz"/>
   <arg name="bag" default="" doc="record everything a replay needs to this .bag path"/>
+  <arg name="record_speed" default="1.0" doc="with bag: the lockstep at most this x real time, so that rosbag record keeps every message"/>
   <arg name="realtime" default="false" doc="false: lockstep, as fast as the CPU allows"/>
   <arg name="vo" default="emulated" doc="emulated (vo_emulator) or real (the VO node)"/>
   <arg name="estimator" default="full" doc="full (attitude_filter + position_fuser) or ground_truth"/>
@@ -23,6 +24,7 @@
     <arg name="seed" value="$(arg seed)"/>
     <arg name="duration" value="$(arg duration)"/>
     <arg name="realtime" value="$(arg realtime)"/>
+    <arg name="max_speed" value="$(eval 0 if bag == '' else record_speed)"/>
     <arg name="render" value="$(eval vo == 'real')"/>
     <arg name="expect_vo" value="true"/>
     <arg name="expect_command" value="true"/>

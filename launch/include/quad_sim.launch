@@ -5,6 +5,7 @@
   <arg name="seed" default="1"/>
   <arg name="duration" default="0" doc="[s] sim time; 0: the scenario's own"/>
   <arg name="realtime" default="false" doc="true: wall-clock pacing; false: lockstep"/>
+  <arg name="max_speed" default="0" doc="lockstep at most this x real time (0: as fast as possible)"/>
   <arg name="render" default="true" doc="false: camera_info only (VO emulator runs)"/>
   <arg name="expect_command" default="false" doc="wait at start for a /motor_command publisher"/>
   <arg name="expect_vo" default="false" doc="wait at start for a /vo/status publisher"/>
@@ -17,6 +18,7 @@
     <param name="seed" value="$(arg seed)"/>
     <param name="duration" value="$(arg duration)" type="double"/>
     <param name="realtime" value="$(arg realtime)"/>
+    <param name="max_speed" value="$(arg max_speed)" type="double"/>
     <param name="render" value="$(arg render)"/>
     <param name="startup/expect_command" value="$(arg expect_command)"/>
     <param name="startup/expect_vo" value="$(arg expect_vo)"/>

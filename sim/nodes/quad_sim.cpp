@@ -84,6 +84,7 @@ class QuadSimNode {
   sensor_msgs::CameraInfo camera_info_;
   sensor_msgs::Imu imu_msg_;
   common::RejectCounter rejects_;
+  double max_speed_ = 0.0;  // real-time factor cap in lockstep (0: none)
   bool realtime_ = false, wait_command_ = true, wait_vo_ = true, wait_fusion_ = true;
   double lockstep_timeout_ = 1.0;
   double last_cmd_stamp_ = -INFINITY, last_vo_stamp_ = -INFINITY, last_fusion_stamp_ = -INFINITY;
@@ -222,6 +223,9 @@ int QuadSimNode::run() {
   const std::string scenario_file = resolvePath(reader.requireString("scenario_file"));
   const std::uint64_t seed = static_cast<std::uint64_t>(reader.getInt("seed", 1, Range::closed(0, 2147483647)));
   realtime_ = reader.getBool("realtime", false);
+  // A lockstep run that is recorded must not outrun rosbag record: its per-topic subscriber
+  // queues drop messages when a burst of sim time arrives faster than it writes.
+  max_speed_ = reader.getDouble("max_speed", 0.0, Range::nonNegative());
   const bool render = reader.getBool("render", true);  // false: camera_info only
   lockstep_timeout_ = reader.getDouble("lockstep/timeout", 1.0, Range::positive());
   wait_command_ = reader.getBool("lockstep/wait_command", true);
@@ -341,8 +345,9 @@ int QuadSimNode::run() {
     if (e.imu) {
       publishImu(e);
       if (status_count++ % (params.imu.rate / 10) == 0) publishStatus(t);
-      if (realtime_) {
-        const ros::WallTime due = wall_start_ + ros::WallDuration(e.imu->t);
+      const double pace = realtime_ ? 1.0 : max_speed_;
+      if (pace > 0.0) {
+        const ros::WallTime due = wall_start_ + ros::WallDuration(e.imu->t / pace);
         if (due > ros::WallTime::now()) (due - ros::WallTime::now()).sleep();
       }
       const double t_k = e.imu->t;

@@ -2,6 +2,7 @@
 // In: /imu/data (attitude filter: q_ES, corrected gyro, raw accel), /vo/pose (unscaled, frame
 // vision), /vo/status. Out: /odom (world -> base_link, twist in base_link), /fusion/state,
 // TF world -> base_link at IMU rate; service /fusion/reset; calls /vo/reset when lost.
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <mutex>
@@ -57,6 +58,7 @@ class PositionFuserNode {
   void onImu(const sensor_msgs::Imu::ConstPtr& msg) {
     std::lock_guard<std::mutex> lock(mutex_);
     last_imu_arrival_ = ros::WallTime::now();
+    last_imu_arrival_clock_ = ros::Time::now();
     last_arrival_stamp_ = msg->header.stamp;
     imu_silent_reported_ = false;
     fusion::ImuSample imu;
@@ -116,11 +118,12 @@ class PositionFuserNode {
     bool call_reset = false;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      // Wall time: a stalled IMU stream is a wall-clock event. In simulation the sim clock can
-      // jump ahead of a node's callbacks by a burst of /clock messages under load, which made a
-      // sim-time watchdog report silences that never happened (the lockstep simulator cannot
-      // run ahead of the fuser).
-      const double silence = (ros::WallTime::now() - last_imu_arrival_).toSec();
+      // Silence on both clocks. Wall time alone: a paused or stalling bag replay (its /clock
+      // stops too) is no IMU failure. ROS time alone: in simulation the sim clock can jump ahead
+      // of a node's callbacks by a burst of /clock messages under load, which made a sim-time
+      // watchdog report silences that never happened. A dead IMU is silent on both.
+      const double silence = std::min((ros::WallTime::now() - last_imu_arrival_).toSec(),
+                                      (ros::Time::now() - last_imu_arrival_clock_).toSec());
       if (!last_imu_arrival_.isZero() && silence > imu_timeout_ && !imu_silent_reported_) {
         imu_silent_reported_ = true;
         fuser_.reportImuTimeout(silence);
@@ -217,6 +220,7 @@ class PositionFuserNode {
   std::string world_frame_, base_frame_;
   double orientation_std_ = 0.01, angular_velocity_std_ = 0.005;
   ros::WallTime last_imu_arrival_;
+  ros::Time last_imu_arrival_clock_;
   bool imu_silent_reported_ = false;
   sensor_msgs::Imu last_imu_;
 
