@@ -12,7 +12,7 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu
 from std_msgs.msg import String
 
-from monoquad_eval import align_by_heading, quat_to_rpy, rms, wrap
+from monoquad_eval import align_by_heading, quat_to_matrix, quat_to_rpy, rms, wrap
 
 
 class EstimationMonitor:
@@ -37,10 +37,7 @@ class EstimationMonitor:
 
     @staticmethod
     def rot(q):
-        w, x, y, z = q.w, q.x, q.y, q.z
-        return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-                         [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-                         [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+        return quat_to_matrix(q)
 
     def on_truth(self, msg):
         q = msg.pose.pose.orientation

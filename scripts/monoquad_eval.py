@@ -15,6 +15,14 @@ def align_by_heading(p_est, yaw_est, p_true, yaw_true):
     return R, t
 
 
+def quat_to_matrix(q):
+    """Rotation matrix of a unit quaternion message (fields w, x, y, z)."""
+    w, x, y, z = q.w, q.x, q.y, q.z
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+
+
 def quat_to_rpy(w, x, y, z):
     """ZYX roll, pitch, yaw [rad] of a unit quaternion."""
     roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))

@@ -12,6 +12,8 @@ differ by a scale. It is republished metric in `world` as /viz/map_points: p_E =
 (thesis 4.26 and pbar = lambda p, mu = 1 / FusionState.scale), with R_EV = R_ES R_VS^T from the
 orientations of /odom and /vo/pose at the same stamp."""
 import math
+import os
+import sys
 
 import numpy as np
 import rospy
@@ -21,6 +23,9 @@ from nav_msgs.msg import Odometry, Path
 from sensor_msgs import point_cloud2
 from sensor_msgs.msg import PointCloud2
 from visualization_msgs.msg import Marker
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from monoquad_eval import quat_to_matrix  # noqa: E402
 
 
 class PathTrail:
@@ -85,13 +90,6 @@ class TruthInWorld:
         self.offset = (yaw, R, np.array([e.x, e.y, e.z]) - R @ np.array([p.x, p.y, p.z]))
 
 
-def rotation(q):
-    w, x, y, z = q.w, q.x, q.y, q.z
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
-
-
 class MapInWorld:
     """/vo/points (vision, VO units) -> /viz/map_points (world, metres) while the fuser runs."""
     USABLE = (FusionState.PHASE_INITIALISING, FusionState.PHASE_HEALTHY)
@@ -103,7 +101,7 @@ class MapInWorld:
         self.mu = None       # 1 / lambda [m per VO unit]
 
     def on_odom(self, msg):
-        self.odom_R[msg.header.stamp.to_nsec()] = rotation(msg.pose.pose.orientation)
+        self.odom_R[msg.header.stamp.to_nsec()] = quat_to_matrix(msg.pose.pose.orientation)
         if len(self.odom_R) > 2000:
             for k in sorted(self.odom_R)[:1000]:
                 del self.odom_R[k]
@@ -111,7 +109,7 @@ class MapInWorld:
     def on_vo_pose(self, msg):
         R_ES = self.odom_R.get(msg.header.stamp.to_nsec())
         if R_ES is not None:
-            self.R_EV = R_ES @ rotation(msg.pose.pose.orientation).T
+            self.R_EV = R_ES @ quat_to_matrix(msg.pose.pose.orientation).T
 
     def on_fusion(self, msg):
         self.mu = 1.0 / msg.scale if msg.phase in self.USABLE and msg.scale > 0 else None
