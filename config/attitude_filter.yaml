@@ -2,7 +2,7 @@
 # heading field instead of a magnetometer, thesis 4.3. Angles in degrees where named _deg.
 beta: 0.005             # gravity step gain [rad/s]; tilt correction rate <= 2 beta (thesis 0.5 is far too high)
 knee_deg: 10.0          # below this error the step is proportional (rate 2 beta err/knee), above normalised (4.16)
-zeta: 0.0001            # gyro-bias integral gain on the gravity error (4.22)
+zeta: 0.0001            # gyro-bias integral gain on the gravity error (4.22); sweep in docs/attitude.md
 startup:
   beta: 5.0             # start-up gain, ramps linearly down to beta
   time: 1.0             # [s]; ends early once converged at rest
@@ -17,6 +17,7 @@ rest:                   # power-on rest: the gyro mean is the bias
 vision:
   enabled: true
   settle_samples: 10    # VO orientations skipped after a (re)initialisation before V -> E is learnt
+  align_samples: 20     # V -> E is the mean heading offset over this many VO orientations
   beta: 0.05            # heading step gain [rad/s]
   knee_deg: 5.0
   zeta: 0.002           # gyro-bias gain about gravity

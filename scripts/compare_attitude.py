@@ -4,12 +4,24 @@
 References (installed by this script in build/venv_attitude, the project's code never uses
 them): x-io's imufusion 1.3.x fed the external VO heading at every IMU sample (known initial
 attitude, start-up skipped) and the plain Madgwick filter of the `ahrs` package (IMU only).
-Two runs: the data as recorded (no gyro bias) and with a constant 0.8 deg/s bias added on
-every gyro axis. Prints roll/pitch/yaw RMS errors against truth side by side.
+Two runs: the data as recorded and with a constant 0.8 deg/s bias added on every gyro axis.
+Prints roll/pitch/yaw RMS errors against truth side by side.
 
-  scripts/compare_attitude.py --bag test/data/attitude_figure8.bag
+Heading is compared fairly: the VO frame V has no known relation to the true E, so every
+filter that uses it learns V -> E from its own estimate at the same instant, the one at which
+monoquad's filter aligns (thesis 5.2.2; before it imufusion runs without a heading input), and
+every filter's yaw is evaluated against the truth expressed in the filter's own E, i.e. less
+the filter's own yaw error at that instant ("yaw"; "yaw_E" is against the true E, which
+includes the unobservable heading offset at power-on).
+
+  scripts/compare_attitude.py --bag test/data/attitude_figure8.bag [more bags]
   scripts/compare_attitude.py --synthetic figure8      # analytic data from bench_attitude_replay
   scripts/compare_attitude.py --csv dataset.csv
+  scripts/compare_attitude.py --bag B1 B2 ... --sweep beta=0.01 --sweep "beta=0.01;zeta=0.0003"
+      this filter with each variant of the parameter file, summed up over the bags
+  scripts/compare_attitude.py --bag B1 B2 ... --monte-carlo
+      this filter on each bag: tilt error and the part explained by the accelerometer bias
+      (measured in the power-on rest against truth), median and worst over the bags
 
 monoquad's filter runs in bench_attitude_replay (MONOQUAD_BUILD_DIR or build/ workspace).
 Dataset CSV columns: see test/bench/attitude_replay.cpp.
@@ -29,6 +41,7 @@ VENV = os.path.join(ROOT, "build", "venv_attitude")
 VENV_PY = os.path.join(VENV, "bin", "python")
 REQUIREMENTS = ["imufusion>=1.3,<1.4", "ahrs>=0.3", "numpy"]
 BIAS_DEG = 0.8
+G = 9.80665  # [m/s^2], the simulator's and common::kGravity
 
 
 def ensure_venv():
@@ -44,7 +57,8 @@ def ensure_venv():
 
 def find_replay():
     build = os.environ.get("MONOQUAD_BUILD_DIR", os.path.join(ROOT, "build"))
-    path = os.path.join(build, "ws", "devel", "lib", "monoquad", "bench_attitude_replay")
+    # scripts/env.sh builds in $MONOQUAD_BUILD_DIR/.ws
+    path = os.path.join(build, ".ws", "devel", "lib", "monoquad", "bench_attitude_replay")
     if not os.path.exists(path):
         sys.exit("bench_attitude_replay not found at %s: build the attitude module first" % path)
     return path
@@ -145,33 +159,32 @@ def with_bias(rows, bias_rad):
 
 
 # --- filters ---
-def run_monoquad(replay, rows, skip, params):
+def run_monoquad(replay, data_csv, skip, params):
+    """This filter on a dataset CSV: estimates, gyro bias estimates (per row) and the row where
+    V -> E was learnt (None if never)."""
     with tempfile.TemporaryDirectory() as tmp:
-        data, est = os.path.join(tmp, "data.csv"), os.path.join(tmp, "est.csv")
-        write_csv(data, rows)
-        cmd = [replay, "--csv-in", data, "--csv-out", est, "--skip", str(skip)]
-        if params:
-            cmd += ["--params", params]
+        est = os.path.join(tmp, "est.csv")
+        cmd = [replay, "--csv-in", data_csv, "--csv-out", est, "--skip", str(skip), "--params", params]
         subprocess.check_call(cmd, stdout=subprocess.DEVNULL)
         out = [[float(v) for v in line.split(",")] for line in open(est)]
-    return [r[1:5] for r in out], out[-1][5:8]
+    k_align = next((k for k, r in enumerate(out) if r[8] > 0.5), None)
+    return [r[1:5] for r in out], [r[5:8] for r in out], k_align
 
 
-def vo_heading_in_E(rows):
-    """VO heading per row, held between VO samples, with V aligned to the true heading at the
-    first VO sample (what a known initial attitude gives the reference)."""
-    heading, offset, out = None, None, []
-    for r in rows:
+def vo_heading_in_E(rows, estimate_at, k_align):
+    """VO heading per row in the reference's E (None before row k_align), held between VO
+    samples: V -> E is learnt at row k_align from the reference's own yaw (estimate_at() is its
+    current orientation), as monoquad's filter learns it from its own."""
+    offset, yaw_vs = None, None
+    for k, r in enumerate(rows):
         if r[11] > 0.5:
             yaw_vs = rpy(r[13:17])[2]
-            if offset is None:
-                offset = rpy(r[7:11])[2] - yaw_vs
-            heading = wrap(yaw_vs + offset)
-        out.append(heading)
-    return out
+        if offset is None and k >= k_align and yaw_vs is not None:
+            offset = rpy(estimate_at())[2] - yaw_vs
+        yield None if offset is None else wrap(yaw_vs + offset)
 
 
-def run_imufusion(rows, rate, rejection):
+def run_imufusion(rows, rate, rejection, k_align):
     import imufusion
     import numpy as np
     ahrs = imufusion.Ahrs()
@@ -190,9 +203,10 @@ def run_imufusion(rows, rate, rejection):
     ahrs.set_quaternion(np.array(rows[0][7:11]))
     ahrs.skip_startup()
     out = []
-    for r, heading in zip(rows, vo_heading_in_E(rows)):
+    headings = vo_heading_in_E(rows, lambda: list(ahrs.get_quaternion()), k_align)
+    for r, heading in zip(rows, headings):
         g = np.degrees(np.array(r[1:4]))
-        a = np.array(r[4:7]) / 9.80665
+        a = np.array(r[4:7]) / G
         if heading is None:
             ahrs.update_no_magnetometer(g, a)
         else:
@@ -215,60 +229,221 @@ def run_madgwick(rows, rate, gain):
     return out
 
 
-def rms_errors(rows, estimates, skip):
+def errors(rows, estimates, skip, k_align):
+    """Per-row roll, pitch errors and yaw error in the filter's own E (less its yaw error at
+    k_align) and against the true E, for t > skip [rad]."""
     t0 = rows[0][0] + skip
-    s, n = [0.0, 0.0, 0.0], 0
+    k_ref = k_align if k_align is not None else 0
+    yaw_offset = wrap(rpy(estimates[k_ref])[2] - rpy(rows[k_ref][7:11])[2])
+    out = []
     for r, q in zip(rows, estimates):
         if r[0] < t0:
             continue
         e = [wrap(a - b) for a, b in zip(rpy(q), rpy(r[7:11]))]
-        s = [x + y * y for x, y in zip(s, e)]
+        out.append([e[0], e[1], wrap(e[2] - yaw_offset), e[2]])
+    return out
+
+
+def rms_deg(errs, i):
+    return math.degrees(math.sqrt(sum(e[i] ** 2 for e in errs) / len(errs)))
+
+
+def mean_deg(errs, i):
+    return math.degrees(sum(e[i] for e in errs) / len(errs))
+
+
+# --- datasets ---
+class Dataset:
+    """Rows in memory and the same rows as a CSV for bench_attitude_replay."""
+
+    def __init__(self, name, rows, tmp):
+        self.name, self.rows = name, rows
+        self.csv = os.path.join(tmp, "%d.csv" % id(self))
+        write_csv(self.csv, rows)
+
+
+def load_datasets(args, replay, tmp):
+    if args.bag:
+        return [Dataset(os.path.basename(b), bag_to_rows(b), tmp) for b in args.bag]
+    if args.csv:
+        return [Dataset(os.path.basename(args.csv), read_csv(args.csv), tmp)]
+    path = os.path.join(tmp, "synthetic.csv")
+    subprocess.check_call([replay, "--write-dataset", path, "--trajectory", args.synthetic,
+                           "--bias-deg", "0"], stdout=subprocess.DEVNULL)
+    return [Dataset("synthetic " + args.synthetic, read_csv(path), tmp)]
+
+
+def compare(ds, replay, params, args, tmp):
+    rows = ds.rows
+    print("data: %s, %.1f s, %d IMU samples, %d VO samples; errors RMS over t > %.0f s [deg]"
+          % (ds.name, rows[-1][0] - rows[0][0], len(rows), sum(1 for r in rows if r[11] > 0.5), args.skip))
+    print("%-36s %-12s %7s %7s %7s %7s" % ("filter", "gyro bias", "roll", "pitch", "yaw", "yaw_E"))
+    biased = Dataset(ds.name + " +bias", with_bias(rows, math.radians(BIAS_DEG)), tmp)
+    for label, data in (("recorded", ds), ("+%.1f deg/s" % BIAS_DEG, biased)):
+        q_mq, biases, k_align = run_monoquad(replay, data.csv, args.skip, params)
+        if k_align is None:
+            print("monoquad attitude_filter never aligned V -> E: references aligned at the start")
+        results = [
+            ("monoquad attitude_filter (VO)", q_mq),
+            ("imufusion 1.3 ext. heading rej 10", run_imufusion(data.rows, args.rate, 10.0, k_align or 0)),
+            ("imufusion 1.3 ext. heading rej off", run_imufusion(data.rows, args.rate, 0.0, k_align or 0)),
+            ("ahrs Madgwick gain 0.033", run_madgwick(data.rows, args.rate, 0.033)),
+            ("ahrs Madgwick gain 0.005", run_madgwick(data.rows, args.rate, 0.005)),
+        ]
+        for fname, est in results:
+            e = errors(data.rows, est, args.skip, k_align)
+            print("%-36s %-12s %7.3f %7.3f %7.3f %7.3f" % ((fname, label) + tuple(rms_deg(e, i) for i in range(4))))
+        t_align = data.rows[k_align][0] - data.rows[0][0] if k_align is not None else float("nan")
+        print("%-36s %-12s V -> E learnt at t = %.2f s; final gyro bias estimate [deg/s]: %s"
+              % ("monoquad attitude_filter (VO)", label, t_align, " ".join("%.3f" % math.degrees(b) for b in biases[-1])))
+
+
+def set_param(tree, key, value):
+    node = tree
+    parts = key.split("/")
+    for p in parts[:-1]:
+        node = node[p]
+    if parts[-1] not in node:
+        sys.exit("--sweep: no parameter %s in the parameter file" % key)
+    node[parts[-1]] = type(node[parts[-1]])(value)
+
+
+def accel_bias(rows, window):
+    """Accelerometer bias [m/s^2] over the power-on rest (the first `window` seconds): the mean
+    of a_S - g R_ES^T e_z against truth."""
+    rest = [r for r in rows if r[0] - rows[0][0] < window]
+    b = [0.0, 0.0, 0.0]
+    for r in rest:
+        w, x, y, z = r[7:11]
+        up_S = [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]  # R_ES^T e_z
+        b = [bi + (a - G * u) / len(rest) for bi, a, u in zip(b, r[4:7], up_S)]
+    return b
+
+
+def tilt_figures(rows, e, b):
+    """Roll and pitch RMS [deg] and the RMS of the error less the tilt b tilts any attitude
+    filter by (roll b_y / g, pitch -b_x / g) [deg]."""
+    pred = [b[1] / G, -b[0] / G]
+    rr = [rms_deg(e, 0), rms_deg(e, 1)]
+    res = [math.degrees(math.sqrt(sum((x[i] - pred[i]) ** 2 for x in e) / len(e))) for i in range(2)]
+    return rr, res, pred
+
+
+def median(v):
+    v = sorted(v)
+    return 0.5 * (v[(len(v) - 1) // 2] + v[len(v) // 2])
+
+
+def sweep(datasets, replay, params, args, tmp):
+    """This filter with the parameter file changed by each variant "KEY=V[;KEY=V...]". Bags are
+    grouped by the accelerometer bias found in their power-on rest: below 0.01 m/s^2
+    (calibrated) or not."""
+    import yaml
+    base = yaml.safe_load(open(params))
+    biases = [accel_bias(d.rows, args.rest_window) for d in datasets]
+    calibrated = [math.sqrt(sum(x * x for x in b)) < 0.01 for b in biases]
+    print("sweep, this filter, RMS over t > %.0f s [deg], %d calibrated and %d accelerometer-biased bags: "
+          "tilt = max(roll, pitch) RMS, res = the same less b/g, yaw in the filter's own E"
+          % (args.skip, sum(calibrated), len(datasets) - sum(calibrated)))
+    print("%-34s | %-11s | %-18s | %-18s | %s" % ("variant", "calib. tilt", "biased tilt med/max",
+                                                  "biased res med/max", "yaw max"))
+    for variant in ["(file)"] + args.sweep:
+        tree = yaml.safe_load(yaml.safe_dump(base))
+        if variant != "(file)":
+            for kv in variant.split(";"):
+                key, value = kv.split("=", 1)
+                set_param(tree, key, value)
+        path = os.path.join(tmp, "sweep.yaml")
+        with open(path, "w") as f:
+            yaml.safe_dump(tree, f)
+        cal_tilt, tilt, res, yaw = [], [], [], []
+        for d, b, cal in zip(datasets, biases, calibrated):
+            q, _, k_align = run_monoquad(replay, d.csv, args.skip, path)
+            e = errors(d.rows, q, args.skip, k_align)
+            rr, rs, _ = tilt_figures(d.rows, e, b)
+            (cal_tilt if cal else tilt).append(max(rr))
+            if not cal:
+                res.append(max(rs))
+            yaw.append(rms_deg(e, 2))
+        print("%-34s | %11s | %18s | %18s | %.3f" % (
+            variant, "%.3f" % max(cal_tilt) if cal_tilt else "-",
+            "%.3f / %.3f" % (median(tilt), max(tilt)) if tilt else "-",
+            "%.3f / %.3f" % (median(res), max(res)) if res else "-", max(yaw)), flush=True)
+
+
+def true_gyro_bias(rows, t_from, t_to):
+    """Mean of gyro - true rate over [t_from, t_to] [rad/s], the true rate from the truth
+    orientations of consecutive rows (2 conj(q_k) (x) q_k+1 / dt)."""
+    s, n = [0.0, 0.0, 0.0], 0
+    for r0, r1 in zip(rows, rows[1:]):
+        if not t_from <= r1[0] - rows[0][0] <= t_to:
+            continue
+        d = quat_mul([r0[7], -r0[8], -r0[9], -r0[10]], r1[7:11])
+        sign = 1.0 if d[0] >= 0 else -1.0
+        rate = [2.0 * sign * x / (r1[0] - r0[0]) for x in d[1:]]
+        s = [a + m - w for a, m, w in zip(s, r1[1:4], rate)]
         n += 1
-    return [math.degrees(math.sqrt(x / n)) for x in s]
+    return [a / n for a in s]
+
+
+def monte_carlo(datasets, replay, params, args):
+    """Tilt error of this filter per bag and the part explained by the accelerometer's turn-on
+    bias b (accel_bias, tilt_figures); the gyro bias error at 60 s against the true bias (mean
+    over 55-65 s)."""
+    print("per bag, RMS and mean over t > %.0f s [deg]; b from the first %.1f s (rest) [m/s^2]; "
+          "'res': RMS of the error less b/g; yaw in the filter's own E, RMS and at the end; "
+          "|db|: gyro bias error at 60 s [rad/s]" % (args.skip, args.rest_window))
+    print("%-26s %6s %6s %6s %6s | %7s %7s | %6s %6s | %6s %6s | %5s %5s | %7s" % (
+        "bag", "roll", "pitch", "mean r", "mean p", "b_x", "b_y", "b_y/g", "-b_x/g", "res r", "res p",
+        "yaw", "end", "|db|"))
+    worst_rms, residual, bias_err, yaw_end = [], [], [], []
+    for ds in datasets:
+        rows = ds.rows
+        b = accel_bias(rows, args.rest_window)
+        q, biases, k_align = run_monoquad(replay, ds.csv, args.skip, params)
+        e = errors(rows, q, args.skip, k_align)
+        rr, res, pred = tilt_figures(rows, e, b)
+        k60 = next(k for k, r in enumerate(rows) if r[0] - rows[0][0] >= 60.0)
+        db = math.sqrt(sum((x - y) ** 2 for x, y in zip(biases[k60], true_gyro_bias(rows, 55.0, 65.0))))
+        worst_rms.append(max(rr))
+        residual.append(max(res))
+        bias_err.append(db)
+        yaw_end.append(abs(math.degrees(e[-1][2])))
+        print("%-26s %6.3f %6.3f %6.3f %6.3f | %7.4f %7.4f | %6.3f %6.3f | %6.3f %6.3f | %5.3f %5.3f | %7.5f" % (
+            ds.name, rr[0], rr[1], mean_deg(e, 0), mean_deg(e, 1), b[0], b[1],
+            math.degrees(pred[0]), math.degrees(pred[1]), res[0], res[1], rms_deg(e, 2), yaw_end[-1], db))
+    print("max(roll, pitch) RMS over %d bags: median %.3f, worst %.3f deg; after removing b/g: "
+          "median %.3f, worst %.3f deg; |yaw| at the end: worst %.3f deg; gyro bias error at 60 s: "
+          "worst %.5f rad/s" % (len(worst_rms), median(worst_rms), max(worst_rms), median(residual),
+                                max(residual), max(yaw_end), max(bias_err)))
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     src = ap.add_mutually_exclusive_group(required=True)
-    src.add_argument("--bag", help="bag with /imu/data_raw, /vo/pose, /ground_truth/odom")
+    src.add_argument("--bag", nargs="+", help="bags with /imu/data_raw, /vo/pose, /ground_truth/odom")
     src.add_argument("--csv", help="dataset CSV (bench_attitude_replay format)")
     src.add_argument("--synthetic", choices=["figure8", "handheld"], help="analytic data, 120 s")
-    ap.add_argument("--params", help="attitude filter YAML (default: built-in defaults)")
+    ap.add_argument("--params", help="attitude filter YAML (default: config/attitude_filter.yaml)")
     ap.add_argument("--skip", type=float, default=5.0, help="[s] not counted at the start")
     ap.add_argument("--rate", type=float, default=400.0, help="[Hz] IMU rate")
+    ap.add_argument("--sweep", action="append", metavar="KEY=V[;KEY=V...]",
+                    help="a parameter variant (YAML keys, e.g. vision/zeta); repeatable")
+    ap.add_argument("--monte-carlo", action="store_true", help="tilt error and accelerometer bias per bag")
+    ap.add_argument("--rest-window", type=float, default=1.5, help="[s] power-on rest for --monte-carlo")
     args = ap.parse_args()
     ensure_venv()
     replay = find_replay()
     params = args.params or os.path.join(ROOT, "config", "attitude_filter.yaml")
-
-    if args.bag:
-        rows, name = bag_to_rows(args.bag), os.path.basename(args.bag)
-    elif args.csv:
-        rows, name = read_csv(args.csv), os.path.basename(args.csv)
-    else:
-        with tempfile.TemporaryDirectory() as tmp:
-            path = os.path.join(tmp, "synthetic.csv")
-            subprocess.check_call([replay, "--write-dataset", path, "--trajectory", args.synthetic,
-                                   "--bias-deg", "0"], stdout=subprocess.DEVNULL)
-            rows = read_csv(path)
-        name = "synthetic " + args.synthetic
-    duration = rows[-1][0] - rows[0][0]
-    print("data: %s, %.1f s, %d IMU samples, %d VO samples; errors RMS over t > %.0f s [deg]"
-          % (name, duration, len(rows), sum(1 for r in rows if r[11] > 0.5), args.skip))
-    print("%-36s %-12s %7s %7s %7s" % ("filter", "gyro bias", "roll", "pitch", "yaw"))
-    for label, data in (("recorded", rows), ("+%.1f deg/s" % BIAS_DEG, with_bias(rows, math.radians(BIAS_DEG)))):
-        q_mq, bias = run_monoquad(replay, data, args.skip, params)
-        results = [
-            ("monoquad attitude_filter (VO)", q_mq),
-            ("imufusion 1.3 ext. heading rej 10", run_imufusion(data, args.rate, 10.0)),
-            ("imufusion 1.3 ext. heading rej off", run_imufusion(data, args.rate, 0.0)),
-            ("ahrs Madgwick gain 0.033", run_madgwick(data, args.rate, 0.033)),
-            ("ahrs Madgwick gain 0.005", run_madgwick(data, args.rate, 0.005)),
-        ]
-        for fname, est in results:
-            print("%-36s %-12s %7.3f %7.3f %7.3f" % ((fname, label) + tuple(rms_errors(data, est, args.skip))))
-        print("%-36s %-12s final gyro bias estimate [deg/s]: %s"
-              % ("monoquad attitude_filter (VO)", label, " ".join("%.3f" % math.degrees(b) for b in bias)))
+    with tempfile.TemporaryDirectory() as tmp:
+        datasets = load_datasets(args, replay, tmp)
+        if args.sweep:
+            sweep(datasets, replay, params, args, tmp)
+        elif args.monte_carlo:
+            monte_carlo(datasets, replay, params, args)
+        else:
+            for ds in datasets:
+                compare(ds, replay, params, args, tmp)
 
 
 if __name__ == "__main__":

@@ -29,6 +29,7 @@ AttitudeParams loadAttitudeParams(common::ParamReader& r) {
   }
   p.vision_enabled = r.getBool("vision/enabled", p.vision_enabled);
   p.vision_settle = r.getInt("vision/settle_samples", p.vision_settle, Range::closed(0, 1000));
+  p.vision_align = r.getInt("vision/align_samples", p.vision_align, Range::closed(1, 1000));
   p.beta_vision = r.getDouble("vision/beta", p.beta_vision, Range::closed(0.0, 10.0));
   p.knee_vision = kDegToRad * r.getDouble("vision/knee_deg", p.knee_vision / kDegToRad,
                                           Range::closed(0.0, 180.0));
@@ -90,6 +91,8 @@ void AttitudeFilter::reset() {
   pending_vision_.clear();
   vision_aligned_ = false;
   vision_seen_ = 0;
+  align_sum_.setZero();
+  align_count_ = 0;
   heading_EV_ = 0.0;
   t_last_vision_ = -1e300;
   t_last_vision_update_ = -1e300;
@@ -195,6 +198,8 @@ void AttitudeFilter::updateRestBias(double dt, const Eigen::Vector3d& gyro_S,
     if ((gyro_S - rest_gyro_sum_ / n).norm() > params_.rest_gyro ||
         (accel_S - rest_accel_sum_ / n).norm() > params_.rest_accel) {
       resting_since_init_ = false;  // moved: from now on only the in-flight estimate (4.22)
+      // A rest shorter than rest_time is no measurement: the acquisition starts from zero.
+      if (rest_elapsed_ < params_.rest_time) bias_S_.setZero();
       return;
     }
   }
@@ -202,8 +207,10 @@ void AttitudeFilter::updateRestBias(double dt, const Eigen::Vector3d& gyro_S,
   rest_accel_sum_ += accel_S;
   ++rest_samples_;
   rest_elapsed_ += dt;
-  // The mean over the whole rest is the best estimate of a constant bias.
-  if (rest_elapsed_ >= params_.rest_time) bias_S_ = rest_gyro_sum_ / static_cast<double>(rest_samples_);
+  // The mean so far is the best estimate of a constant bias. It is used from the first samples
+  // on, not only after rest_time: integrating the raw gyro until then would carry bias x
+  // rest_time into the heading (0.2 deg at 0.8 deg/s), which the VO alignment then keeps.
+  if (rest_samples_ >= 10) bias_S_ = rest_gyro_sum_ / static_cast<double>(rest_samples_);
 }
 
 void AttitudeFilter::step(double dt, const Eigen::Vector3d& gyro_S, const Eigen::Vector3d& accel_S,
@@ -272,6 +279,8 @@ bool AttitudeFilter::addVision(double t, const Quat& q_VS) {
 void AttitudeFilter::notifyVisionReset() {
   vision_aligned_ = false;
   vision_seen_ = 0;
+  align_sum_.setZero();
+  align_count_ = 0;
 }
 
 void AttitudeFilter::processPendingVision() {
@@ -292,9 +301,13 @@ void AttitudeFilter::applyVision(double t, const Quat& q_VS) {
                                    past->q_ES);
   if (!vision_aligned_) {
     if (vision_seen_++ < params_.vision_settle) return;
-    // Thesis 5.2.2: the VO's orientation after a (re)initialisation defines V -> E.
-    heading_EV_ = common::yawOf(common::quatToRotation(q_past)) -
-                  common::yawOf(common::quatToRotation(q_VS));
+    // Thesis 5.2.2: the VO's orientations after a (re)initialisation define V -> E, here as the
+    // mean offset over vision_align of them (circular mean: offsets near +-180 deg).
+    const double offset = common::yawOf(common::quatToRotation(q_past)) -
+                          common::yawOf(common::quatToRotation(q_VS));
+    align_sum_ += Eigen::Vector2d(std::cos(offset), std::sin(offset));
+    if (++align_count_ < params_.vision_align) return;
+    heading_EV_ = std::atan2(align_sum_.y(), align_sum_.x());
     vision_aligned_ = true;
     ++vision_alignments_;
     t_last_vision_update_ = t;

@@ -1,9 +1,9 @@
 #!/usr/bin/python3
 """rostest node: compares /imu/data of the attitude filter (fed by a recorded simulator bag)
-with the bag's /ground_truth/odom and checks issue 4's bounds and the one-output-per-input
-contract. Raw stamps and truth are read from the bag file (~bag) rather than subscribed, so
-this Python node only has to keep up with /imu/data; it plays the bag itself once the filter
-is connected."""
+with the bag's /ground_truth/odom and checks issue 4's bounds (heading in the filter's own E,
+whose heading is the one at power-on) and the one-output-per-input contract. Raw stamps and
+truth are read from the bag file (~bag) rather than subscribed, so this Python node only has to
+keep up with /imu/data; it plays the bag itself once the filter is connected."""
 import bisect
 import math
 import subprocess
@@ -68,17 +68,22 @@ class AttitudeBagTest(unittest.TestCase):
         skip = rospy.get_param("~skip", 5.0)
         t0 = min(self.raw_stamps)
         truth_stamps = sorted(self.truth)
-        errs = []
+        errs, yaw_offset = [], None
         for stamp, q in sorted(self.estimates.items()):
-            if stamp - t0 < skip * 1e9:
-                continue
             # Nearest truth sample, at most 1.5 ms away.
             i = bisect.bisect_left(truth_stamps, stamp)
             near = [s for s in truth_stamps[max(0, i - 1):i + 1] if abs(s - stamp) <= 1.5e6]
             if not near:
                 continue
             truth = self.truth[min(near, key=lambda s: abs(s - stamp))]
-            errs.append([wrap(a - b) for a, b in zip(rpy(q), rpy(truth))])
+            e = [wrap(a - b) for a, b in zip(rpy(q), rpy(truth))]
+            # The filter's E has the heading it had at power-on (0, where the vehicle pointed);
+            # the simulator's heading then is not observable: heading is scored in the filter's E.
+            if yaw_offset is None:
+                yaw_offset = e[2]
+            if stamp - t0 < skip * 1e9:
+                continue
+            errs.append([e[0], e[1], wrap(e[2] - yaw_offset)])
         self.assertGreater(len(errs), 100, "no truth at the estimate stamps")
         rms = [math.degrees(math.sqrt(sum(e[i] ** 2 for e in errs) / len(errs))) for i in range(3)]
         end_yaw = math.degrees(abs(errs[-1][2]))

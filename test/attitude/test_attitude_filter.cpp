@@ -141,6 +141,35 @@ TEST(AttitudeFilter, PowerOnRestMeasuresTheBias) {
   EXPECT_LT((f.gyroBias_S() - m.gyro_bias).norm(), 0.2 * kDegToRad);
 }
 
+TEST(AttitudeFilter, RestMeanIsUsedFromTheFirstSamples) {
+  // Integrating the raw gyro until rest_time (0.25 s) would turn the heading by 0.2 deg at
+  // 0.8 deg/s, and the VO alignment would keep that offset.
+  ImuModel m;
+  m.gyro_bias = Eigen::Vector3d(0.0, 0.0, 0.8) * kDegToRad;
+  AttitudeFilter f(AttitudeParams{});
+  const RunResult r = run(f, simulateImu(rest(), 2.0, m));
+  EXPECT_LT(std::abs(r.err.back()[2]) * kRadToDeg, 0.05);
+}
+
+TEST(AttitudeFilter, RestShorterThanRestTimeIsNoBiasMeasurement) {
+  // Motion 0.1 s after power-on: the running mean of those samples, used while resting, is
+  // dropped once the motion is detected; the in-flight acquisition starts from zero.
+  Trajectory tr = figure8();
+  tr.rest_time = 0.1;
+  ImuModel m;
+  m.gyro_bias = Eigen::Vector3d::Constant(0.8 * kDegToRad);
+  AttitudeFilter f(AttitudeParams{});
+  bool was_resting = false;
+  for (const ImuSample& s : simulateImu(tr, 1.0, m)) {
+    f.addImu(s.t, s.gyro_S, s.accel_S);
+    if (s.t < 0.05 && f.restingSinceInit() && f.gyroBias_S().norm() > 0.0) was_resting = true;
+    if (!f.restingSinceInit()) break;
+  }
+  EXPECT_TRUE(was_resting);  // the running mean was in use
+  EXPECT_FALSE(f.restingSinceInit());
+  EXPECT_EQ(f.gyroBias_S().norm(), 0.0);
+}
+
 TEST(AttitudeFilter, TiltedVisionNeverMovesRollOrPitch) {
   // One vision update with a VO orientation 15 deg tilted and 0.1 rad off in heading: two
   // filters fed the same IMU, one with the VO samples, differ in heading only right after it.
@@ -148,6 +177,7 @@ TEST(AttitudeFilter, TiltedVisionNeverMovesRollOrPitch) {
   const auto imu = simulateImu(tr, 12.0, ImuModel{});
   AttitudeParams p;
   p.vision_settle = 0;
+  p.vision_align = 1;
   AttitudeFilter a(p), b(p);
   const double t_vo = 10.0;
   const Quat tilt = common::rotationToQuat(common::fromRollPitchYaw(12 * kDegToRad, -9 * kDegToRad, 5 * kDegToRad));
@@ -241,6 +271,30 @@ TEST(AttitudeFilter, VoResetRelearnsHeadingWithoutJump) {
   EXPECT_EQ(f.visionAlignments(), 2u);
   EXPECT_LT(max_step * kRadToDeg, 0.05);
   EXPECT_LT(std::abs(common::wrapAngle(yaw(f.q_ES()) - yaw(imu.back().q_ES_true))) * kRadToDeg, 1.0);
+}
+
+TEST(AttitudeFilter, VisionAlignmentAveragesTheVoNoise) {
+  // At rest with a true heading of 0 the filter's heading is exact, so its heading error after
+  // the VO pulled it is the error of the learnt V -> E: one VO orientation's noise (0.5 deg
+  // per axis here) with a single sample, about 1/sqrt(20) of it with the mean of 20.
+  const auto imu = simulateImu(rest(0.1, -0.05, 0.0), 10.0, ImuModel{});
+  VoModel vm;
+  vm.noise = 0.5 * kDegToRad;
+  auto rmsHeadingError = [&](int align_samples) {
+    double sum = 0.0;
+    for (unsigned seed = 1; seed <= 10; ++seed) {
+      AttitudeParams p;
+      p.vision_align = align_samples;
+      AttitudeFilter f(p);
+      const RunResult r = run(f, imu, simulateVo(rest(0.1, -0.05, 0.0), 10.0, vm, seed));
+      EXPECT_TRUE(f.visionAligned());
+      sum += std::pow(r.rms(2, 8.0), 2);
+    }
+    return std::sqrt(sum / 10.0) * kRadToDeg;
+  };
+  const double one = rmsHeadingError(1), twenty = rmsHeadingError(20);
+  EXPECT_LT(twenty, 0.25);
+  EXPECT_GT(one, 2.0 * twenty);
 }
 
 TEST(AttitudeFilter, VisionUsedOnlyWhenNewer) {

@@ -8,7 +8,8 @@
 //
 // Dataset CSV (one row per IMU sample): t, gx, gy, gz [rad/s], ax, ay, az [m/s^2], true
 // qw, qx, qy, qz (q_ES), vo (1 when a VO orientation arrived before this sample), vo_t (its
-// image stamp), vo_qw, vo_qx, vo_qy, vo_qz (q_VS). Estimate CSV: t, qw, qx, qy, qz, bx, by, bz.
+// image stamp), vo_qw, vo_qx, vo_qy, vo_qz (q_VS). Estimate CSV: t, qw, qx, qy, qz, bx, by, bz,
+// aligned (1 once V -> E is learnt: scripts/compare_attitude.py aligns the references there).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -106,7 +107,7 @@ Stats runRows(const AttitudeParams& p, const std::vector<Row>& rows, bool vision
       const Quat& q = f.q_ES();
       const Eigen::Vector3d& b = f.gyroBias_S();
       *estimate_out << r.imu.t << ',' << q[0] << ',' << q[1] << ',' << q[2] << ',' << q[3] << ','
-                    << b[0] << ',' << b[1] << ',' << b[2] << '\n';
+                    << b[0] << ',' << b[1] << ',' << b[2] << ',' << (f.visionAligned() ? 1 : 0) << '\n';
     }
   }
   s.ns_per_step = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() /

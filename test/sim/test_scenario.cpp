@@ -87,7 +87,7 @@ TEST(Scenario, ShippedScenariosLoad) {
     }
   }
   globfree(&g);
-  EXPECT_EQ(flights, 6);
+  EXPECT_EQ(flights, 7);  // hover, square, circle, figure8, disturbance, vo_dropout, low_contrast
   EXPECT_EQ(estimations, 5);
 }
 

@@ -32,6 +32,9 @@ struct AttitudeParams {
   // 2 beta / (|a_lin| / g): its tilt error under hand-held motion is several times larger.
   double knee = 10.0 * 3.14159265358979323846 / 180.0;
   // Gyro-bias integral gain on the gravity error (tilt axes). thesis (4.22), (4.24)
+  // A bias error db leaves a tilt error db knee / (2 beta): larger zeta follows the gyro bias
+  // random walk better but takes more hand-held linear acceleration for bias (sweep in
+  // docs/attitude.md: 0.0002 halves neither, 0.0001 has the best median).
   double zeta = 0.0001;
   // Start-up: the gravity gain ramps linearly from startup_beta down to beta over
   // startup_time [s] (fast convergence from any attitude, as x-io Fusion's initialisation).
@@ -55,6 +58,9 @@ struct AttitudeParams {
   // VO orientations skipped after a (re)initialisation before V -> E is learnt: the first
   // poses of a fresh map are the unreliable ones (thesis 5.2.2 waits for 20 before its EKF).
   int vision_settle = 10;
+  // V -> E is the mean heading offset over this many VO orientations after the settle ones:
+  // a single one would keep its own noise (0.2 deg on the simulator's VO) as a heading offset.
+  int vision_align = 20;
   // A VO interval longer than this [s] (dropout) is clipped so one sample never turns heading
   // by more than 2 beta_vision vision_max_dt.
   double vision_max_dt = 0.1;
@@ -74,7 +80,8 @@ struct AttitudeParams {
   // Power-on rest: while the vehicle has not moved since initialisation (every gyro sample
   // within rest_gyro [rad/s] of the mean gyro since then, every accelerometer sample within
   // rest_accel [m/s^2] of the mean), the gyro mean is the bias, including the heading axis
-  // that nothing else observes before the VO runs. Used after rest_time [s] of rest.
+  // that nothing else observes before the VO runs. The running mean is used from the start;
+  // a rest shorter than rest_time [s] counts as none (acquisition from zero).
   double rest_gyro = 0.6 * 3.14159265358979323846 / 180.0;
   double rest_accel = 0.5;
   double rest_time = 0.25;
@@ -197,6 +204,8 @@ class AttitudeFilter {
   std::deque<VisionSample> pending_vision_;
   bool vision_aligned_ = false;
   int vision_seen_ = 0;               // VO orientations since the last (re)initialisation
+  Eigen::Vector2d align_sum_ = Eigen::Vector2d::Zero();  // sum of (cos, sin) heading offsets
+  int align_count_ = 0;
   double heading_EV_ = 0.0;          // yaw of V in E learnt at alignment [rad]
   double t_last_vision_ = -1e300;    // stamp of the last VO orientation accepted
   double t_last_vision_update_ = -1e300;
