@@ -1,16 +1,21 @@
 #!/usr/bin/python3
 """rostest driver: the position_fuser node on test/data/fusion_handheld.bag (quad_sim +
-vo_emulator + attitude_filter, hand-held trajectory, VO tracking from 0.8 s). Checks the
-contract on real upstream data: initialisation after 20 VO frames, /odom frames, finite values
-and covariances, latency measured from the stamps, no input rejected; prints the scale and
-position error against /ground_truth/odom (relative to the VO origin) for the record."""
+vo_emulator + attitude_filter on the estimation_handheld trajectory, inputs only). Checks the
+contract (initialisation after 20 VO frames, /odom frames, finite values and covariances,
+latency from the stamps, no input rejected) and issue 5's numbers on this simulator data: the
+scale from lambda0 = 10 within 2 % of the emulator's 1.26 within 5 s of the initialisation, and
+after HEALTHY position RMS <= 2 cm and velocity RMS <= 5 cm/s against /ground_truth/odom (the
+estimator's `world` aligned to the simulator's frame by heading and offset over the first 3 s
+of HEALTHY, as scripts/estimation_monitor.py does). Bounds come from the .test file."""
 import math
 import os
 import subprocess
+import sys
 import threading
 import time
 import unittest
 
+import numpy as np
 import rosgraph
 import rospkg
 import rospy
@@ -18,21 +23,27 @@ import rostest
 from monoquad.msg import FusionState
 from nav_msgs.msg import Odometry
 
-BAG_END = 9.9        # [s] sim time of the last messages in the bag
-VO_TRACKING = 0.8    # [s] first tracking frame of the recorded VO
+sys.path.insert(0, os.path.join(rospkg.RosPack().get_path("monoquad"), "scripts"))
+from monoquad_eval import align_by_heading, quat_to_matrix, quat_to_rpy, rms  # noqa: E402
 
 
 class PositionFuserBagTest(unittest.TestCase):
     def setUp(self):
         self.lock = threading.Lock()
-        self.odoms, self.states, self.truth = [], [], []
+        self.odoms, self.states, self.truth = [], [], {}
+        self.bag_end = rospy.get_param("~bag_end")
+        self.vo_tracking = rospy.get_param("~vo_tracking")
         rospy.Subscriber("/odom", Odometry, lambda m: self.add(self.odoms, m), queue_size=5000)
         rospy.Subscriber("/fusion/state", FusionState, lambda m: self.add(self.states, m), queue_size=5000)
-        rospy.Subscriber("/ground_truth/odom", Odometry, lambda m: self.add(self.truth, m), queue_size=5000)
+        rospy.Subscriber("/ground_truth/odom", Odometry, self.on_truth, queue_size=5000)
 
     def add(self, store, msg):
         with self.lock:
             store.append(msg)
+
+    def on_truth(self, msg):
+        with self.lock:
+            self.truth[msg.header.stamp.to_nsec()] = msg
 
     def wait_for_fuser(self):
         master = rosgraph.Master(rospy.get_name())
@@ -44,39 +55,41 @@ class PositionFuserBagTest(unittest.TestCase):
             time.sleep(0.2)
         self.fail("position_fuser did not subscribe")
 
-    def test_bag(self):
+    def play(self):
         # The bag is played from here once every subscriber is connected: nothing is missed
         # however slowly the nodes start.
         self.wait_for_fuser()
-        bag = os.path.join(rospkg.RosPack().get_path("monoquad"), "test", "data", "fusion_handheld.bag")
+        bag = rospy.get_param("~bag")
         player = subprocess.Popen(["rosbag", "play", "--clock", "-q", bag])
-        deadline = time.time() + 45.0
+        deadline = time.time() + rospy.get_param("~timeout", 60.0)
         while time.time() < deadline:
             with self.lock:
-                if self.states and self.states[-1].header.stamp.to_sec() >= BAG_END:
+                if self.states and self.states[-1].header.stamp.to_sec() >= self.bag_end:
                     break
             time.sleep(0.2)
         player.wait(timeout=30.0)
         time.sleep(0.5)
-        with self.lock:
-            odoms, states, truth = list(self.odoms), list(self.states), list(self.truth)
-        self.assertTrue(states, "no /fusion/state")
-        self.assertGreaterEqual(states[-1].header.stamp.to_sec(), BAG_END - 0.5, "bag not played to its end")
 
+    def test_bag(self):
+        self.play()
+        with self.lock:
+            odoms, states, truth = list(self.odoms), list(self.states), dict(self.truth)
+        self.assertTrue(states, "no /fusion/state")
+        self.assertGreaterEqual(states[-1].header.stamp.to_sec(), self.bag_end - 0.5, "bag not played to its end")
+
+        # Contract.
         init = [s for s in states if s.phase != FusionState.PHASE_WAITING]
         self.assertTrue(init, "never initialised")
         t_init = init[0].header.stamp.to_sec()
         # 20 frames at 40 Hz from the first tracking frame, plus the VO latency.
-        self.assertAlmostEqual(t_init, VO_TRACKING + 19 * 0.025 + 0.02, delta=0.05)
+        self.assertAlmostEqual(t_init, self.vo_tracking + 19 * 0.025 + 0.02, delta=0.05)
         last = states[-1]
-        self.assertGreaterEqual(last.origin_reset_count, 1)
+        self.assertEqual(last.origin_reset_count, 1, "re-initialised on clean data")
         self.assertEqual(last.bad_input_count, 0)
         self.assertGreater(last.vo_latency, 0.01)
         self.assertLess(last.vo_latency, 0.04)
         for s in states:
             self.assertTrue(all(math.isfinite(v) for v in (s.scale, s.scale_variance, s.position_std, s.time_since_vo)))
-
-        self.assertGreater(len(odoms), 0.5 * 400 * (BAG_END - t_init) * 0.5)
         for o in odoms:
             self.assertEqual(o.header.frame_id, "world")
             self.assertEqual(o.child_frame_id, "base_link")
@@ -84,22 +97,41 @@ class PositionFuserBagTest(unittest.TestCase):
             self.assertTrue(all(math.isfinite(v) for v in (p.x, p.y, p.z, o.twist.twist.linear.x)))
             self.assertGreater(o.pose.covariance[0], 0.0)
 
-        # For the record (not asserted: it depends on the upstream attitude accuracy).
-        origin = min(truth, key=lambda m: abs(m.header.stamp.to_sec() - VO_TRACKING)).pose.pose.position
-        by_t = {round(m.header.stamp.to_sec(), 4): m.pose.pose.position for m in truth}
-        errs = []
+        # Scale convergence from lambda0 = 10.
+        true_scale = rospy.get_param("~true_scale")
+        running = [s for s in states if s.phase in (FusionState.PHASE_INITIALISING, FusionState.PHASE_HEALTHY)]
+        off = [s.header.stamp.to_sec() for s in running if abs(s.scale / true_scale - 1.0) > 0.02]
+        t_scale = (off[-1] if off else t_init) - t_init
+        healthy = [s.header.stamp.to_sec() for s in states if s.phase == FusionState.PHASE_HEALTHY]
+        self.assertTrue(healthy, "never HEALTHY")
+
+        # Accuracy after HEALTHY, world aligned to the simulator's frame over its first 3 s.
+        pairs = []
         for o in odoms:
-            g = by_t.get(round(o.header.stamp.to_sec(), 4))
-            if g is not None:
-                e = (o.pose.pose.position.x - (g.x - origin.x), o.pose.pose.position.y - (g.y - origin.y),
-                     o.pose.pose.position.z - (g.z - origin.z))
-                errs.append(sum(v * v for v in e))
-        healthy = [s for s in states if s.phase == FusionState.PHASE_HEALTHY]
-        rospy.loginfo("fuser on bag: init %.3f s, first HEALTHY %s, final phase %d scale %.3f (emulator 1.26), "
-                      "position RMS %.3f m over %d samples, VO rejected %d",
-                      t_init, "%.3f s" % healthy[0].header.stamp.to_sec() if healthy else "never", last.phase,
-                      last.scale, math.sqrt(sum(errs) / len(errs)) if errs else float("nan"), len(errs),
-                      last.vo_rejected_count)
+            g = truth.get(o.header.stamp.to_nsec())
+            if g is not None and o.header.stamp.to_sec() >= healthy[0]:
+                pairs.append((o, g))
+        self.assertGreater(len(pairs), 400)
+        first = [(o, g) for o, g in pairs if o.header.stamp.to_sec() <= healthy[0] + 3.0]
+        pos = lambda m: np.array([m.pose.pose.position.x, m.pose.pose.position.y, m.pose.pose.position.z])
+        yaw = lambda m: quat_to_rpy(m.pose.pose.orientation.w, m.pose.pose.orientation.x,
+                                    m.pose.pose.orientation.y, m.pose.pose.orientation.z)[2]
+        R, t = align_by_heading([pos(o) for o, _ in first], [yaw(o) for o, _ in first],
+                                [pos(g) for _, g in first], [yaw(g) for _, g in first])
+        vel = lambda m: quat_to_matrix(m.pose.pose.orientation) @ np.array(
+            [m.twist.twist.linear.x, m.twist.twist.linear.y, m.twist.twist.linear.z])
+        p_rms = rms([np.linalg.norm(R @ pos(o) + t - pos(g)) for o, g in pairs])
+        v_rms = rms([np.linalg.norm(R @ vel(o) - vel(g)) for o, g in pairs])
+        summary = ("fuser on bag: init %.3f s, HEALTHY %.3f s, scale within 2 %% %.3f s after init, final scale "
+                   "%.4f (true %.2f), after HEALTHY position RMS %.4f m, velocity RMS %.4f m/s over %d samples, "
+                   "VO gated %d" % (t_init, healthy[0], t_scale, last.scale, true_scale, p_rms, v_rms, len(pairs),
+                                    last.vo_rejected_count))
+        rospy.loginfo(summary)
+        print(summary, file=sys.stderr)
+        self.assertLess(t_scale, rospy.get_param("~max_scale_convergence_s"))
+        self.assertLess(abs(last.scale / true_scale - 1.0), 0.02)
+        self.assertLess(p_rms, rospy.get_param("~max_position_rms_m"))
+        self.assertLess(v_rms, rospy.get_param("~max_velocity_rms_mps"))
 
 
 if __name__ == "__main__":
