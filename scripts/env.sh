@@ -11,6 +11,12 @@ export PATH="/usr/bin:$PATH"
 export ROS_HOME="${ROS_HOME:-$MONOQUAD_BUILD_DIR/ros_home}"
 export ROS_LOG_DIR="${ROS_LOG_DIR:-$ROS_HOME/log}"
 mkdir -p "$ROS_LOG_DIR"
+# A master port of this workspace's own: two runs on one machine (two checkouts, CI next to a
+# developer) on the default 11311 would join each other's graphs. roslaunch starts its master on
+# the port of ROS_MASTER_URI; rostest picks a free one anyway.
+if [ -z "${ROS_MASTER_URI:-}" ]; then
+  export ROS_MASTER_URI="http://localhost:$((11311 + $(printf '%s' "$MONOQUAD_BUILD_DIR" | cksum | cut -d' ' -f1) % 1000))"
+fi
 
 monoquad_build() {
   bash "$MONOQUAD_ROOT/scripts/install_deps.sh"

@@ -82,9 +82,14 @@ class EstimationMonitor:
         out = {}
         if self.att:
             t0 = self.att[0][0] + self.skip
-            a = np.degrees(np.array([x[1:] for x in self.att if x[0] >= t0] or [[np.nan] * 3]))
+            # Heading in the filter's own E: nothing observes the simulator's absolute heading at
+            # power-on (a seed-dependent yaw0), so the yaw error of the first estimate is E's
+            # definition, not an error.
+            yaw0 = self.att[0][3]
+            a = np.degrees(np.array([(x[1], x[2], wrap(x[3] - yaw0)) for x in self.att if x[0] >= t0]
+                                    or [[np.nan] * 3]))
             out["roll_rms_deg"], out["pitch_rms_deg"], out["yaw_rms_deg"] = (rms(a[:, i]) for i in range(3))
-            out["yaw_final_deg"] = float(np.degrees(self.att[-1][3]))
+            out["yaw_final_deg"] = float(np.degrees(wrap(self.att[-1][3] - yaw0)))
         if len(self.pos) > 50:
             # One alignment per origin, from its first seconds; scored after the start-up skip.
             t_start = self.pos[0][0]
