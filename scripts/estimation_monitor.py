@@ -35,17 +35,14 @@ class EstimationMonitor:
         rospy.Subscriber("/fusion/state", FusionState, self.on_fusion, queue_size=100)
         rospy.Timer(rospy.Duration(1.0), self.publish)
 
-    @staticmethod
-    def rot(q):
-        return quat_to_matrix(q)
-
     def on_truth(self, msg):
         q = msg.pose.pose.orientation
         p = msg.pose.pose.position
         v = msg.twist.twist.linear
         with self.lock:
-            self.truth[msg.header.stamp.to_nsec()] = (
-                np.array([p.x, p.y, p.z]), self.rot(q) @ np.array([v.x, v.y, v.z]), quat_to_rpy(q.w, q.x, q.y, q.z))
+            self.truth[msg.header.stamp.to_nsec()] = (np.array([p.x, p.y, p.z]),
+                                                      quat_to_matrix(q) @ np.array([v.x, v.y, v.z]),
+                                                      quat_to_rpy(q.w, q.x, q.y, q.z))
             if len(self.truth) > 4000:
                 for k in sorted(self.truth)[:2000]:
                     del self.truth[k]
@@ -69,7 +66,7 @@ class EstimationMonitor:
             if tr is None or self.phase != FusionState.PHASE_HEALTHY:
                 return
             self.pos.append((msg.header.stamp.to_sec(), np.array([p.x, p.y, p.z]),
-                             self.rot(q) @ np.array([v.x, v.y, v.z]), tr[0], tr[1],
+                             quat_to_matrix(q) @ np.array([v.x, v.y, v.z]), tr[0], tr[1],
                              quat_to_rpy(q.w, q.x, q.y, q.z)[2], tr[2][2], self.origin_resets))
 
     def on_fusion(self, msg):

@@ -28,6 +28,14 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from monoquad_eval import quat_to_matrix  # noqa: E402
 
 
+def remember(cache, stamp_ns, value, limit=2000):
+    """Stores value under its stamp, dropping the older half once `limit` are kept."""
+    cache[stamp_ns] = value
+    if len(cache) > limit:
+        for k in sorted(cache)[:limit // 2]:
+            del cache[k]
+
+
 class PathTrail:
     def __init__(self, topic, frame, min_step=0.01, max_len=20000):
         self.pub = rospy.Publisher(topic, Path, queue_size=1)
@@ -69,10 +77,7 @@ class TruthInWorld:
         return math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
 
     def on_truth(self, msg):
-        self.recent[msg.header.stamp.to_nsec()] = msg.pose.pose
-        if len(self.recent) > 2000:
-            for k in sorted(self.recent)[:1000]:
-                del self.recent[k]
+        remember(self.recent, msg.header.stamp.to_nsec(), msg.pose.pose)
         if self.offset is None:
             return
         _, R, t = self.offset
@@ -101,10 +106,7 @@ class MapInWorld:
         self.mu = None       # 1 / lambda [m per VO unit]
 
     def on_odom(self, msg):
-        self.odom_R[msg.header.stamp.to_nsec()] = quat_to_matrix(msg.pose.pose.orientation)
-        if len(self.odom_R) > 2000:
-            for k in sorted(self.odom_R)[:1000]:
-                del self.odom_R[k]
+        remember(self.odom_R, msg.header.stamp.to_nsec(), quat_to_matrix(msg.pose.pose.orientation))
 
     def on_vo_pose(self, msg):
         R_ES = self.odom_R.get(msg.header.stamp.to_nsec())

@@ -84,7 +84,7 @@ class QuadSimNode {
   sensor_msgs::CameraInfo camera_info_;
   sensor_msgs::Imu imu_msg_;
   common::RejectCounter rejects_;
-  double max_speed_ = 0.0;  // real-time factor cap in lockstep (0: none)
+  double pace_ = 0.0;  // sim seconds per wall second at most (0: unpaced lockstep)
   bool realtime_ = false, wait_command_ = true, wait_vo_ = true, wait_fusion_ = true;
   double lockstep_timeout_ = 1.0;
   double last_cmd_stamp_ = -INFINITY, last_vo_stamp_ = -INFINITY, last_fusion_stamp_ = -INFINITY;
@@ -225,7 +225,8 @@ int QuadSimNode::run() {
   realtime_ = reader.getBool("realtime", false);
   // A lockstep run that is recorded must not outrun rosbag record: its per-topic subscriber
   // queues drop messages when a burst of sim time arrives faster than it writes.
-  max_speed_ = reader.getDouble("max_speed", 0.0, Range::nonNegative());
+  const double max_speed = reader.getDouble("max_speed", 0.0, Range::nonNegative());
+  pace_ = realtime_ ? 1.0 : max_speed;
   const bool render = reader.getBool("render", true);  // false: camera_info only
   lockstep_timeout_ = reader.getDouble("lockstep/timeout", 1.0, Range::positive());
   wait_command_ = reader.getBool("lockstep/wait_command", true);
@@ -345,9 +346,8 @@ int QuadSimNode::run() {
     if (e.imu) {
       publishImu(e);
       if (status_count++ % (params.imu.rate / 10) == 0) publishStatus(t);
-      const double pace = realtime_ ? 1.0 : max_speed_;
-      if (pace > 0.0) {
-        const ros::WallTime due = wall_start_ + ros::WallDuration(e.imu->t / pace);
+      if (pace_ > 0.0) {
+        const ros::WallTime due = wall_start_ + ros::WallDuration(e.imu->t / pace_);
         if (due > ros::WallTime::now()) (due - ros::WallTime::now()).sleep();
       }
       const double t_k = e.imu->t;

@@ -423,7 +423,8 @@ VoOutput VoEmulator::processFrame(const VoFrameInput& in) {
     // The mean depth of the tracked points (SVO's frame scene depth), in VO units. Its noise is
     // a hash of the frame number: it leaves the pose noise stream as it was.
     const std::uint64_t h = mix(frame_count_ ^ 0xde97ULL ^ (params_.seed << 20));
-    out.scene_depth = scale() * depth * std::max(0.0, 1.0 + params_.scene_depth_rel_sigma * normalOf(mix(h), mix(h + 1)));
+    const double depth_noise = params_.scene_depth_rel_sigma * normalOf(mix(h), mix(h + 1));
+    out.scene_depth = scale() * depth * std::max(0.0, 1.0 + depth_noise);
     const double moved = (T_W_C.translation() - map_->p_W_last_kf).norm();
     if (first || moved > params_.keyframe_distance * std::max(map_->kf_height, params_.min_height)) {
       makeMap(T_W_C, out);

@@ -408,8 +408,7 @@ void PositionFuser::initialiseAt(const VoSample& vo, const common::Quat& q_ES) {
   // Initial scale: hand-over from the camera height, else the last healthy scale, else lambda0.
   double mu0 = 1.0 / params_.initial_scale;
   double sigma_mu0 = params_.initial_inverse_scale_std;
-  const char* scale_source = "initial_scale";
-  std::string handover_source;
+  std::string scale_source = "initial_scale";
   double depth = 0.0;
   const double height = bridged && have_floor_ ? x_dr[kP + 2] - floor_z_E_ : 0.0;
   handed_over_ = params_.handover.enabled && bridged && bridge_age <= params_.handover.max_bridge &&
@@ -421,8 +420,7 @@ void PositionFuser::initialiseAt(const VoSample& vo, const common::Quat& q_ES) {
     sigma_mu0 = mu0 * std::sqrt(rel * rel + P_dr(kP + 2, kP + 2) / (height * height));
     std::ostringstream src;
     src << "hand-over from the camera height " << height << " +- " << std::sqrt(P_dr(kP + 2, kP + 2)) << " m";
-    handover_source = src.str();
-    scale_source = handover_source.c_str();
+    scale_source = src.str();
     ++handover_count_;
   } else if (params_.reinit_from_last_scale && have_last_scale_) {
     mu0 = 1.0 / last_healthy_scale_;

@@ -82,9 +82,9 @@ struct FuserParams {
   int max_consecutive_rejects = 8;       // gated VO in a row -> lost
   double max_state_variance = 1e4;       // any diagonal of P above -> diverged
   double history = 0.5;                  // [s] of filter states / IMU samples kept
-  // [s] after a VO loss the filter keeps propagating on the IMU alone (not published) for
-  // this long; a re-initialisation within it starts from its velocity, acceleration and bias.
-  // (The bridge itself runs on for handover.max_bridge for the camera height.)
+  // [s] after a VO loss the filter keeps propagating on the IMU alone (not published); a
+  // re-initialisation within this time starts from its velocity and acceleration, a later one
+  // (up to handover.max_bridge, for the camera height) from its accelerometer bias only.
   double inertial_bridge = 5.0;
   double max_imu_gap = 0.1;              // [s] a longer IMU gap -> lost
   double latency_filter_gain = 0.1;      // first-order filter on the measured VO latency
