@@ -1,6 +1,6 @@
 # attitude_filter (docs/attitude.md): Madgwick-style gradient descent on q_ES with a vision
 # heading field instead of a magnetometer, thesis 4.3. Angles in degrees where named _deg.
-beta: 0.005             # gravity step gain [rad/s]; tilt correction rate <= 2 beta (thesis 0.5 is far too high)
+beta: 0.003             # gravity step gain [rad/s]; tilt correction rate <= 2 beta (thesis 0.5 is far too high)
 knee_deg: 10.0          # below this error the step is proportional (rate 2 beta err/knee), above normalised (4.16)
 zeta: 0.0001            # gyro-bias integral gain on the gravity error (4.22); sweep in docs/attitude.md
 startup:
@@ -22,6 +22,9 @@ vision:
   knee_deg: 5.0
   zeta: 0.002           # gyro-bias gain about gravity
   max_dt: 0.1           # [s] longest VO interval one update may integrate
+  rate_gain: 0.5        # [1/s] gyro-bias gain on the VO's relative rotation (all axes; never tilts)
+  rate_baseline: 0.5    # [s] the rotation is compared with the VO orientation this long ago
+  rate_outlier_deg: 2.0 # larger gyro/VO rotation differences are VO glitches (counted)
 accel:
   norm_tolerance: 0.15  # | |a|/g - 1 | above this: not used for the gravity step (counted)
 time:

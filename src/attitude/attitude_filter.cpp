@@ -35,6 +35,11 @@ AttitudeParams loadAttitudeParams(common::ParamReader& r) {
                                           Range::closed(0.0, 180.0));
   p.zeta_vision = r.getDouble("vision/zeta", p.zeta_vision, Range::closed(0.0, 1.0));
   p.vision_max_dt = r.getDouble("vision/max_dt", p.vision_max_dt, Range{0.0, 1.0, true, false});
+  p.vision_rate_gain = r.getDouble("vision/rate_gain", p.vision_rate_gain, Range::closed(0.0, 10.0));
+  p.vision_rate_baseline =
+      r.getDouble("vision/rate_baseline", p.vision_rate_baseline, Range{0.0, 10.0, true, false});
+  p.vision_rate_outlier = kDegToRad * r.getDouble("vision/rate_outlier_deg", p.vision_rate_outlier / kDegToRad,
+                                                  Range{0.0, 180.0, true, false});
   p.accel_norm_tolerance =
       r.getDouble("accel/norm_tolerance", p.accel_norm_tolerance, Range{0.0, 1.0, true, false});
   p.max_gap = r.getDouble("time/max_gap", p.max_gap, Range{0.0, 10.0, true, false});
@@ -64,12 +69,13 @@ AttitudeFilter::PastAttitude AttitudeFilter::PastInterpolation::interpolate(cons
                                                                             const PastAttitude& b,
                                                                             double s) {
   return PastAttitude{common::quatSlerp(a.q_ES, b.q_ES, s),
-                      a.heading_correction + (b.heading_correction - a.heading_correction) * s};
+                      a.heading_correction + (b.heading_correction - a.heading_correction) * s,
+                      common::quatSlerp(a.q_gyro, b.q_gyro, s)};
 }
 
 AttitudeFilter::AttitudeFilter(const AttitudeParams& params)
     : params_(params), q_init_(common::quatIdentity()), q_ES_(common::quatIdentity()),
-      history_(params.history) {}
+      history_(params.history), q_gyro_(common::quatIdentity()) {}
 
 void AttitudeFilter::reset() {
   have_q_init_ = false;
@@ -96,6 +102,8 @@ void AttitudeFilter::reset() {
   heading_EV_ = 0.0;
   t_last_vision_ = -1e300;
   t_last_vision_update_ = -1e300;
+  q_gyro_ = common::quatIdentity();
+  rate_refs_.clear();
 }
 
 void AttitudeFilter::reset(const Quat& q_ES) {
@@ -172,20 +180,22 @@ AttitudeFilter::ImuResult AttitudeFilter::addImu(double t, const Eigen::Vector3d
         history_.clear();
         pending_vision_.clear();
         t_last_vision_ = -1e300;
+        rate_refs_.clear();
       }
     } else if (dt > params_.max_gap) {
       ++gaps_restarted_;
       t_last_ = t;
+      rate_refs_.clear();  // the gyro rotation over the gap is unknown
     } else {
       step(dt, gyro_S, accel_S, accel_norm);
       t_last_ = t;
-      history_.insert(t, PastAttitude{q_ES_, heading_correction_});
+      history_.insert(t, PastAttitude{q_ES_, heading_correction_, q_gyro_});
       processPendingVision();
       return ImuResult::kUpdated;
     }
   }
   omega_c_S_ = gyro_S - bias_S_;
-  history_.insert(t, PastAttitude{q_ES_, heading_correction_});
+  history_.insert(t, PastAttitude{q_ES_, heading_correction_, q_gyro_});
   return ImuResult::kRestarted;
 }
 
@@ -234,6 +244,7 @@ void AttitudeFilter::step(double dt, const Eigen::Vector3d& gyro_S, const Eigen:
     ++accel_rejected_;
   }
   q_ES_ = quatNormalized(q_ES_ + qdot * dt);  // thesis (4.14)
+  q_gyro_ = quatNormalized(q_gyro_ + gyroDerivative(q_gyro_, omega_c_S_) * dt);
   const double bias_norm = bias_S_.norm();
   if (bias_norm > params_.bias_limit) bias_S_ *= params_.bias_limit / bias_norm;
   startup_elapsed_ += dt;
@@ -281,6 +292,7 @@ void AttitudeFilter::notifyVisionReset() {
   vision_seen_ = 0;
   align_sum_.setZero();
   align_count_ = 0;
+  rate_refs_.clear();
 }
 
 void AttitudeFilter::processPendingVision() {
@@ -296,6 +308,7 @@ void AttitudeFilter::applyVision(double t, const Quat& q_VS) {
     rejects_.reject("vision_too_old");
     return;
   }
+  applyVisionRate(t, q_VS, past->q_gyro);
   // The filter's orientation at the image stamp, with the heading corrections made since.
   const Quat q_past = quatMultiply(headingRotation(heading_correction_ - past->heading_correction),
                                    past->q_ES);
@@ -340,6 +353,32 @@ void AttitudeFilter::applyVision(double t, const Quat& q_VS) {
   q_ES_ = quatNormalized(quatMultiply(headingRotation(angle), q_ES_));
   heading_correction_ += angle;
   bias_S_ += params_.zeta_vision * heading_error_rate * dt * up_S;  // (4.22) about gravity
+}
+
+void AttitudeFilter::applyVisionRate(double t, const Quat& q_VS, const Quat& q_gyro) {
+  // A VO gap (tracking lost, relocalised) may hide a jump of the VO frame: start afresh.
+  if (!rate_refs_.empty() && t - rate_refs_.back().t > params_.vision_max_dt) rate_refs_.clear();
+  // Each reference is compared once, when it is a baseline old: reusing one would add its
+  // noise to the bias again and again.
+  const double dt_since_last = rate_refs_.empty() ? 0.0 : t - rate_refs_.back().t;
+  const bool have_reference = !rate_refs_.empty() && t - rate_refs_.front().t >= params_.vision_rate_baseline;
+  const RateReference ref = have_reference ? rate_refs_.front() : RateReference{};
+  if (have_reference) rate_refs_.pop_front();
+  rate_refs_.push_back(RateReference{t, q_VS, q_gyro});
+  // As for the gravity integral: not before start-up is over and the power-on rest has ended.
+  if (!have_reference || params_.vision_rate_gain <= 0.0 || startingUp() || resting_since_init_) return;
+  // The rotation the corrected gyro missed since the reference, in S: -(bias error) x interval.
+  const Quat dq_VS = quatMultiply(common::quatConjugate(ref.q_VS), q_VS);
+  const Quat dq_gyro = quatMultiply(common::quatConjugate(ref.q_gyro), q_gyro);
+  const Eigen::Vector3d missed_S =
+      common::logSO3(common::quatToRotation(quatMultiply(common::quatConjugate(dq_gyro), dq_VS)));
+  if (missed_S.norm() > params_.vision_rate_outlier) {
+    rejects_.reject("vision_rate_outlier");
+    return;
+  }
+  // Scaled so that a bias error decays at vision_rate_gain whatever the VO rate and baseline.
+  bias_S_ -= params_.vision_rate_gain * (dt_since_last / (t - ref.t)) * missed_S;
+  ++vision_rate_updates_;
 }
 
 Eigen::Matrix3d AttitudeFilter::orientationCovariance() const {

@@ -124,6 +124,7 @@ class AttitudeFilterNode {
     stat.add("vision_aligned", filter_.visionAligned());
     stat.add("vision_updates", filter_.visionUpdates());
     stat.add("vision_alignments", filter_.visionAlignments());
+    stat.add("vision_rate_updates", filter_.visionRateUpdates());
     stat.add("accel_rejected", filter_.accelRejected());
     stat.add("gaps_restarted", filter_.gapsRestarted());
     stat.add("reinitialisations", filter_.reinitialisations());

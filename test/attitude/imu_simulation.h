@@ -134,6 +134,9 @@ struct ImuModel {
   double accel_density = 400e-6 * common::kGravity;  // [m/s^2/sqrt(Hz)]
   Eigen::Vector3d gyro_bias = Eigen::Vector3d(0.4, -0.6, 0.5) * kDegToRad;  // [rad/s]
   Eigen::Vector3d accel_bias = Eigen::Vector3d::Zero();                       // [m/s^2]
+  // Gyro bias drift [rad/s^2]: bias(t) = gyro_bias + gyro_bias_rate t, a stand-in for the
+  // random walk (the simulator's K = 4e-5 rad/s^2/sqrt(Hz) moves a bias by ~3e-4 rad/s in 60 s).
+  Eigen::Vector3d gyro_bias_rate = Eigen::Vector3d::Zero();
 };
 
 struct ImuSample {
@@ -153,7 +156,7 @@ inline std::vector<ImuSample> simulateImu(const Trajectory& tr, double duration,
   for (int k = 0; k < n; ++k) {
     const double t = k / m.rate;
     const Motion mo = tr.at(t);
-    ImuSample s{t, mo.omega_S + m.gyro_bias, mo.accel_S + m.accel_bias, mo.q_ES};
+    ImuSample s{t, mo.omega_S + m.gyro_bias + m.gyro_bias_rate * t, mo.accel_S + m.accel_bias, mo.q_ES};
     for (int i = 0; i < 3; ++i) {
       s.gyro_S[i] += gs * n01(rng);
       s.accel_S[i] += as * n01(rng);
@@ -194,6 +197,7 @@ struct RunResult {
   std::vector<double> t;
   std::vector<Eigen::Vector3d> err;  // roll, pitch, yaw errors (estimate - truth) [rad]
   std::vector<Quat> q_est;
+  std::vector<Eigen::Vector3d> gyro_bias;  // the filter's estimate [rad/s]
   Eigen::Vector3d final_bias = Eigen::Vector3d::Zero();
 
   // RMS of error component i over t >= t0 [rad].
@@ -213,6 +217,17 @@ struct RunResult {
       if (t[k] >= t0) m = std::max(m, std::abs(err[k][i]));
     }
     return m;
+  }
+  // Mean of (estimated - simulated) gyro bias over t >= t0 [rad/s] (imu: the samples run).
+  Eigen::Vector3d meanBiasError(const std::vector<ImuSample>& imu, const ImuModel& m, double t0) const {
+    Eigen::Vector3d s = Eigen::Vector3d::Zero();
+    int n = 0;
+    for (std::size_t k = 0; k < t.size(); ++k) {
+      if (t[k] < t0) continue;
+      s += gyro_bias[k] - (m.gyro_bias + m.gyro_bias_rate * imu[k].t);
+      ++n;
+    }
+    return n ? Eigen::Vector3d(s / n) : s;
   }
   Eigen::Vector3d errAt(double time) const {
     for (std::size_t k = 0; k < t.size(); ++k) {
@@ -243,6 +258,7 @@ inline RunResult run(AttitudeFilter& filter, const std::vector<ImuSample>& imu,
     r.t.push_back(s.t);
     r.err.push_back(eulerError(filter.q_ES(), s.q_ES_true));
     r.q_est.push_back(filter.q_ES());
+    r.gyro_bias.push_back(filter.gyroBias_S());
   }
   r.final_bias = filter.gyroBias_S();
   return r;

@@ -2,6 +2,7 @@
 // issue 4, the vision heading field, delayed VO, VO resets and bad input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -206,17 +207,72 @@ TEST(AttitudeFilter, TiltedVisionNeverMovesRollOrPitch) {
 }
 
 TEST(AttitudeFilter, TiltedVisionFrameLeavesTiltAccuracyUnchanged) {
-  // A VO frame tilted 10 deg from E for the whole run: roll/pitch as good as without vision.
+  // A VO frame tilted 10 deg from E for the whole run: roll/pitch exactly as good as with a
+  // level VO frame (the VO's tilt never enters; only its relative rotations calibrate the gyro).
   const Trajectory tr = handheld(7);
   const auto imu = simulateImu(tr, 60.0, ImuModel{});
-  VoModel vm;
-  vm.q_VE = common::rotationToQuat(common::fromRollPitchYaw(10 * kDegToRad, 4 * kDegToRad, 30 * kDegToRad));
-  AttitudeFilter with(AttitudeParams{}), without(AttitudeParams{});
-  const RunResult r_with = run(with, imu, simulateVo(tr, 60.0, vm));
-  const RunResult r_without = run(without, imu);
-  EXPECT_NEAR(r_with.rms(0), r_without.rms(0), 0.05 * kDegToRad);
-  EXPECT_NEAR(r_with.rms(1), r_without.rms(1), 0.05 * kDegToRad);
-  EXPECT_LE(r_with.rms(0) * kRadToDeg, 0.5);
+  VoModel tilted;
+  tilted.q_VE = common::rotationToQuat(common::fromRollPitchYaw(10 * kDegToRad, 4 * kDegToRad, 30 * kDegToRad));
+  AttitudeFilter with_tilted(AttitudeParams{}), with_level(AttitudeParams{});
+  const RunResult r_tilted = run(with_tilted, imu, simulateVo(tr, 60.0, tilted));
+  const RunResult r_level = run(with_level, imu, simulateVo(tr, 60.0, VoModel{}));
+  EXPECT_NEAR(r_tilted.rms(0), r_level.rms(0), 0.01 * kDegToRad);
+  EXPECT_NEAR(r_tilted.rms(1), r_level.rms(1), 0.01 * kDegToRad);
+  EXPECT_LE(r_tilted.rms(0) * kRadToDeg, 0.5);
+}
+
+TEST_P(Trajectories, VoRotationFollowsADriftingGyroBias) {
+  // The gyro bias drifts by 0.03 deg/s per minute on every axis (the simulator's random walk
+  // at its worst). The gravity integral alone follows it with a lag that the slow gravity step
+  // turns into tilt (lag x knee / (2 beta)); the VO's relative rotation finds it on all axes.
+  const Trajectory tr = trajectory();
+  ImuModel m;
+  m.gyro_bias_rate = Eigen::Vector3d(1, -1, 1) * (0.03 * kDegToRad / 60.0);
+  const auto imu = simulateImu(tr, 120.0, m);
+  const auto vo = simulateVo(tr, 120.0, VoModel{});
+  AttitudeParams no_rate;
+  no_rate.vision_rate_gain = 0.0;
+  AttitudeFilter with_rate(AttitudeParams{}), gravity_only(no_rate);
+  const RunResult r_rate = run(with_rate, imu, vo);
+  const RunResult r_gravity = run(gravity_only, imu, vo);
+  // Averaged over 80 s: the VO noise jitters the estimate by about 1e-3 rad/s (time constant
+  // 1 / gain), the mean is the lag.
+  const double lag_rate = r_rate.meanBiasError(imu, m, 40.0).norm();
+  const double lag_gravity = r_gravity.meanBiasError(imu, m, 40.0).norm();
+  EXPECT_LT(lag_rate, 0.5 * lag_gravity) << lag_rate << " " << lag_gravity;
+  EXPECT_GT(with_rate.visionRateUpdates(), 4000u);
+  for (int axis : {0, 1}) {
+    EXPECT_LE(r_rate.rms(axis, 20.0) * kRadToDeg, 0.25) << axis;
+    EXPECT_LT(r_rate.rms(axis, 20.0), 0.7 * r_gravity.rms(axis, 20.0)) << axis;
+  }
+}
+
+TEST(AttitudeFilter, VoRotationGlitchIsCountedAndLeavesTheBias) {
+  // One VO orientation 5 deg off (a bad frame): beyond vision/rate_outlier_deg, counted, the
+  // gyro bias untouched by it; across a VO gap longer than rate_baseline nothing is compared.
+  const Trajectory tr = handheld(7);
+  const auto imu = simulateImu(tr, 6.0, ImuModel{});
+  auto vo = simulateVo(tr, 6.0, VoModel{});
+  std::vector<VoSample> glitched, gapped;
+  for (VoSample s : vo) {
+    gapped.push_back(s);
+    if (std::abs(s.t_stamp - 4.0) < 1e-9) {
+      s.q_VS = common::quatMultiply(s.q_VS, common::rotationToQuat(common::expSO3(Eigen::Vector3d(5 * kDegToRad, 0, 0))));
+    }
+    glitched.push_back(s);
+  }
+  auto in_gap = [](const VoSample& s) { return s.t_stamp > 3.01 && s.t_stamp < 3.99; };
+  const auto removed = static_cast<std::uint64_t>(std::count_if(gapped.begin(), gapped.end(), in_gap));
+  gapped.erase(std::remove_if(gapped.begin(), gapped.end(), in_gap), gapped.end());
+  AttitudeFilter clean(noRestParams()), bad(noRestParams()), gap(noRestParams());
+  run(clean, imu, vo);
+  run(bad, imu, glitched);
+  run(gap, imu, gapped);
+  EXPECT_EQ(bad.rejects().count("vision_rate_outlier"), 2u);  // into and out of the bad frame
+  EXPECT_EQ(clean.rejects().count("vision_rate_outlier"), 0u);
+  EXPECT_LT((bad.gyroBias_S() - clean.gyroBias_S()).norm(), 0.01 * kDegToRad);
+  EXPECT_LE(gap.visionRateUpdates() + removed + 1, clean.visionRateUpdates());
+  EXPECT_LT((gap.gyroBias_S() - clean.gyroBias_S()).norm(), 0.15 * kDegToRad);  // VO noise jitter
 }
 
 TEST(AttitudeFilter, DelayedVisionIsComparedAtItsOwnStamp) {
@@ -418,11 +474,12 @@ TEST(AttitudeParamsFile, LoadsTheShippedConfigAndRejectsBadValues) {
   const auto src = common::YamlParamSource::fromFile(std::string(MONOQUAD_SOURCE_DIR) + "/config/attitude_filter.yaml");
   common::ParamReader reader(src);
   const AttitudeParams p = loadAttitudeParams(reader);
-  EXPECT_DOUBLE_EQ(p.beta, 0.005);
+  EXPECT_DOUBLE_EQ(p.beta, 0.003);
   EXPECT_NEAR(p.knee, 10 * kDegToRad, 1e-12);
   EXPECT_TRUE(p.vision_enabled);
+  EXPECT_DOUBLE_EQ(p.vision_rate_gain, AttitudeParams{}.vision_rate_gain);
   for (const char* bad_text : {"beta: -1.0", "zeta: .nan", "startup: {beta: 0.001}", "time: {max_gap: 0}",
-                                 "vision: {enabled: 3.5}", "knee_deg: 400"}) {
+                                 "vision: {enabled: 3.5}", "vision: {rate_baseline: 0}", "knee_deg: 400"}) {
     const std::string bad = bad_text;
     const auto s = common::YamlParamSource::fromString(bad);
     common::ParamReader r(s);

@@ -25,7 +25,7 @@ struct AttitudeParams {
   // Gravity step gain after start-up [rad/s]: the tilt correction rate is at most 2 beta.
   // Small, so linear acceleration (hand-held 1-2 m/s^2) barely tilts the estimate.
   // thesis (4.15), (4.17)
-  double beta = 0.005;
+  double beta = 0.003;
   // Below this error angle [rad] the step is proportional to the error instead of normalised
   // (4.16): rate 2 beta (error / knee). The pure normalised step is a bang-bang corrector whose
   // pull back to the vertical, when linear acceleration dominates the error direction, is only
@@ -54,6 +54,18 @@ struct AttitudeParams {
   double beta_vision = 0.05;
   double knee_vision = 5.0 * 3.14159265358979323846 / 180.0;
   double zeta_vision = 0.002;
+  // Gyro-bias gain [1/s] on the VO's relative rotation, all three axes: since the VO
+  // orientation about vision_rate_baseline [s] earlier the VO turned by dq_VS and the
+  // bias-corrected gyro alone by dq_gyro; their difference is (bias error) x (interval), with
+  // no absolute tilt in it. A bias error then decays at this rate, so the gyro bias random
+  // walk no longer drives a tilt error (it would stay at lag x knee / (2 beta) under the slow
+  // gravity step). Vision still never tilts the estimate: it only calibrates the gyro that
+  // propagates it. The baseline spreads the VO noise: consecutive frames would kick the bias by
+  // gain x noise at every frame.
+  double vision_rate_gain = 0.5;
+  double vision_rate_baseline = 0.5;
+  // A difference larger than this [rad] is a VO glitch, counted and not used.
+  double vision_rate_outlier = 2.0 * 3.14159265358979323846 / 180.0;
   bool vision_enabled = true;
   // VO orientations skipped after a (re)initialisation before V -> E is learnt: the first
   // poses of a fresh map are the unreliable ones (thesis 5.2.2 waits for 20 before its EKF).
@@ -62,7 +74,7 @@ struct AttitudeParams {
   // a single one would keep its own noise (0.2 deg on the simulator's VO) as a heading offset.
   int vision_align = 20;
   // A VO interval longer than this [s] (dropout) is clipped so one sample never turns heading
-  // by more than 2 beta_vision vision_max_dt.
+  // by more than 2 beta_vision vision_max_dt, and restarts the rotation comparison.
   double vision_max_dt = 0.1;
   // Accelerometer samples with | |a|/g - 1 | above this (hard manoeuvres, impacts) are not
   // used for the gravity step.
@@ -154,6 +166,7 @@ class AttitudeFilter {
   std::uint64_t reinitialisations() const { return reinitialisations_; }
   std::uint64_t visionUpdates() const { return vision_updates_; }
   std::uint64_t visionAlignments() const { return vision_alignments_; }
+  std::uint64_t visionRateUpdates() const { return vision_rate_updates_; }
 
   const AttitudeParams& params() const { return params_; }
 
@@ -163,6 +176,7 @@ class AttitudeFilter {
   struct PastAttitude {
     Quat q_ES;
     double heading_correction;
+    Quat q_gyro;  // bias-corrected gyro alone, integrated from initialisation (frame arbitrary)
   };
   struct PastInterpolation {
     static PastAttitude interpolate(const PastAttitude& a, const PastAttitude& b, double s);
@@ -177,6 +191,7 @@ class AttitudeFilter {
   void step(double dt, const Eigen::Vector3d& gyro_S, const Eigen::Vector3d& accel_S, double accel_norm);
   void processPendingVision();
   void applyVision(double t, const Quat& q_VS);
+  void applyVisionRate(double t, const Quat& q_VS, const Quat& q_gyro);
 
   AttitudeParams params_;
   Quat q_init_;
@@ -210,6 +225,15 @@ class AttitudeFilter {
   double t_last_vision_ = -1e300;    // stamp of the last VO orientation accepted
   double t_last_vision_update_ = -1e300;
   double t_last_heading_fix_ = 0.0;  // for the heading covariance
+  Quat q_gyro_;                      // see PastAttitude::q_gyro
+  // VO orientations of the last vision_rate_baseline with the gyro-only orientation at their
+  // stamps, oldest first: the references the rotation is compared over.
+  struct RateReference {
+    double t;
+    Quat q_VS;
+    Quat q_gyro;
+  };
+  std::deque<RateReference> rate_refs_;
 
   common::RejectCounter rejects_;
   std::uint64_t accel_rejected_ = 0;
@@ -217,6 +241,7 @@ class AttitudeFilter {
   std::uint64_t reinitialisations_ = 0;
   std::uint64_t vision_updates_ = 0;
   std::uint64_t vision_alignments_ = 0;
+  std::uint64_t vision_rate_updates_ = 0;
 };
 
 }  // namespace attitude
