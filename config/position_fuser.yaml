@@ -25,7 +25,7 @@ scale_handover:                  # re-initialisation in hover: new scale = VO sc
   max_bridge: 5.0                # [s] longest bridge whose height is trusted
   min_height: 0.2                # [m] camera lower than this: no hand-over
   floor_gain: 0.05               # running mean of the floor height over VO frames while healthy
-  converged_rel_std: 0.04        # std(lambda)/lambda for HEALTHY after a hand-over
+  converged_rel_std: 0.06        # std(lambda)/lambda for HEALTHY after a hand-over (hold needs little: docs/fusion.md)
   camera_axis_S: [0.0, 0.0, -1.0]  # optical axis in the IMU frame (config/airframe.urdf)
 init_good_count: 20              # consecutive good VO measurements before the filter starts
 vo_max_speed: 10.0               # [VO units/s] faster VO motion is a jump
@@ -33,7 +33,7 @@ vo_max_speed: 10.0               # [VO units/s] faster VO motion is a jump
 # Health (thesis 5.2.1, 5.2.3)
 vo_loss_timeout: 0.5             # [s] no good VO -> lost, /vo/reset
 vo_reset_wait: 1.0               # [s] ignore VO after /vo/reset until it re-initialises
-vo_reset_retry: 3.0              # [s] repeat /vo/reset while lost and no good VO
+vo_reset_retry: 3.0              # [s] repeat /vo/reset while lost and no good VO (not while the VO initialises)
 scale_min: 0.2
 scale_max: 5.0
 converged_scale_rel_std: 0.01    # std(lambda)/lambda for INITIALISING -> HEALTHY

@@ -241,6 +241,7 @@ void PositionFuser::addVoStatus(double t, VoStage stage, std::uint32_t reset_cou
     scene_depths_.emplace_back(t, scene_depth);
     while (scene_depths_.front().first < t - params_.history) scene_depths_.pop_front();
   }
+  if (!have_status_ || stage != vo_stage_) vo_stage_since_ = t;
   have_status_ = true;
   vo_stage_ = stage;
   vo_reset_count_ = reset_count;
@@ -585,8 +586,16 @@ void PositionFuser::checkHealth() {
     inertial_ = false;
     snapshots_.clear();
   }
-  // Not running: keep asking the VO to re-initialise while nothing good arrives (5.2.3).
-  if (phase_ == Phase::Lost && now - reset_request_t_ > params_.vo_reset_retry && consecutive_good_ == 0) {
+  // Not running: keep asking the VO to re-initialise while nothing good arrives (5.2.3), but
+  // not while it is initialising: a reset would throw away the parallax it has gathered (in
+  // hover the VO waits for the drift to give it enough), and not before it has been in its
+  // present stage for vo_reset_retry: a VO that has just started tracking has sent no pose yet.
+  if (phase_ == Phase::Lost && now - reset_request_t_ > params_.vo_reset_retry && consecutive_good_ == 0 &&
+      vo_stage_ != VoStage::Initializing && now - vo_stage_since_ > params_.vo_reset_retry) {
+    std::ostringstream why;
+    why << "no good VO for " << now - reset_request_t_ << " s (VO stage " << static_cast<int>(vo_stage_)
+        << " since " << now - vo_stage_since_ << " s): /vo/reset again";
+    log_.push_back(why.str());
     requestVoReset();
   }
 }

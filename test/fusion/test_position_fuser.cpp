@@ -475,6 +475,34 @@ TEST(PositionFuser, VoResetCountAndFusionReset) {
   EXPECT_FALSE(fuser.takeVoResetRequest());
 }
 
+// Lost and no good VO: /vo/reset is repeated every vo_reset_retry while the VO cannot track
+// (relocalising), never while it builds a new map (initialising): that would restart it; nor
+// right after it has started tracking again, before its first pose is in.
+TEST(PositionFuser, NoVoResetRetryWhileTheVoInitialises) {
+  SimConfig c;
+  c.duration = 20.0;
+  c.dropouts = {{8.0, 17.0}};
+  const SimData relocalising = generate(c);
+  SimData initialising = relocalising;
+  for (auto& e : initialising.events) {
+    if (e.kind == Event::kStatus && inDropout(c, e.vo.t)) e.stage = VoStage::Initializing;
+  }
+  auto resetRequests = [](const SimData& data) {
+    PositionFuser fuser;
+    int requests = 0;
+    run(fuser, data, [&](const Record&) { requests += fuser.takeVoResetRequest() ? 1 : 0; });
+    return requests;
+  };
+  EXPECT_GE(resetRequests(relocalising), 3);  // on loss at 8.5 s, then every 3 s
+  EXPECT_EQ(resetRequests(initialising), 1);
+  // Initialising until 11.6 s, then tracking but its poses not yet in when the retry is due.
+  SimData late_pose = initialising;
+  for (auto& e : late_pose.events) {
+    if (e.kind == Event::kStatus && e.vo.t >= 11.6 && inDropout(c, e.vo.t)) e.stage = VoStage::Tracking;
+  }
+  EXPECT_EQ(resetRequests(late_pose), 2);  // the second only 3 s after tracking began
+}
+
 TEST(PositionFuser, ParamsValidated) {
   auto src = common::YamlParamSource::fromString("scale_min: 2.0\nscale_max: 1.0\n");
   common::ParamReader r(src);

@@ -59,7 +59,7 @@ struct FuserParams {
     double max_bridge = 5.0;         // [s] longest IMU-only bridge whose height is trusted
     double min_height = 0.2;         // [m] lower camera heights give no hand-over
     double floor_gain = 0.05;        // first-order mean of the floor height over VO frames
-    double converged_rel_std = 0.04;  // std(lambda)/lambda for HEALTHY after a hand-over
+    double converged_rel_std = 0.06;  // std(lambda)/lambda for HEALTHY after a hand-over
     Eigen::Vector3d camera_axis_S{0.0, 0.0, -1.0};  // optical axis in the IMU frame (unit)
   } handover;
 
@@ -232,6 +232,7 @@ class PositionFuser {
 
   bool have_status_ = false;
   VoStage vo_stage_ = VoStage::Paused;
+  double vo_stage_since_ = 0.0;  // stamp of the status that entered vo_stage_ [s]
   std::uint32_t vo_reset_count_ = 0;
   bool waiting_for_vo_reset_ = false;
   double reset_request_t_ = 0.0;
