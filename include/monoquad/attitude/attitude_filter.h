@@ -33,8 +33,9 @@ struct AttitudeParams {
   double knee = 10.0 * 3.14159265358979323846 / 180.0;
   // Gyro-bias integral gain on the gravity error (tilt axes). thesis (4.22), (4.24)
   // A bias error db leaves a tilt error db knee / (2 beta): larger zeta follows the gyro bias
-  // random walk better but takes more hand-held linear acceleration for bias (sweep in
-  // docs/attitude.md: 0.0002 halves neither, 0.0001 has the best median).
+  // random walk better but takes more hand-held linear acceleration for bias. While the VO runs
+  // its relative rotation (vision_rate_gain) keeps the bias and zeta hardly matters; this is the
+  // gain for VO dropouts and flights without vision.
   double zeta = 0.0001;
   // Start-up: the gravity gain ramps linearly from startup_beta down to beta over
   // startup_time [s] (fast convergence from any attitude, as x-io Fusion's initialisation).
