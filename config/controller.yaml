@@ -37,6 +37,8 @@ estimate:
 open_loop:
   leak_time: 2.0                # [s] leak of the IMU dead-reckoned velocity
   velocity_gain: 2.0            # [1/s] damping on it (thesis 5.2.3: minimise acceleration)
+  parallax_amplitude: 0.03      # [m] sway along x, x = A (1 - cos(2 pi f t)): parallax for the VO's new map (0: still)
+  parallax_frequency: 0.5       # [Hz]
 landing:
   speed: 0.3                    # [m/s]
   leak_time: 3.0                # [s] vertical leak of the dead-reckoned velocity (see docs)

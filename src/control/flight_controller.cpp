@@ -54,6 +54,10 @@ ControllerParams loadControllerParams(common::ParamReader& r) {
   p.fault_holdoff = r.getDouble("estimate/fault_holdoff", p.fault_holdoff, Range::nonNegative());
   p.dead_reckoning_leak_time = r.getDouble("open_loop/leak_time", p.dead_reckoning_leak_time, Range::positive());
   p.open_loop_velocity_gain = r.getDouble("open_loop/velocity_gain", p.open_loop_velocity_gain, Range::closed(0.0, 10.0));
+  p.open_loop_parallax_amplitude =
+      r.getDouble("open_loop/parallax_amplitude", p.open_loop_parallax_amplitude, Range::closed(0.0, 0.2));
+  p.open_loop_parallax_frequency =
+      r.getDouble("open_loop/parallax_frequency", p.open_loop_parallax_frequency, Range::closed(0.05, 2.0));
   p.landing_speed = r.getDouble("landing/speed", p.landing_speed, Range::closed(0.05, 2.0));
   p.landing_leak_time = r.getDouble("landing/leak_time", p.landing_leak_time, Range::positive());
   p.landing_rate_integral = r.getDouble("landing/rate_integral", p.landing_rate_integral, Range::nonNegative());
@@ -355,7 +359,14 @@ MotorOutput FlightController::step(const ImuSample& imu) {
     // Thesis 5.2.3: no position: cancel the learnt acceleration offset and damp the
     // dead-reckoned velocity; LANDING descends at landing_speed. The k'_a feedback stays on,
     // as while the offset was learnt (it also holds k'_a times the accelerometer bias).
-    a_des = position_.accelOffset() - params_.open_loop_velocity_gain * v_dr_W_ -
+    Eigen::Vector3d v_ref_W = Eigen::Vector3d::Zero(), a_ref_W = Eigen::Vector3d::Zero();
+    if (state == FlightState::kOpenLoopHover && params_.open_loop_parallax_amplitude > 0.0) {
+      const double w = 2.0 * common::kPi * params_.open_loop_parallax_frequency;
+      const double tau = t - machine_.enteredAt();
+      v_ref_W.x() = params_.open_loop_parallax_amplitude * w * std::sin(w * tau);
+      a_ref_W.x() = params_.open_loop_parallax_amplitude * w * w * std::cos(w * tau);
+    }
+    a_des = position_.accelOffset() + a_ref_W - params_.open_loop_velocity_gain * (v_dr_W_ - v_ref_W) -
             params_.position.k_a.cwiseProduct(a_filt_W_);
     if (state == FlightState::kLanding) {
       const double rate_error = v_dr_W_.z() + params_.landing_speed;

@@ -250,6 +250,41 @@ TEST(ClosedLoop, BlackoutOpenLoopHoverThenReanchor) {
   EXPECT_LT(loop.controller().status().setpoint_W.norm(), 0.15);
 }
 
+// In OPEN_LOOP_HOVER the vehicle sways by open_loop/parallax_amplitude so that the VO gets the
+// camera motion it needs for a new map; with amplitude 0 it holds still. The plant's own open-loop
+// drift (wind, biases) is the same in both runs, so the sway is their difference.
+TEST(ClosedLoop, OpenLoopHoverSwaysForTheVoParallax) {
+  auto openLoopPath = [](double amplitude) {
+    ControllerParams p = defaultParams();
+    p.open_loop_parallax_amplitude = amplitude;
+    ClosedLoop loop(p, realisticPlant());
+    handLaunch(loop);
+    loop.run(10.0);
+    loop.setEstimateHealthy(false);
+    loop.setOdomEnabled(false);
+    std::vector<Eigen::Vector3d> path;
+    loop.run(4.0, [&] {
+      path.push_back(loop.state().p);
+      ASSERT_EQ(loop.controller().state(), FlightState::kOpenLoopHover);
+    });
+    return path;
+  };
+  const auto swaying = openLoopPath(0.03), still = openLoopPath(0.0);
+  ASSERT_EQ(swaying.size(), still.size());
+  double x_min = 0.0, x_max = 0.0, other = 0.0;
+  for (std::size_t k = 0; k < still.size(); ++k) {
+    const Eigen::Vector3d d = swaying[k] - still[k];
+    x_min = std::min(x_min, d.x());
+    x_max = std::max(x_max, d.x());
+    other = std::max(other, Eigen::Vector2d(d.y(), d.z()).norm());
+  }
+  std::printf("[ figure ] open-loop hover, parallax amplitude 0.03 m: x sway %.3f m, other axes %.4f m\n",
+              x_max - x_min, other);
+  EXPECT_GT(x_max - x_min, 0.04);  // the VO emulator wants 3 cm
+  EXPECT_LT(x_max - x_min, 0.08);
+  EXPECT_LT(other, 0.005);
+}
+
 TEST(ClosedLoop, ReOriginWhileHealthyKeepsTheVehicleStill) {
   ClosedLoop loop(defaultParams(), realisticPlant());
   handLaunch(loop);

@@ -46,6 +46,12 @@ struct ControllerParams {
   // Open-loop hover (5.2.3) and landing: velocity dead-reckoned from the IMU, leaking.
   double dead_reckoning_leak_time = 2.0;  // [s]
   double open_loop_velocity_gain = 1.0;   // [1/s] damping on the dead-reckoned velocity
+  // Parallax for the VO's re-initialisation: a monocular VO builds a new map only once the
+  // camera has moved (SVO, thesis 5.4: the hand wiggle at launch), and a still hover gives it
+  // none. In OPEN_LOOP_HOVER the vehicle sways along world x by x(tau) = A (1 - cos(2 pi f tau)),
+  // tau the time in the state; A = 0 holds still.
+  double open_loop_parallax_amplitude = 0.0;  // [m]
+  double open_loop_parallax_frequency = 0.5;  // [Hz]
   double landing_speed = 0.3;             // [m/s] descent rate
   double landing_rate_integral = 2.0;     // [1/s^2] integral on the descent-rate error
   double landing_leak_time = 3.0;         // [s] vertical leak of the dead-reckoned velocity
