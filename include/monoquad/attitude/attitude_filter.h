@@ -2,8 +2,9 @@
 // One step per IMU sample on q_ES: gyro propagation with the bias-corrected rate, a gradient
 // step towards gravity (normalised above a knee), an integral gyro-bias estimate, and, when a VO orientation
 // newer than the last one is available, a heading-only correction from the vision field
-// (roll and pitch come from the IMU alone). No ROS: the node src/nodes/attitude_filter.cpp
-// only translates messages.
+// (roll and pitch come from the IMU alone) and a gyro-bias correction from the VO's relative
+// rotation (no absolute tilt in it). No ROS: the node src/nodes/attitude_filter.cpp only
+// translates messages.
 #pragma once
 
 #include <cstdint>
