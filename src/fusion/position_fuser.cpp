@@ -593,7 +593,7 @@ void PositionFuser::checkHealth() {
   if (phase_ == Phase::Lost && now - reset_request_t_ > params_.vo_reset_retry && consecutive_good_ == 0 &&
       vo_stage_ != VoStage::Initializing && now - vo_stage_since_ > params_.vo_reset_retry) {
     std::ostringstream why;
-    why << "no good VO for " << now - reset_request_t_ << " s (VO stage " << static_cast<int>(vo_stage_)
+    why << "no good VO for " << now - reset_request_t_ << " s (VoStatus.stage " << static_cast<int>(vo_stage_)
         << " since " << now - vo_stage_since_ << " s): /vo/reset again";
     log_.push_back(why.str());
     requestVoReset();
