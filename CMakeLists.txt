@@ -16,13 +16,13 @@ if(MONOQUAD_MODULES STREQUAL "all")
   set(MONOQUAD_MODULES ${MONOQUAD_ALL_MODULES})
 endif()
 
+# What the nodes use (a module that needs more adds it here, where its nodes use it; package.xml
+# already lists what the VO and the planner will need: cv_bridge, image_transport, Ceres).
 find_package(catkin REQUIRED COMPONENTS
-  roscpp rostest rosbag std_msgs std_srvs sensor_msgs nav_msgs geometry_msgs visualization_msgs
-  rosgraph_msgs diagnostic_updater dynamic_reconfigure tf2 tf2_ros tf2_eigen tf2_geometry_msgs
-  cv_bridge image_transport urdf message_generation)
+  roscpp roslib rostest std_msgs std_srvs sensor_msgs nav_msgs geometry_msgs visualization_msgs
+  rosgraph_msgs diagnostic_updater dynamic_reconfigure tf2_ros message_generation)
 find_package(Eigen3 REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs highgui features2d video calib3d)
-find_package(Ceres REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs features2d video calib3d)
 find_package(Bullet REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(yaml-cpp REQUIRED)
@@ -41,9 +41,16 @@ catkin_package(
   CATKIN_DEPENDS message_runtime roscpp std_msgs sensor_msgs nav_msgs geometry_msgs
   DEPENDS EIGEN3)
 
-include_directories(include sim/include ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR}
-                    ${OpenCV_INCLUDE_DIRS} ${BULLET_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS}
-                    ${YAML_CPP_INCLUDE_DIR})
+# Include directories are per target: a core library sees the project's core headers, Eigen
+# and what it links (OpenCV's and yaml-cpp's targets carry their own); only monoquad_ros and the
+# nodes see ROS and the generated messages. Debian puts ROS's headers in /usr/include, where no
+# include path can hide them, so scripts/check_layering.py runs before any core library
+# compiles and fails the build when core code includes a ROS header.
+set(MONOQUAD_CORE_INCLUDE_DIRS ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/sim/include)
+set(MONOQUAD_ROS_INCLUDE_DIRS ${CATKIN_DEVEL_PREFIX}/include ${catkin_INCLUDE_DIRS})
+add_custom_target(monoquad_layering ALL
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_layering.py ${PROJECT_SOURCE_DIR}
+  COMMENT "monoquad: checking that core code includes no ROS header")
 
 # monoquad_add_gtest(<target> SOURCES <files...> LIBS <libs...>): a gtest binary run by
 # run_tests, with gtest's main() and MONOQUAD_SOURCE_DIR defined for test data paths.
@@ -56,27 +63,32 @@ function(monoquad_add_gtest target)
   endif()
 endfunction()
 
-# monoquad_module(<module> [SOURCE_DIR dir] [LIBS libs...] [NODES name=source.cpp ...])
+# monoquad_module(<module> [SOURCE_DIR dir] [LIBS libs...] [INCLUDES dirs...] [NODES name=source.cpp ...])
 # The one pattern every module follows:
-#   - core library monoquad_<module> from <SOURCE_DIR>/*.cpp (default src/<module>), no ROS;
+#   - core library monoquad_<module> from <SOURCE_DIR>/*.cpp (default src/<module>), no ROS,
+#     linked with LIBS only; INCLUDES: header folders of libraries that carry none (Bullet);
 #   - one node executable per NODES entry "name=path" (path relative to the package root),
 #     linked with the core library and monoquad_ros;
 #   - gtest binary test_<module> from test/<module>/test_*.cpp, rostests test/<module>/*.test;
 #   - benchmark executables bench_<file> from test/bench/<module>_*.cpp (run by scripts/bench.sh).
 function(monoquad_module module)
-  cmake_parse_arguments(ARG "" "SOURCE_DIR" "LIBS;NODES" ${ARGN})
+  cmake_parse_arguments(ARG "" "SOURCE_DIR" "LIBS;INCLUDES;NODES" ${ARGN})
   if(NOT ARG_SOURCE_DIR)
     set(ARG_SOURCE_DIR src/${module})
   endif()
   set(lib monoquad_${module})
   file(GLOB core_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${ARG_SOURCE_DIR}/*.cpp)
   add_library(${lib} ${core_sources})
+  target_include_directories(${lib} PUBLIC ${MONOQUAD_CORE_INCLUDE_DIRS})
+  target_include_directories(${lib} SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR} ${ARG_INCLUDES})
   target_link_libraries(${lib} ${ARG_LIBS})
+  add_dependencies(${lib} monoquad_layering)
   foreach(node ${ARG_NODES})
     string(REPLACE "=" ";" parts ${node})
     list(GET parts 0 node_name)
     list(GET parts 1 node_source)
     add_executable(${node_name} ${PROJECT_SOURCE_DIR}/${node_source})
+    target_include_directories(${node_name} SYSTEM PRIVATE ${MONOQUAD_ROS_INCLUDE_DIRS})
     target_link_libraries(${node_name} ${lib} monoquad_ros ${catkin_LIBRARIES})
     add_dependencies(${node_name} ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
     if(TARGET ${PROJECT_NAME}_gencfg)
@@ -101,8 +113,8 @@ function(monoquad_module module)
   endforeach()
 endfunction()
 
-# ROS-side helpers shared by every node (parameter source, message conversions).
-add_subdirectory(src/nodes)
+# ROS-side helpers shared by every node (library monoquad_ros, headers include/monoquad/ros/).
+add_subdirectory(src/ros)
 
 # One folder per module; each defines its core library monoquad_<module>, its nodes
 # (sources in src/nodes/) and its tests (sources in test/<module>/).

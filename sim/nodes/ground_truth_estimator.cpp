@@ -13,8 +13,8 @@
 
 #include "monoquad/FusionState.h"
 #include "monoquad/common/input_guard.h"
-#include "../../src/nodes/ros_conversions.h"
-#include "../../src/nodes/ros_params.h"
+#include "monoquad/ros/ros_conversions.h"
+#include "monoquad/ros/ros_params.h"
 
 namespace monoquad {
 namespace {

@@ -30,8 +30,8 @@
 #include "monoquad/sim/camera_renderer.h"
 #include "monoquad/sim/simulation.h"
 #include "monoquad/sim/world.h"
-#include "../../src/nodes/ros_conversions.h"
-#include "../../src/nodes/ros_params.h"
+#include "monoquad/ros/ros_conversions.h"
+#include "monoquad/ros/ros_params.h"
 
 namespace monoquad {
 namespace {
@@ -39,10 +39,6 @@ namespace {
 using common::ParamReader;
 using common::Range;
 using namespace ros_conv;
-
-std::string resolvePath(const std::string& path) {
-  return path.empty() || path[0] == '/' ? path : ros_nodes::packageFile(path);
-}
 
 sensor_msgs::CameraInfo cameraInfo(const sim::CameraModel& c) {
   sensor_msgs::CameraInfo info;
@@ -154,9 +150,9 @@ void QuadSimNode::publishImu(const sim::StepEvents& e) {
   odom.header.stamp = stamp;
   odom.header.frame_id = "world";
   odom.child_frame_id = "base_link_gt";
-  odom.pose.pose = toPoseMsg(s.p_WB, s.q_WB);
-  odom.twist.twist.linear = toVector3Msg(s.q_WB.conjugate() * s.v_WB);  // child frame (nav_msgs)
-  odom.twist.twist.angular = toVector3Msg(s.omega_B);
+  odom.pose.pose = toPoseMsg(s.p_ES, s.q_ES);
+  odom.twist.twist.linear = toVector3Msg(s.q_ES.conjugate() * s.v_ES);  // child frame (nav_msgs)
+  odom.twist.twist.angular = toVector3Msg(s.omega_S);
   odom_pub_.publish(odom);
 
   geometry_msgs::TransformStamped tf;
@@ -174,17 +170,17 @@ void QuadSimNode::publishCamera(double t) {
   const ros::Time stamp(t);
   camera_info_.header.stamp = stamp;
   if (renderer_) {
-    std::vector<Eigen::Isometry3d> T_W_C;
-    const Eigen::Isometry3d& T_B_C = sim_->dynamics().airframe().T_B_camera;
+    std::vector<Eigen::Isometry3d> T_E_C;
+    const Eigen::Isometry3d& T_S_C = sim_->dynamics().airframe().T_S_camera;
     for (double ts : renderer_->subframeTimes(t)) {
       const sim::TruthSample s = sim_->truthAt(ts);
-      Eigen::Isometry3d T_W_B = Eigen::Isometry3d::Identity();
-      T_W_B.linear() = s.q_WB.toRotationMatrix();
-      T_W_B.translation() = s.p_WB;
-      T_W_C.push_back(T_W_B * T_B_C);
+      Eigen::Isometry3d T_E_S = Eigen::Isometry3d::Identity();
+      T_E_S.linear() = s.q_ES.toRotationMatrix();
+      T_E_S.translation() = s.p_ES;
+      T_E_C.push_back(T_E_S * T_S_C);
     }
     cv::Mat image;
-    renderer_->render(T_W_C, t, image);
+    renderer_->render(T_E_C, t, image);
     sensor_msgs::Image msg;
     msg.header = camera_info_.header;
     msg.height = image.rows;
@@ -220,7 +216,7 @@ int QuadSimNode::run() {
   ros_nodes::RosParamSource source(pnh);
   ParamReader reader(source);
   const common::Airframe airframe = ros_nodes::loadAirframeParams(reader);
-  const std::string scenario_file = resolvePath(reader.requireString("scenario_file"));
+  const std::string scenario_file = ros_nodes::resolvePath(reader.requireString("scenario_file"));
   const std::uint64_t seed = static_cast<std::uint64_t>(reader.getInt("seed", 1, Range::closed(0, 2147483647)));
   realtime_ = reader.getBool("realtime", false);
   // A lockstep run that is recorded must not outrun rosbag record: its per-topic subscriber
@@ -257,7 +253,7 @@ int QuadSimNode::run() {
   try {
     const sim::Scenario scenario = sim::Scenario::load(scenario_file, seed);
     if (world_path.empty()) world_path = scenario.world;
-    if (render) renderer_ = std::make_unique<sim::CameraRenderer>(camera, sim::World::load(resolvePath(world_path)),
+    if (render) renderer_ = std::make_unique<sim::CameraRenderer>(camera, sim::World::load(ros_nodes::resolvePath(world_path)),
                                                                   render_settings, seed);
     sim_ = std::make_unique<sim::Simulation>(airframe, scenario, params, seed);
   } catch (const std::runtime_error& e) {  // ScenarioError, WorldError, TrajectoryError
@@ -328,7 +324,7 @@ int QuadSimNode::run() {
       c.in_contact = sim_->dynamics().inContact();
       c.impact_speed = e.contact->impact_speed;
       c.tilt = e.contact->tilt;
-      c.position = toPointMsg(e.contact->p_WB);
+      c.position = toPointMsg(e.contact->p_ES);
       contact_pub_.publish(c);
       if (c.event == SimContact::CRASH) ROS_WARN("quad_sim: crash at %.3f s (%.2f m/s)", t, c.impact_speed);
     }

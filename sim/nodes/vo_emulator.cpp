@@ -21,8 +21,8 @@
 #include <sensor_msgs/point_cloud2_iterator.h>
 #include <std_srvs/Trigger.h>
 
-#include "../../src/nodes/ros_conversions.h"
-#include "../../src/nodes/ros_params.h"
+#include "monoquad/ros/ros_conversions.h"
+#include "monoquad/ros/ros_params.h"
 #include "monoquad/common/input_guard.h"
 #include "monoquad/common/time_buffer.h"
 #include "monoquad/sim/vo_emulator.h"
@@ -44,26 +44,22 @@ constexpr double kTruthWindow = 2.0;      // [s] of ground truth kept for interp
 constexpr double kClockRestart = 1.0;     // [s] backwards: the simulation restarted
 constexpr std::size_t kMaxPendingFrames = 100;
 
-// Relative paths are relative to the package, as in the scenario files.
-std::string resolvePath(const std::string& path) {
-  return path.empty() || path[0] == '/' ? path : ros_nodes::packageFile(path);
-}
-
+// Relative paths are relative to the package, as in the scenario files (ros_nodes::resolvePath).
 class VoEmulatorNode {
  public:
   VoEmulatorNode() : pnh_("~"), truth_p_(kTruthWindow), truth_q_(kTruthWindow) {
     ros_nodes::RosParamSource source(pnh_);
     common::ParamReader reader(source);
     params_ = sim::VoEmulatorParams::fromParams(reader);
-    T_B_C_ = ros_nodes::loadAirframeParams(reader).T_B_camera;
+    T_S_C_ = ros_nodes::loadAirframeParams(reader).T_S_camera;
     // The world: world_path, else the scenario's (as quad_sim picks it), else rich everywhere.
     std::string world_path = reader.getString("world_path", "");
-    const std::string scenario_file = resolvePath(reader.getString("scenario_file", ""));
+    const std::string scenario_file = ros_nodes::resolvePath(reader.getString("scenario_file", ""));
     if (world_path.empty() && !scenario_file.empty()) {
       const auto scenario = common::YamlParamSource::fromFile(scenario_file);
       if (!scenario.getString("world", world_path)) world_path = "config/worlds/default.yaml";
     }
-    world_path = resolvePath(world_path);
+    world_path = ros_nodes::resolvePath(world_path);
     footprint_grid_ = reader.getInt("footprint_grid", 5, common::Range::closed(1, 50));
     ros_nodes::printParams(reader);
     if (world_path.empty()) {
@@ -159,7 +155,7 @@ class VoEmulatorNode {
     }
     last_frame_t_ = t;
     if (!emulator_) {
-      emulator_ = std::make_unique<sim::VoEmulator>(params_, T_B_C_, quality_, fp);
+      emulator_ = std::make_unique<sim::VoEmulator>(params_, T_S_C_, quality_, fp);
     } else {
       emulator_->setFootprint(fp);
     }
@@ -184,8 +180,8 @@ class VoEmulatorNode {
       }
       sim::VoFrameInput in;
       in.t = t;
-      in.T_W_B.linear() = common::quatToRotation(*q);
-      in.T_W_B.translation() = *p;
+      in.T_E_S.linear() = common::quatToRotation(*q);
+      in.T_E_S.translation() = *p;
       in.q_ES_given = q_ES_;
       const std::string why = emulator_->check(in);
       if (!why.empty()) {
@@ -287,7 +283,7 @@ class VoEmulatorNode {
   ros::NodeHandle nh_;
   ros::NodeHandle pnh_;
   sim::VoEmulatorParams params_;
-  Eigen::Isometry3d T_B_C_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d T_S_C_ = Eigen::Isometry3d::Identity();
   int footprint_grid_ = 5;
   std::shared_ptr<const sim::World> world_;
   sim::FeatureQualityFn quality_;

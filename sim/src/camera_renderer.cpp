@@ -189,18 +189,18 @@ double CameraRenderer::gainAt(double t) const {
   return g;
 }
 
-void CameraRenderer::accumulateRadiance(const Eigen::Isometry3d& T_W_C, cv::Mat& acc) const {
-  accumulateRows(T_W_C, 0, camera_.height, acc);
+void CameraRenderer::accumulateRadiance(const Eigen::Isometry3d& T_E_C, cv::Mat& acc) const {
+  accumulateRows(T_E_C, 0, camera_.height, acc);
 }
 
-void CameraRenderer::accumulateRows(const Eigen::Isometry3d& T_W_C, int row_begin, int row_end, cv::Mat& acc) const {
+void CameraRenderer::accumulateRows(const Eigen::Isometry3d& T_E_C, int row_begin, int row_end, cv::Mat& acc) const {
   CV_Assert(acc.type() == CV_32F && acc.rows == camera_.height && acc.cols == camera_.width && acc.isContinuous());
   const std::size_t first = static_cast<std::size_t>(row_begin) * camera_.width;
   float* out = acc.ptr<float>(0) + first;
   const std::size_t n = static_cast<std::size_t>(row_end - row_begin) * camera_.width;
   const float sky = static_cast<float>(settings_.sky_grey);
-  const Eigen::Matrix3d R = T_W_C.rotation();
-  const Eigen::Vector3d p = T_W_C.translation();
+  const Eigen::Matrix3d R = T_E_C.rotation();
+  const Eigen::Vector3d p = T_E_C.translation();
   if (!(p.z() > 0)) {  // at or under the floor: nothing of the texture is visible
     for (std::size_t i = 0; i < n; ++i) out[i] += sky;
     return;
@@ -268,15 +268,15 @@ void CameraRenderer::expose(const cv::Mat& acc, int n_subframes, double t, cv::M
   last_expose_t_ = t;
 }
 
-Eigen::Isometry3d CameraRenderer::interpolatePose(const std::vector<Eigen::Isometry3d>& T_W_C,
+Eigen::Isometry3d CameraRenderer::interpolatePose(const std::vector<Eigen::Isometry3d>& T_E_C,
                                                   const std::vector<double>& times, double t) {
   std::size_t i = 0;
   while (i + 2 < times.size() && t > times[i + 1]) ++i;
   const double s = std::clamp((t - times[i]) / (times[i + 1] - times[i]), 0.0, 1.0);
-  const Eigen::Quaterniond q0(T_W_C[i].linear()), q1(T_W_C[i + 1].linear());
+  const Eigen::Quaterniond q0(T_E_C[i].linear()), q1(T_E_C[i + 1].linear());
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.linear() = q0.slerp(s, q1).toRotationMatrix();
-  T.translation() = (1 - s) * T_W_C[i].translation() + s * T_W_C[i + 1].translation();
+  T.translation() = (1 - s) * T_E_C[i].translation() + s * T_E_C[i + 1].translation();
   return T;
 }
 

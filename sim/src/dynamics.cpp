@@ -88,7 +88,7 @@ struct QuadDynamics::Bullet {
 
 QuadDynamics::QuadDynamics(const common::Airframe& airframe, const DynamicsParams& params)
     : airframe_(airframe), params_(params), motors_(airframe.propulsion) {
-  const Eigen::Matrix3d& J = airframe.J_B;
+  const Eigen::Matrix3d& J = airframe.J_S;
   const double off_diagonal = J(0, 1) * J(0, 1) + J(0, 2) * J(0, 2) + J(1, 2) * J(1, 2);
   if (off_diagonal > 1e-12 * J.squaredNorm()) {
     throw common::AirframeError("simulator: the base_link inertia must be diagonal (thesis (3.28))");
@@ -132,31 +132,31 @@ void QuadDynamics::reset(const KinematicState& state, const RotorArray& delta) {
 
 void QuadDynamics::setBodyState(const KinematicState& s) {
   btRigidBody& body = *bullet_->body;
-  const Eigen::Quaterniond q = s.q_WB.normalized();
-  body.setWorldTransform(toBt(s.p_WB, q));
+  const Eigen::Quaterniond q = s.q_ES.normalized();
+  body.setWorldTransform(toBt(s.p_ES, q));
   body.setInterpolationWorldTransform(body.getWorldTransform());
-  body.setLinearVelocity(toBt(s.v_WB));
-  body.setAngularVelocity(toBt(q * s.omega_B));
-  body.setInterpolationLinearVelocity(toBt(s.v_WB));
-  body.setInterpolationAngularVelocity(toBt(q * s.omega_B));
+  body.setLinearVelocity(toBt(s.v_ES));
+  body.setAngularVelocity(toBt(q * s.omega_S));
+  body.setInterpolationLinearVelocity(toBt(s.v_ES));
+  body.setInterpolationAngularVelocity(toBt(q * s.omega_S));
   body.clearForces();
-  state_.p_WB = s.p_WB;
-  state_.v_WB = s.v_WB;
-  state_.q_WB = q;
-  state_.omega_B = s.omega_B;
+  state_.p_ES = s.p_ES;
+  state_.v_ES = s.v_ES;
+  state_.q_ES = q;
+  state_.omega_S = s.omega_S;
   // The hand's specific force: R^T (a - g_E), g_E = (0, 0, -g).
-  state_.f_B = q.conjugate() * (s.a_WB + Eigen::Vector3d(0.0, 0.0, common::kGravity));
-  state_.alpha_B.setZero();
+  state_.f_S = q.conjugate() * (s.a_ES + Eigen::Vector3d(0.0, 0.0, common::kGravity));
+  state_.alpha_S.setZero();
 }
 
 void QuadDynamics::readBodyState() {
   const btRigidBody& body = *bullet_->body;
   const btTransform& T = body.getWorldTransform();
   const btQuaternion q = T.getRotation();
-  state_.p_WB = fromBt(T.getOrigin());
-  state_.q_WB = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized();
-  state_.v_WB = fromBt(body.getLinearVelocity());
-  state_.omega_B = state_.q_WB.conjugate() * fromBt(body.getAngularVelocity());
+  state_.p_ES = fromBt(T.getOrigin());
+  state_.q_ES = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized();
+  state_.v_ES = fromBt(body.getLinearVelocity());
+  state_.omega_S = state_.q_ES.conjugate() * fromBt(body.getAngularVelocity());
 }
 
 void QuadDynamics::step(const KinematicState* hand) {
@@ -175,33 +175,33 @@ void QuadDynamics::step(const KinematicState* hand) {
   }
 
   // Body attitude at the middle of the step (forces are held constant over it in world axes).
-  const Eigen::Matrix3d R_WB = common::expSO3(0.5 * dt * (state_.q_WB * state_.omega_B)) *
-                               state_.q_WB.toRotationMatrix();
+  const Eigen::Matrix3d R_ES = common::expSO3(0.5 * dt * (state_.q_ES * state_.omega_S)) *
+                               state_.q_ES.toRotationMatrix();
   if (params_.ground_effect) {
     for (int i = 0; i < 4; ++i) {
-      const double z_rotor = (state_.p_WB + R_WB * airframe_.rotors[i].p_BR).z();
+      const double z_rotor = (state_.p_ES + R_ES * airframe_.rotors[i].p_BR).z();
       T[i] *= groundEffectGain(z_rotor, params_.rotor_radius);
     }
   }
   const Eigen::Vector4d T_vec(T[0], T[1], T[2], T[3]);
   const double T_total = T_vec.sum();                                  // thesis (3.20)
-  const Eigen::Vector3d F_thrust_B(0.0, 0.0, T_total);                 // thesis (3.19), body axes
-  const Eigen::Vector3d M_B = airframe_.momentMatrix() * T_vec;        // thesis (3.22) to (3.25)
-  const Eigen::Vector3d v_air_B = R_WB.transpose() * (state_.v_WB - v_wind_W_);
-  const Eigen::Vector3d F_drag_B = -params_.linear_drag.cwiseProduct(v_air_B) -
-                                   params_.rotor_drag * T_total * Eigen::Vector3d(v_air_B.x(), v_air_B.y(), 0.0);
-  const Eigen::Vector3d F_body_B = F_thrust_B + F_drag_B;
+  const Eigen::Vector3d F_thrust_S(0.0, 0.0, T_total);                 // thesis (3.19), body axes
+  const Eigen::Vector3d M_S = airframe_.momentMatrix() * T_vec;        // thesis (3.22) to (3.25)
+  const Eigen::Vector3d v_air_S = R_ES.transpose() * (state_.v_ES - v_wind_E_);
+  const Eigen::Vector3d F_drag_S = -params_.linear_drag.cwiseProduct(v_air_S) -
+                                   params_.rotor_drag * T_total * Eigen::Vector3d(v_air_S.x(), v_air_S.y(), 0.0);
+  const Eigen::Vector3d F_body_S = F_thrust_S + F_drag_S;
 
   btRigidBody& body = *bullet_->body;
   body.clearForces();  // forces are re-applied every step
   // thesis (3.21), (3.26): gravity (3.18) is Bullet's; thrust and drag rotated into world.
-  body.applyCentralForce(toBt(R_WB * F_body_B + F_push_W_));
+  body.applyCentralForce(toBt(R_ES * F_body_S + F_push_E_));
   // thesis (3.27) with the gyroscopic term Omega x J Omega (Bullet's implicit gyroscopic force),
   // which (3.27) omits.
-  body.applyTorque(toBt(R_WB * M_B));
-  const double normal_speed_before = -state_.v_WB.z();
-  const Eigen::Vector3d p0 = state_.p_WB, v0 = state_.v_WB, w0_W = state_.q_WB * state_.omega_B;
-  const Eigen::Quaterniond q0 = state_.q_WB;
+  body.applyTorque(toBt(R_ES * M_S));
+  const double normal_speed_before = -state_.v_ES.z();
+  const Eigen::Vector3d p0 = state_.p_ES, v0 = state_.v_ES, w0_E = state_.q_ES * state_.omega_S;
+  const Eigen::Quaterniond q0 = state_.q_ES;
   bullet_->world.stepSimulation(dt, 0);  // exactly one internal step of dt
 
   readBodyState();
@@ -210,21 +210,21 @@ void QuadDynamics::step(const KinematicState* hand) {
     // (first order: 0.1 deg off after 2 s at 200 deg/s). Replace the pose with the trapezoidal
     // update, second order; the velocities stay Bullet's. In contact Bullet's pose stands (its
     // solver corrects penetration through it).
-    const Eigen::Vector3d w1_W = state_.q_WB * state_.omega_B;
-    const Eigen::Vector3d phi = 0.5 * dt * (w0_W + w1_W);
+    const Eigen::Vector3d w1_E = state_.q_ES * state_.omega_S;
+    const Eigen::Vector3d phi = 0.5 * dt * (w0_E + w1_E);
     const double angle = phi.norm();
     const Eigen::Quaterniond dq =
         angle > 0.0 ? Eigen::Quaterniond(Eigen::AngleAxisd(angle, phi / angle)) : Eigen::Quaterniond::Identity();
-    state_.q_WB = (dq * q0).normalized();
-    state_.p_WB = p0 + 0.5 * dt * (v0 + state_.v_WB);
-    state_.omega_B = state_.q_WB.conjugate() * w1_W;
-    body.setWorldTransform(toBt(state_.p_WB, state_.q_WB));
+    state_.q_ES = (dq * q0).normalized();
+    state_.p_ES = p0 + 0.5 * dt * (v0 + state_.v_ES);
+    state_.omega_S = state_.q_ES.conjugate() * w1_E;
+    body.setWorldTransform(toBt(state_.p_ES, state_.q_ES));
     body.setInterpolationWorldTransform(body.getWorldTransform());
   }
-  const Eigen::Vector3d omega = state_.omega_B;
-  state_.f_B = F_body_B / airframe_.mass +
-               state_.q_WB.conjugate() * ((F_push_W_ + contactForceW()) / airframe_.mass);
-  state_.alpha_B = airframe_.J_B.inverse() * (M_B - omega.cross(airframe_.J_B * omega));
+  const Eigen::Vector3d omega = state_.omega_S;
+  state_.f_S = F_body_S / airframe_.mass +
+               state_.q_ES.conjugate() * ((F_push_E_ + contactForceW()) / airframe_.mass);
+  state_.alpha_S = airframe_.J_S.inverse() * (M_S - omega.cross(airframe_.J_S * omega));
   detectContact(normal_speed_before);
 }
 
@@ -259,11 +259,11 @@ double QuadDynamics::nearestContactDistance() const {
 
 void QuadDynamics::detectContact(double normal_speed_before) {
   const double min_distance = nearestContactDistance();
-  const double tilt = std::acos(std::clamp(state_.q_WB.toRotationMatrix()(2, 2), -1.0, 1.0));
+  const double tilt = std::acos(std::clamp(state_.q_ES.toRotationMatrix()(2, 2), -1.0, 1.0));
   ContactEvent e;
   e.t = time();
   e.tilt = tilt;
-  e.p_WB = state_.p_WB;
+  e.p_ES = state_.p_ES;
   if (!in_contact_ && min_distance < kContactBegin) {
     in_contact_ = true;
     e.impact_speed = std::max(normal_speed_before, 0.0);

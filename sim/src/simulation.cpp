@@ -37,8 +37,8 @@ Simulation::Simulation(const common::Airframe& airframe, const Scenario& scenari
   KinematicState start = hand_->at(0.0);
   if (!scenario.held) {  // free start at rest at the motion's origin
     start = KinematicState{};
-    start.p_WB = scenario.motion.origin;
-    start.q_WB = Eigen::AngleAxisd(scenario.motion.yaw0, Eigen::Vector3d::UnitZ());
+    start.p_ES = scenario.motion.origin;
+    start.q_ES = Eigen::AngleAxisd(scenario.motion.yaw0, Eigen::Vector3d::UnitZ());
   }
   dynamics_.reset(start);
   history_.push_back(currentTruth());
@@ -52,11 +52,11 @@ TruthSample Simulation::currentTruth() const {
   const BodyState& s = dynamics_.state();
   TruthSample out;
   out.t = time();
-  out.p_WB = s.p_WB;
-  out.v_WB = s.v_WB;
-  out.q_WB = s.q_WB;
-  out.omega_B = s.omega_B;
-  out.f_B = s.f_B;
+  out.p_ES = s.p_ES;
+  out.v_ES = s.v_ES;
+  out.q_ES = s.q_ES;
+  out.omega_S = s.omega_S;
+  out.f_S = s.f_S;
   return out;
 }
 
@@ -64,11 +64,11 @@ TruthSample Simulation::handTruth(double t) const {
   const KinematicState k = hand_->at(t);
   TruthSample out;
   out.t = t;
-  out.p_WB = k.p_WB;
-  out.v_WB = k.v_WB;
-  out.q_WB = k.q_WB;
-  out.omega_B = k.omega_B;
-  out.f_B = k.q_WB.conjugate() * (k.a_WB + Eigen::Vector3d(0.0, 0.0, common::kGravity));
+  out.p_ES = k.p_ES;
+  out.v_ES = k.v_ES;
+  out.q_ES = k.q_ES;
+  out.omega_S = k.omega_S;
+  out.f_S = k.q_ES.conjugate() * (k.a_ES + Eigen::Vector3d(0.0, 0.0, common::kGravity));
   return out;
 }
 
@@ -76,11 +76,11 @@ TruthSample Simulation::interpolate(const TruthSample& a, const TruthSample& b, 
   const double s = b.t > a.t ? std::clamp((t - a.t) / (b.t - a.t), 0.0, 1.0) : 1.0;
   TruthSample out;
   out.t = t;
-  out.p_WB = a.p_WB + s * (b.p_WB - a.p_WB);
-  out.v_WB = a.v_WB + s * (b.v_WB - a.v_WB);
-  out.q_WB = a.q_WB.slerp(s, b.q_WB);
-  out.omega_B = a.omega_B + s * (b.omega_B - a.omega_B);
-  out.f_B = b.f_B;  // force held constant over the step ending at b
+  out.p_ES = a.p_ES + s * (b.p_ES - a.p_ES);
+  out.v_ES = a.v_ES + s * (b.v_ES - a.v_ES);
+  out.q_ES = a.q_ES.slerp(s, b.q_ES);
+  out.omega_S = a.omega_S + s * (b.omega_S - a.omega_S);
+  out.f_S = b.f_S;  // force held constant over the step ending at b
   return out;
 }
 
@@ -130,12 +130,12 @@ const StepEvents& Simulation::step() {
     ++next_imu_;
     const TruthSample truth = held_ ? handTruth(t) : interpolate(before, after, t);
     // The IMU's rate and specific force (lever arm: omega x (omega x r) + alpha x r).
-    const Eigen::Matrix3d R_IB = airframe_.T_B_imu.linear().transpose();
-    const Eigen::Vector3d r_B = airframe_.T_B_imu.translation();
-    const Eigen::Vector3d& w = truth.omega_B;
-    const Eigen::Vector3d alpha = held_ ? Eigen::Vector3d::Zero() : dynamics_.state().alpha_B;
-    const Eigen::Vector3d f_imu_B = truth.f_B + w.cross(w.cross(r_B)) + alpha.cross(r_B);
-    events_.imu = imu_.measure(t, R_IB * w, R_IB * f_imu_B);
+    const Eigen::Matrix3d R_IB = airframe_.T_S_imu.linear().transpose();
+    const Eigen::Vector3d r_S = airframe_.T_S_imu.translation();
+    const Eigen::Vector3d& w = truth.omega_S;
+    const Eigen::Vector3d alpha = held_ ? Eigen::Vector3d::Zero() : dynamics_.state().alpha_S;
+    const Eigen::Vector3d f_imu_S = truth.f_S + w.cross(w.cross(r_S)) + alpha.cross(r_S);
+    events_.imu = imu_.measure(t, R_IB * w, R_IB * f_imu_S);
     events_.imu_truth = truth;
   }
   if (static_cast<double>(next_camera_) * rate <= static_cast<double>(n1) * params_.camera_rate) {

@@ -95,11 +95,11 @@ class ScriptedTrajectory : public Trajectory {
     const Jet3 p = position(tau);
     const Jet roll = tilt_[0](tau), pitch = tilt_[1](tau), yaw = spec_.yaw0 + yaw_(tau);
     KinematicState s;
-    s.p_WB = spec_.origin + Eigen::Vector3d(p.x.v, p.y.v, p.z.v);
-    s.v_WB = Eigen::Vector3d(p.x.d, p.y.d, p.z.d);
-    s.a_WB = Eigen::Vector3d(p.x.dd, p.y.dd, p.z.dd);
-    s.q_WB = Eigen::Quaterniond(common::fromRollPitchYaw(roll.v, pitch.v, yaw.v));
-    s.omega_B = bodyRateFromEulerRates(Eigen::Vector3d(roll.v, pitch.v, yaw.v),
+    s.p_ES = spec_.origin + Eigen::Vector3d(p.x.v, p.y.v, p.z.v);
+    s.v_ES = Eigen::Vector3d(p.x.d, p.y.d, p.z.d);
+    s.a_ES = Eigen::Vector3d(p.x.dd, p.y.dd, p.z.dd);
+    s.q_ES = Eigen::Quaterniond(common::fromRollPitchYaw(roll.v, pitch.v, yaw.v));
+    s.omega_S = bodyRateFromEulerRates(Eigen::Vector3d(roll.v, pitch.v, yaw.v),
                                        Eigen::Vector3d(roll.d, pitch.d, yaw.d));
     return s;
   }

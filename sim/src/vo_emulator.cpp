@@ -122,10 +122,10 @@ Eigen::Matrix3d rotZ(double yaw) { return Eigen::AngleAxisd(yaw, Eigen::Vector3d
 
 }  // namespace
 
-VoEmulator::VoEmulator(const VoEmulatorParams& params, const Eigen::Isometry3d& T_B_C, FeatureQualityFn quality,
+VoEmulator::VoEmulator(const VoEmulatorParams& params, const Eigen::Isometry3d& T_S_C, FeatureQualityFn quality,
                        const Footprint& footprint)
     : params_(params),
-      T_B_C_(T_B_C),
+      T_S_C_(T_S_C),
       quality_(std::move(quality)),
       footprint_(footprint),
       R_off_(common::fromRollPitchYaw(params.offset_rpy.x(), params.offset_rpy.y(), params.offset_rpy.z())),
@@ -137,8 +137,8 @@ VoEmulator::VoEmulator(const VoEmulatorParams& params, const Eigen::Isometry3d& 
 
 std::string VoEmulator::check(const VoFrameInput& in) const {
   if (!std::isfinite(in.t)) return "non-finite stamp";
-  if (!in.T_W_B.matrix().allFinite()) return "non-finite pose";
-  const Eigen::Matrix3d R = in.T_W_B.linear();
+  if (!in.T_E_S.matrix().allFinite()) return "non-finite pose";
+  const Eigen::Matrix3d R = in.T_E_S.linear();
   if (!(R.transpose() * R).isApprox(Eigen::Matrix3d::Identity(), 1e-6)) return "pose rotation not orthonormal";
   if (last_t_ && in.t == *last_t_) return "duplicate stamp";
   if (last_t_ && in.t < *last_t_) return "time going backwards";
@@ -153,11 +153,11 @@ double VoEmulator::scale() const {
   return map_ ? map_->lambda0 * std::exp(map_->drift_log_scale) : params_.scale;
 }
 
-double VoEmulator::viewQuality(const Eigen::Isometry3d& T_W_C, double* mean_depth) const {
-  const Eigen::Vector3d c = T_W_C.translation();
+double VoEmulator::viewQuality(const Eigen::Isometry3d& T_E_C, double* mean_depth) const {
+  const Eigen::Vector3d c = T_E_C.translation();
   if (mean_depth) *mean_depth = 0.0;
   if (c.z() < params_.min_height) return 0.0;
-  const Eigen::Matrix3d R_WC = T_W_C.linear();
+  const Eigen::Matrix3d R_EC = T_E_C.linear();
   const int n = footprint_.grid;
   double sum_q = 0.0;
   double sum_depth = 0.0;
@@ -167,10 +167,10 @@ double VoEmulator::viewQuality(const Eigen::Isometry3d& T_W_C, double* mean_dept
       const double u = (i + 0.5) * footprint_.width / n;
       const double v = (j + 0.5) * footprint_.height / n;
       const Eigen::Vector3d d_C = footprint_.ray(u, v);
-      const Eigen::Vector3d d_W = R_WC * d_C;
-      if (d_W.z() > -1e-9) continue;  // above the horizon: sees no ground
-      const double s = -c.z() / d_W.z();  // d_C.z = 1, so s is the depth along the optical axis
-      const Eigen::Vector3d g = c + s * d_W;
+      const Eigen::Vector3d d_E = R_EC * d_C;
+      if (d_E.z() > -1e-9) continue;  // above the horizon: sees no ground
+      const double s = -c.z() / d_E.z();  // d_C.z = 1, so s is the depth along the optical axis
+      const Eigen::Vector3d g = c + s * d_E;
       const double q = quality_(g.x(), g.y());
       if (std::isfinite(q)) sum_q += std::clamp(q, 0.0, 1.0);
       sum_depth += s;
@@ -211,35 +211,35 @@ void VoEmulator::advanceDrift(double dt) {
 
 Eigen::Matrix3d VoEmulator::rotationVW() const { return R_off_ * rotZ(map_->drift_yaw) * map_->R_VW; }
 
-Eigen::Vector3d VoEmulator::toVision(const Eigen::Vector3d& p_W) const {
+Eigen::Vector3d VoEmulator::toVision(const Eigen::Vector3d& p_E) const {
   // pbar = lambda p, the h(x) of thesis (4.39), of the motion since the init point, in the aligned
   // frame, then the drift and the constant offset of `vision`.
-  const Eigen::Vector3d p_aligned = scale() * (map_->R_VW * (p_W - map_->p_W0));
+  const Eigen::Vector3d p_aligned = scale() * (map_->R_VW * (p_E - map_->p_W0));
   const Eigen::Vector3d p_drifted = rotZ(map_->drift_yaw) * p_aligned + map_->drift_p + map_->jump;
   return R_off_ * p_drifted + params_.offset_position;
 }
 
-void VoEmulator::startTracking(const VoFrameInput& in, const Eigen::Isometry3d& T_W_C, double depth,
+void VoEmulator::startTracking(const VoFrameInput& in, const Eigen::Isometry3d& T_E_C, double depth,
                                VoOutput& out) {
   // thesis 5.2.2: the VO takes the given orientation and the origin as its initial pose, so
-  // T_V_B(t) = [R_init, 0] * scaled(T_W_B(t0)^-1 T_W_B(t)).
-  const Eigen::Matrix3d R_WB = in.T_W_B.linear();
+  // T_V_B(t) = [R_init, 0] * scaled(T_E_S(t0)^-1 T_E_S(t)).
+  const Eigen::Matrix3d R_ES = in.T_E_S.linear();
   Eigen::Matrix3d R_init;
   if (in.q_ES_given) {
     R_init = common::quatToRotation(common::quatNormalized(*in.q_ES_given));
   } else {
-    const Eigen::Vector3d rpy = common::rollPitchYaw(R_WB);
+    const Eigen::Vector3d rpy = common::rollPitchYaw(R_ES);
     R_init = common::fromRollPitchYaw(rpy.x(), rpy.y(), 0.0);
     out.used_fallback_orientation = true;
   }
   MapState m;
-  m.R_VW = R_init * R_WB.transpose();
-  m.p_W0 = in.T_W_B.translation();
+  m.R_VW = R_init * R_ES.transpose();
+  m.p_W0 = in.T_E_S.translation();
   m.lambda0 = params_.scale_mode == "depth" && depth > 0.0 ? params_.map_depth / depth : params_.scale;
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   m.bad = uni(event_rng_) < params_.bad_init_probability;
-  m.p_W_last_kf = T_W_C.translation();
-  m.kf_height = T_W_C.translation().z();
+  m.p_W_last_kf = T_E_C.translation();
+  m.kf_height = T_E_C.translation().z();
   map_ = std::move(m);
   stage_ = VoStage::kTracking;
 }
@@ -258,8 +258,8 @@ void VoEmulator::makePose(const VoFrameInput& in, VoOutput& out) {
     }
   }
   out.has_pose = true;
-  out.T_V_B.linear() = rotationVW() * in.T_W_B.linear() * common::expSO3(params_.orientation_sigma * n_r);
-  out.T_V_B.translation() = toVision(in.T_W_B.translation()) + params_.position_sigma * n_p;
+  out.T_V_B.linear() = rotationVW() * in.T_E_S.linear() * common::expSO3(params_.orientation_sigma * n_r);
+  out.T_V_B.translation() = toVision(in.T_E_S.translation()) + params_.position_sigma * n_p;
   out.pose_covariance.setZero();
   out.pose_covariance.topLeftCorner<3, 3>().diagonal().setConstant(params_.position_sigma * params_.position_sigma);
   out.pose_covariance.bottomRightCorner<3, 3>().diagonal().setConstant(params_.orientation_sigma *
@@ -267,22 +267,22 @@ void VoEmulator::makePose(const VoFrameInput& in, VoOutput& out) {
   ++map_->tracked_frames;
 }
 
-void VoEmulator::makeMap(const Eigen::Isometry3d& T_W_C, VoOutput& out) {
-  const Eigen::Vector3d c = T_W_C.translation();
-  const Eigen::Isometry3d T_C_W = T_W_C.inverse();
+void VoEmulator::makeMap(const Eigen::Isometry3d& T_E_C, VoOutput& out) {
+  const Eigen::Vector3d c = T_E_C.translation();
+  const Eigen::Isometry3d T_C_E = T_E_C.inverse();
   const double cell = params_.map_cell;
   // Ground seen: bounding box of the border rays' hits, rays beyond max_range clipped to it.
   const double max_range = 4.0 * std::max(c.z(), params_.min_height);
   double x0 = c.x(), x1 = c.x(), y0 = c.y(), y1 = c.y();
   for (double u : {0.0, 0.5, 1.0}) {
     for (double v : {0.0, 0.5, 1.0}) {
-      const Eigen::Vector3d d_W = T_W_C.linear() * footprint_.ray(u * footprint_.width, v * footprint_.height);
+      const Eigen::Vector3d d_E = T_E_C.linear() * footprint_.ray(u * footprint_.width, v * footprint_.height);
       Eigen::Vector3d g;
-      if (d_W.z() < -1e-9 && (-c.z() / d_W.z()) * std::hypot(d_W.x(), d_W.y()) < max_range) {
-        g = c - c.z() / d_W.z() * d_W;
+      if (d_E.z() < -1e-9 && (-c.z() / d_E.z()) * std::hypot(d_E.x(), d_E.y()) < max_range) {
+        g = c - c.z() / d_E.z() * d_E;
       } else {
-        const double h = std::hypot(d_W.x(), d_W.y());
-        g = h > 0.0 ? Eigen::Vector3d(c + max_range * Eigen::Vector3d(d_W.x(), d_W.y(), 0.0) / h) : c;
+        const double h = std::hypot(d_E.x(), d_E.y());
+        g = h > 0.0 ? Eigen::Vector3d(c + max_range * Eigen::Vector3d(d_E.x(), d_E.y(), 0.0) / h) : c;
       }
       x0 = std::min(x0, g.x()); x1 = std::max(x1, g.x());
       y0 = std::min(y0, g.y()); y1 = std::max(y1, g.y());
@@ -291,7 +291,7 @@ void VoEmulator::makeMap(const Eigen::Isometry3d& T_W_C, VoOutput& out) {
   struct Candidate {
     double priority;
     std::uint64_t id;
-    Eigen::Vector3d p_W;
+    Eigen::Vector3d p_E;
   };
   std::vector<Candidate> candidates;
   const long i0 = static_cast<long>(std::floor(x0 / cell)), i1 = static_cast<long>(std::floor(x1 / cell));
@@ -299,13 +299,13 @@ void VoEmulator::makeMap(const Eigen::Isometry3d& T_W_C, VoOutput& out) {
   for (long i = i0; i <= i1; ++i) {
     for (long j = j0; j <= j1; ++j) {
       const std::uint64_t h = mix(mix(params_.seed ^ static_cast<std::uint64_t>(i)) ^ static_cast<std::uint64_t>(j));
-      const Eigen::Vector3d p_W((i + unitOf(mix(h))) * cell, (j + unitOf(mix(h + 1))) * cell, 0.0);
-      if (!footprint_.sees(T_C_W * p_W)) continue;
-      const double q = quality_(p_W.x(), p_W.y());
+      const Eigen::Vector3d p_E((i + unitOf(mix(h))) * cell, (j + unitOf(mix(h + 1))) * cell, 0.0);
+      if (!footprint_.sees(T_C_E * p_E)) continue;
+      const double q = quality_(p_E.x(), p_E.y());
       if (!(q >= params_.map_point_quality)) continue;
       // New map, new ids: the map epoch in the high bits.
       const std::uint64_t id = (static_cast<std::uint64_t>(reset_count_) << 48) | (h & 0xFFFFFFFFFFFFULL);
-      candidates.push_back({unitOf(mix(h + 2)), id, p_W});
+      candidates.push_back({unitOf(mix(h + 2)), id, p_E});
     }
   }
   // A stable random subset: the lowest priorities stay chosen as the view changes.
@@ -326,24 +326,24 @@ void VoEmulator::makeMap(const Eigen::Isometry3d& T_W_C, VoOutput& out) {
     // Triangulation model (docs/vo_emulator.md): lateral sigma d sigma_px / f averaged over
     // n keyframes; along the ray d^2 sigma_px / (f B) with the baseline B = n b of n
     // keyframes spaced b = keyframe_distance d.
-    const Eigen::Vector3d ray = cand.p_W - c;
+    const Eigen::Vector3d ray = cand.p_E - c;
     const double d = ray.norm();
     const Eigen::Vector3d r = ray / d;
     const double s1 = d * params_.pixel_sigma / f;
     const double s_perp = s1 / std::sqrt(static_cast<double>(n));
     const double s_par = s1 / (params_.keyframe_distance * n);
-    const Eigen::Matrix3d cov_W =
+    const Eigen::Matrix3d cov_E =
         s_perp * s_perp * Eigen::Matrix3d::Identity() + (s_par * s_par - s_perp * s_perp) * r * r.transpose();
     VoMapPoint mp;
     mp.id = cand.id;
     mp.n_observations = n;
-    mp.cov_V = lambda * lambda * R_VW * cov_W * R_VW.transpose();
+    mp.cov_V = lambda * lambda * R_VW * cov_E * R_VW.transpose();
     // The point's error is a fixed draw per id scaled by its covariance: it shrinks as the
     // point is observed more, as a converging depth filter does, and never flickers.
     const std::uint64_t e = mix(cand.id ^ 0xe770ULL);
     const Eigen::Vector3d z(normalOf(mix(e), mix(e + 1)), normalOf(mix(e + 2), mix(e + 3)),
                             normalOf(mix(e + 4), mix(e + 5)));
-    mp.p_V = toVision(cand.p_W) + Eigen::LLT<Eigen::Matrix3d>(mp.cov_V).matrixL() * z;
+    mp.p_V = toVision(cand.p_E) + Eigen::LLT<Eigen::Matrix3d>(mp.cov_V).matrixL() * z;
     out.map.push_back(mp);
   }
   map_->observations = std::move(observations);
@@ -366,9 +366,9 @@ VoOutput VoEmulator::processFrame(const VoFrameInput& in) {
   out.processing_time = params_.latency;
   out.frame_count = frame_count_;
 
-  const Eigen::Isometry3d T_W_C = in.T_W_B * T_B_C_;
+  const Eigen::Isometry3d T_E_C = in.T_E_S * T_S_C_;
   double depth = 0.0;
-  double quality = viewQuality(T_W_C, &depth);
+  double quality = viewQuality(T_E_C, &depth);
   if (inDropout(in.t, dt)) quality = 0.0;
   if (map_) advanceDrift(dt);
   if (dt > params_.max_frame_gap) {
@@ -386,11 +386,11 @@ VoOutput VoEmulator::processFrame(const VoFrameInput& in) {
     case VoStage::kInitializing:
       // Needs texture on init_frames consecutive frames and parallax (thesis 5.4: movement).
       if (quality >= params_.quality_recover) {
-        if (init_good_frames_ == 0) init_p_W_C0_ = T_W_C.translation();
+        if (init_good_frames_ == 0) init_p_W_C0_ = T_E_C.translation();
         ++init_good_frames_;
         if (init_good_frames_ >= params_.init_frames &&
-            (T_W_C.translation() - init_p_W_C0_).norm() >= params_.init_translation) {
-          startTracking(in, T_W_C, depth, out);
+            (T_E_C.translation() - init_p_W_C0_).norm() >= params_.init_translation) {
+          startTracking(in, T_E_C, depth, out);
         }
       } else {
         init_good_frames_ = 0;
@@ -425,9 +425,9 @@ VoOutput VoEmulator::processFrame(const VoFrameInput& in) {
     const std::uint64_t h = mix(frame_count_ ^ 0xde97ULL ^ (params_.seed << 20));
     const double depth_noise = params_.scene_depth_rel_sigma * normalOf(mix(h), mix(h + 1));
     out.scene_depth = scale() * depth * std::max(0.0, 1.0 + depth_noise);
-    const double moved = (T_W_C.translation() - map_->p_W_last_kf).norm();
+    const double moved = (T_E_C.translation() - map_->p_W_last_kf).norm();
     if (first || moved > params_.keyframe_distance * std::max(map_->kf_height, params_.min_height)) {
-      makeMap(T_W_C, out);
+      makeMap(T_E_C, out);
     }
   }
   out.stage = stage_;

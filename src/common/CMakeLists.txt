@@ -1,1 +1,1 @@
-monoquad_module(common LIBS ${urdfdom_LIBRARIES} yaml-cpp)
+monoquad_module(common LIBS ${urdfdom_LIBRARIES} yaml-cpp INCLUDES ${urdfdom_INCLUDE_DIRS})

@@ -75,9 +75,9 @@ Airframe parseAirframe(const std::string& urdf_xml, const ParamSource& propulsio
   const auto& in = *base->inertial;
   a.mass = in.mass;
   if (!(a.mass > 0.0) || !std::isfinite(a.mass)) throw AirframeError("URDF base_link mass must be positive");
-  a.J_B << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(a.J_B);
-  if (!a.J_B.allFinite() || eig.eigenvalues().minCoeff() <= 0.0) {
+  a.J_S << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(a.J_S);
+  if (!a.J_S.allFinite() || eig.eigenvalues().minCoeff() <= 0.0) {
     throw AirframeError("URDF base_link inertia must be positive definite");
   }
   a.p_B_com = toIsometry(in.origin).translation();
@@ -105,8 +105,8 @@ Airframe parseAirframe(const std::string& urdf_xml, const ParamSource& propulsio
   if (std::abs(a.mixer().determinant()) < 1e-9) {
     throw AirframeError("rotor layout gives a singular mixer: check rotor positions and spins");
   }
-  a.T_B_imu = poseInRoot(*model, "imu");
-  a.T_B_camera = poseInRoot(*model, "camera");
+  a.T_S_imu = poseInRoot(*model, "imu");
+  a.T_S_camera = poseInRoot(*model, "camera");
   return a;
 }
 

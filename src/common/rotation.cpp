@@ -22,11 +22,11 @@ Quat quatNormalized(const Quat& q) { return q / q.norm(); }
 
 Quat quatPure(const Eigen::Vector3d& v) { return Quat(0.0, v.x(), v.y(), v.z()); }
 
-Eigen::Vector3d quatRotate(const Quat& q_AB, const Eigen::Vector3d& v_B) {
+Eigen::Vector3d quatRotate(const Quat& q_AB, const Eigen::Vector3d& v_S) {
   // v + 2 w (u x v) + 2 u x (u x v), the expanded form of q v q^*.
   const Eigen::Vector3d u = q_AB.tail<3>();
-  const Eigen::Vector3d t = 2.0 * u.cross(v_B);
-  return v_B + q_AB[0] * t + u.cross(t);
+  const Eigen::Vector3d t = 2.0 * u.cross(v_S);
+  return v_S + q_AB[0] * t + u.cross(t);
 }
 
 Eigen::Matrix3d quatToRotation(const Quat& q_AB) { return toEigen(q_AB).toRotationMatrix(); }

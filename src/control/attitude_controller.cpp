@@ -18,12 +18,12 @@ Eigen::Vector3d rateError(const Eigen::Matrix3d& R_ES, const Eigen::Matrix3d& R_
   return omega_S - R_ES.transpose() * (R_ES_des * omega_des);  // thesis (3.31)
 }
 
-Eigen::Vector3d desiredMoment(const AttitudeGains& gains, const Eigen::Matrix3d& J_B,
+Eigen::Vector3d desiredMoment(const AttitudeGains& gains, const Eigen::Matrix3d& J_S,
                               const Eigen::Vector3d& e_R, const Eigen::Vector3d& e_Omega,
                               const Eigen::Vector3d& omega_S) {
   const Eigen::Vector3d alpha_des =
       -gains.k_p.cwiseProduct(e_R) - gains.k_d.cwiseProduct(e_Omega);  // thesis (3.33)
-  return J_B * alpha_des + omega_S.cross(J_B * omega_S);  // thesis (3.34), corrected: J alpha*
+  return J_S * alpha_des + omega_S.cross(J_S * omega_S);  // thesis (3.34), corrected: J alpha*
 }
 
 void DesiredRateFilter::configure(double cutoff_hz, double max_rate) {

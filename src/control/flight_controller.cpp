@@ -125,7 +125,7 @@ bool FlightController::setFusion(const FusionInput& fusion) {
     // error is kept across the reset (the setpoint moves with the origin); otherwise the
     // vehicle holds where it is when the estimate comes back.
     origin_continuous_ = positionLoopEngaged(machine_.state()) && estimateHealthy(t_imu_);
-    origin_error_W_ = p_pred_W_ - hold_.p_W;
+    origin_error_E_ = p_pred_E_ - hold_.p_E;
     origin_pending_ = true;
   }
   origin_count_ = fusion.origin_reset_count;
@@ -140,15 +140,15 @@ PositionSetpoint FlightController::setpointAt(double t) const {
   // stall and jump (it did by up to 10 cm at 0.5 m/s in sim_flight).
   PositionSetpoint s = setpoint_.setpoint;
   const double dt = std::clamp(t - setpoint_.t, 0.0, params_.setpoint_timeout);
-  s.p_W += s.v_W * dt + 0.5 * s.a_W * dt * dt;
-  s.v_W += s.a_W * dt;
+  s.p_E += s.v_E * dt + 0.5 * s.a_E * dt * dt;
+  s.v_E += s.a_E * dt;
   return s;
 }
 
 bool FlightController::setSetpoint(const SetpointInput& in) {
   new_reject_kind_.clear();
   const PositionSetpoint& s = in.setpoint;
-  if (!s.p_W.allFinite() || !s.v_W.allFinite() || !s.a_W.allFinite() || !std::isfinite(s.heading) ||
+  if (!s.p_E.allFinite() || !s.v_E.allFinite() || !s.a_E.allFinite() || !std::isfinite(s.heading) ||
       !std::isfinite(in.t)) {
     reject("setpoint_nonfinite");
     return false;
@@ -160,18 +160,18 @@ bool FlightController::setSetpoint(const SetpointInput& in) {
       reject("setpoint_before_origin_reset");
       return false;
     }
-    sp.setpoint.p_W += origin_shift_W_;
+    sp.setpoint.p_E += origin_shift_E_;
   }
   bool clamped = false;
-  const Eigen::Vector3d p = sp.setpoint.p_W.cwiseMax(params_.volume_min).cwiseMin(params_.volume_max);
-  clamped |= (p - sp.setpoint.p_W).norm() > 0.0;
-  sp.setpoint.p_W = p;
-  if (sp.setpoint.v_W.norm() > params_.max_speed) {
-    sp.setpoint.v_W *= params_.max_speed / sp.setpoint.v_W.norm();
+  const Eigen::Vector3d p = sp.setpoint.p_E.cwiseMax(params_.volume_min).cwiseMin(params_.volume_max);
+  clamped |= (p - sp.setpoint.p_E).norm() > 0.0;
+  sp.setpoint.p_E = p;
+  if (sp.setpoint.v_E.norm() > params_.max_speed) {
+    sp.setpoint.v_E *= params_.max_speed / sp.setpoint.v_E.norm();
     clamped = true;
   }
-  if (sp.setpoint.a_W.norm() > params_.max_accel) {
-    sp.setpoint.a_W *= params_.max_accel / sp.setpoint.a_W.norm();
+  if (sp.setpoint.a_E.norm() > params_.max_accel) {
+    sp.setpoint.a_E *= params_.max_accel / sp.setpoint.a_E.norm();
     clamped = true;
   }
   sp.setpoint.heading = common::wrapAngle(sp.setpoint.heading);
@@ -187,9 +187,9 @@ bool FlightController::estimateHealthy(double t) const {
          t - odom_.t <= params_.odom_timeout && t - fault_t_ > params_.fault_holdoff;
 }
 
-void FlightController::predictEstimate(double t, double dt, const Eigen::Vector3d& a_W) {
+void FlightController::predictEstimate(double t, double dt, const Eigen::Vector3d& a_E) {
   if (params_.delay_compensation) {
-    accel_history_.push_back({t, a_W});
+    accel_history_.push_back({t, a_E});
     while (accel_history_.size() > 1 && accel_history_.front().t < t - params_.max_prediction) {
       accel_history_.pop_front();
     }
@@ -197,23 +197,23 @@ void FlightController::predictEstimate(double t, double dt, const Eigen::Vector3
   if (odom_new_) {
     // Thesis 5.2.4: the estimate is stamped when it was valid; bring it to the IMU time with
     // the accelerations measured since (the autopilot's pre-integration buffer).
-    p_pred_W_ = odom_.p_ES;
-    v_pred_W_ = common::quatRotate(odom_.q_ES, odom_.v_S);
+    p_pred_E_ = odom_.p_ES;
+    v_pred_E_ = common::quatRotate(odom_.q_ES, odom_.v_S);
     if (params_.delay_compensation) {
       double t_prev = odom_.t;
       for (const auto& s : accel_history_) {
         if (s.t <= odom_.t) continue;
         const double h = s.t - t_prev;
-        v_pred_W_ += s.a_W * h;
-        p_pred_W_ += v_pred_W_ * h - 0.5 * s.a_W * h * h;
+        v_pred_E_ += s.a_E * h;
+        p_pred_E_ += v_pred_E_ * h - 0.5 * s.a_E * h * h;
         t_prev = s.t;
       }
     }
     odom_new_ = false;
     if (origin_pending_) followOriginReset(odom_.t);
   } else if (params_.delay_compensation && have_odom_ && t - odom_.t <= params_.max_prediction) {
-    v_pred_W_ += a_W * dt;
-    p_pred_W_ += v_pred_W_ * dt - 0.5 * a_W * dt * dt;
+    v_pred_E_ += a_E * dt;
+    p_pred_E_ += v_pred_E_ * dt - 0.5 * a_E * dt * dt;
   }
 }
 
@@ -222,10 +222,10 @@ void FlightController::followOriginReset(double t_new_frame) {
   origin_reset_t_ = t_new_frame;
   ++status_.origin_resets;
   if (origin_continuous_) {
-    const Eigen::Vector3d hold_new = p_pred_W_ - origin_error_W_;
-    origin_shift_W_ = hold_new - hold_.p_W;
-    hold_.p_W = hold_new;
-    if (have_setpoint_) setpoint_.setpoint.p_W += origin_shift_W_;
+    const Eigen::Vector3d hold_new = p_pred_E_ - origin_error_E_;
+    origin_shift_E_ = hold_new - hold_.p_E;
+    hold_.p_E = hold_new;
+    if (have_setpoint_) setpoint_.setpoint.p_E += origin_shift_E_;
   } else {
     reanchor_ = true;
     have_setpoint_ = false;  // a setpoint of the old frame means nothing now
@@ -238,7 +238,7 @@ void FlightController::onTransition(double t, const Eigen::Matrix3d& R_ES) {
     case FlightState::kLaunch:
       // Hold the launch point where the hand holds the vehicle.
       hold_ = PositionSetpoint{};
-      hold_.p_W = p_pred_W_;
+      hold_.p_E = p_pred_E_;
       hold_.heading = common::yawOf(R_ES);
       position_.reset();
       rate_filter_.reset();
@@ -246,10 +246,10 @@ void FlightController::onTransition(double t, const Eigen::Matrix3d& R_ES) {
       limited_prev_ = false;
       break;
     case FlightState::kPositionHold:
-      hold_.v_W.setZero();
-      hold_.a_W.setZero();
+      hold_.v_E.setZero();
+      hold_.a_E.setZero();
       if (reanchor_) {
-        hold_.p_W = p_pred_W_;
+        hold_.p_E = p_pred_E_;
         reanchor_ = false;
       }
       break;
@@ -290,22 +290,22 @@ MotorOutput FlightController::step(const ImuSample& imu) {
 
   const Eigen::Matrix3d R_ES = common::quatToRotation(common::quatNormalized(imu.q_ES));
   // World acceleration from the specific force: a = R (f - b_S) + g_E.
-  const Eigen::Vector3d a_W = R_ES * (imu.accel_S - fusion_.accel_bias_S) - Eigen::Vector3d(0.0, 0.0, g_);
-  a_filt_W_ += lowPassGain(dt, params_.accel_filter_hz) * (a_W - a_filt_W_);
-  predictEstimate(t, dt, a_W);
+  const Eigen::Vector3d a_E = R_ES * (imu.accel_S - fusion_.accel_bias_S) - Eigen::Vector3d(0.0, 0.0, g_);
+  a_filt_E_ += lowPassGain(dt, params_.accel_filter_hz) * (a_E - a_filt_E_);
+  predictEstimate(t, dt, a_E);
 
   const bool healthy = estimateHealthy(t);
   if (healthy) {
-    v_dr_W_ = v_pred_W_;
+    v_dr_E_ = v_pred_E_;
   } else {
     // The leak bounds the drift of integrated accelerometer errors. While landing the
     // vertical leak is slower (the descent rate stays roughly measured) but still there: on
     // the ground the IMU often misses the impact, and only the leak then lets the descent
     // loop see the stop and lower the thrust below the weight, which touchdown detects.
-    v_dr_W_ += a_W * dt;
+    v_dr_E_ += a_E * dt;
     const double leak = std::exp(-dt / params_.dead_reckoning_leak_time);
-    v_dr_W_.head<2>() *= leak;
-    v_dr_W_.z() *= machine_.state() == FlightState::kLanding ? std::exp(-dt / params_.landing_leak_time) : leak;
+    v_dr_E_.head<2>() *= leak;
+    v_dr_E_.z() *= machine_.state() == FlightState::kLanding ? std::exp(-dt / params_.landing_leak_time) : leak;
   }
 
   const FlightState before = machine_.state();
@@ -316,7 +316,7 @@ MotorOutput FlightController::step(const ImuSample& imu) {
     // descent-rate integral keeps lowering the thrust.
     const double predicted_z =
         thrust_cmd_prev_ / airframe_.mass * z_b_prev_.z() - g_ - position_.accelOffset().z();
-    const bool supported = a_filt_W_.z() - predicted_z > params_.touchdown_accel_margin;
+    const bool supported = a_filt_E_.z() - predicted_z > params_.touchdown_accel_margin;
     if (!supported) touchdown_since_ = -1.0;
     else if (touchdown_since_ < 0.0) touchdown_since_ = t;
     touchdown = supported && t - touchdown_since_ >= params_.touchdown_time;
@@ -339,9 +339,9 @@ MotorOutput FlightController::step(const ImuSample& imu) {
 
   if (!motorsOn(state)) {
     rate_filter_.reset();
-    hold_.p_W = p_pred_W_;
-    status_.position_error_W.setZero();
-    status_.setpoint_W = hold_.p_W;
+    hold_.p_E = p_pred_E_;
+    status_.position_error_E.setZero();
+    status_.setpoint_E = hold_.p_E;
     last_safe_ = idle(t);
     thrust_cmd_prev_ = 0.0;
     return last_safe_;
@@ -353,30 +353,30 @@ MotorOutput FlightController::step(const ImuSample& imu) {
     if (state == FlightState::kTracking) hold_ = setpointAt(t);
     heading = hold_.heading;
     const bool hold_integral = state == FlightState::kLaunch || limited_prev_;
-    a_des = position_.update(dt, p_pred_W_, v_pred_W_, a_filt_W_, hold_, hold_integral);
-    status_.position_error_W = p_pred_W_ - hold_.p_W;
+    a_des = position_.update(dt, p_pred_E_, v_pred_E_, a_filt_E_, hold_, hold_integral);
+    status_.position_error_E = p_pred_E_ - hold_.p_E;
   } else {
     // Thesis 5.2.3: no position: cancel the learnt acceleration offset and damp the
     // dead-reckoned velocity; LANDING descends at landing_speed. The k'_a feedback stays on,
     // as while the offset was learnt (it also holds k'_a times the accelerometer bias).
-    Eigen::Vector3d v_ref_W = Eigen::Vector3d::Zero(), a_ref_W = Eigen::Vector3d::Zero();
+    Eigen::Vector3d v_ref_E = Eigen::Vector3d::Zero(), a_ref_E = Eigen::Vector3d::Zero();
     if (state == FlightState::kOpenLoopHover && params_.open_loop_parallax_amplitude > 0.0) {
       const double w = 2.0 * common::kPi * params_.open_loop_parallax_frequency;
       const double tau = t - machine_.enteredAt();
-      v_ref_W.x() = params_.open_loop_parallax_amplitude * w * std::sin(w * tau);
-      a_ref_W.x() = params_.open_loop_parallax_amplitude * w * w * std::cos(w * tau);
+      v_ref_E.x() = params_.open_loop_parallax_amplitude * w * std::sin(w * tau);
+      a_ref_E.x() = params_.open_loop_parallax_amplitude * w * w * std::cos(w * tau);
     }
-    a_des = position_.accelOffset() + a_ref_W - params_.open_loop_velocity_gain * (v_dr_W_ - v_ref_W) -
-            params_.position.k_a.cwiseProduct(a_filt_W_);
+    a_des = position_.accelOffset() + a_ref_E - params_.open_loop_velocity_gain * (v_dr_E_ - v_ref_E) -
+            params_.position.k_a.cwiseProduct(a_filt_E_);
     if (state == FlightState::kLanding) {
-      const double rate_error = v_dr_W_.z() + params_.landing_speed;
+      const double rate_error = v_dr_E_.z() + params_.landing_speed;
       landing_integral_ += rate_error * dt;
       a_des.z() = position_.accelOffset().z() - params_.open_loop_velocity_gain * rate_error -
-                  params_.landing_rate_integral * landing_integral_ - params_.position.k_a.z() * a_filt_W_.z();
+                  params_.landing_rate_integral * landing_integral_ - params_.position.k_a.z() * a_filt_E_.z();
     }
-    status_.position_error_W.setZero();
+    status_.position_error_E.setZero();
   }
-  status_.setpoint_W = hold_.p_W;
+  status_.setpoint_E = hold_.p_E;
 
   const AccelerationCommand cmd = accelerationToAttitude(a_des, heading, airframe_.mass, g_, accel_limits_);
   limited_prev_ = cmd.limited;
@@ -387,7 +387,7 @@ MotorOutput FlightController::step(const ImuSample& imu) {
   const Eigen::Vector3d omega_des = rate_filter_.update(t, cmd.R_ES_des);
   const Eigen::Vector3d e_R = attitudeError(R_ES, cmd.R_ES_des);
   const Eigen::Vector3d e_Omega = rateError(R_ES, cmd.R_ES_des, imu.omega_S, omega_des);
-  const Eigen::Vector3d M = desiredMoment(params_.attitude, airframe_.J_B, e_R, e_Omega, imu.omega_S);
+  const Eigen::Vector3d M = desiredMoment(params_.attitude, airframe_.J_S, e_R, e_Omega, imu.omega_S);
   const MixResult mix = mixer_.mix(M, thrust);
 
   MotorOutput out;
@@ -398,7 +398,7 @@ MotorOutput FlightController::step(const ImuSample& imu) {
   thrust_cmd_prev_ = mix.thrust_N.sum();
   z_b_prev_ = R_ES.col(2);
 
-  debug_.accel_des_W = cmd.accel_W;
+  debug_.accel_des_E = cmd.accel_E;
   debug_.thrust_des = thrust;
   debug_.R_ES_des = cmd.R_ES_des;
   debug_.e_R = e_R;

@@ -12,11 +12,11 @@ MotorMixer::MotorMixer(const common::Airframe& airframe)
       propulsion_(airframe.propulsion),
       t_max_(airframe.propulsion.maxThrust()) {}
 
-MixResult MotorMixer::mix(const Eigen::Vector3d& M_B, double thrust_total) const {
+MixResult MotorMixer::mix(const Eigen::Vector3d& M_S, double thrust_total) const {
   MixResult out;
   // thesis (3.36), split into the roll/pitch, yaw and collective parts of mixer^-1.
-  Eigen::Vector4d rp = inverse_.col(0) * M_B.x() + inverse_.col(1) * M_B.y();
-  const Eigen::Vector4d yaw = inverse_.col(2) * M_B.z();
+  Eigen::Vector4d rp = inverse_.col(0) * M_S.x() + inverse_.col(1) * M_S.y();
+  const Eigen::Vector4d yaw = inverse_.col(2) * M_S.z();
   const Eigen::Vector4d collective = inverse_.col(3) * std::max(thrust_total, 0.0);
 
   const Eigen::Vector4d full = rp + yaw + collective;

@@ -97,13 +97,13 @@ void SetpointScript::updateDuration() {
 PositionSetpoint SetpointScript::at(double t) const {
   PositionSetpoint out;
   // Blended segments overlap: the position is the start plus every displacement so far.
-  if (!segments_.empty()) out.p_W = segments_.front().start;
+  if (!segments_.empty()) out.p_E = segments_.front().start;
   for (const auto& seg : segments_) {
     double s, v, a;
     seg.profile.sample(t - seg.t_start, s, v, a);
-    out.p_W += seg.unit * s;
-    out.v_W += seg.unit * v;
-    out.a_W += seg.unit * a;
+    out.p_E += seg.unit * s;
+    out.v_E += seg.unit * v;
+    out.a_E += seg.unit * a;
   }
   if (pattern_ != Pattern::kNone && t > waypoints_end_) {
     double th, thd, thdd;
@@ -122,9 +122,9 @@ PositionSetpoint SetpointScript::at(double t) const {
       df << -ax * s, ay * c, 0.0;
       ddf << -ax * c, -ay * s, 0.0;
     }
-    out.p_W = last_point_ + f;
-    out.v_W = df * thd;
-    out.a_W = ddf * thd * thd + df * thdd;
+    out.p_E = last_point_ + f;
+    out.v_E = df * thd;
+    out.a_E = ddf * thd * thd + df * thdd;
   }
   return out;
 }

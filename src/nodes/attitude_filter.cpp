@@ -13,8 +13,8 @@
 
 #include "monoquad/VoStatus.h"
 #include "monoquad/attitude/attitude_filter.h"
-#include "ros_conversions.h"
-#include "ros_params.h"
+#include "monoquad/ros/ros_conversions.h"
+#include "monoquad/ros/ros_params.h"
 
 namespace monoquad {
 namespace ros_nodes {

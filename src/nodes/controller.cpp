@@ -19,8 +19,8 @@
 #include "monoquad/MotorCommand.h"
 #include "monoquad/PositionTarget.h"
 #include "monoquad/control/flight_controller.h"
-#include "ros_conversions.h"
-#include "ros_params.h"
+#include "monoquad/ros/ros_conversions.h"
+#include "monoquad/ros/ros_params.h"
 
 namespace monoquad {
 namespace {
@@ -141,9 +141,9 @@ class ControllerNode {
   void onSetpoint(const PositionTarget::ConstPtr& msg) {
     control::SetpointInput in;
     in.t = msg->header.stamp.toSec();
-    in.setpoint.p_W = toEigen(msg->position);
-    in.setpoint.v_W = toEigen(msg->velocity);
-    in.setpoint.a_W = toEigen(msg->acceleration);
+    in.setpoint.p_E = toEigen(msg->position);
+    in.setpoint.v_E = toEigen(msg->velocity);
+    in.setpoint.a_E = toEigen(msg->acceleration);
     in.setpoint.heading = msg->heading;
     const auto clamped = controller_->status().clamped_setpoints;
     controller_->setSetpoint(in);
@@ -176,7 +176,7 @@ class ControllerNode {
     m.attitude_loop_engaged = st.attitude_loop;
     m.acceleration_loop_engaged = st.acceleration_loop;
     m.position_loop_engaged = st.position_loop;
-    m.position_error = toVector3Msg(st.position_error_W);
+    m.position_error = toVector3Msg(st.position_error_E);
     m.rejected_input_count = st.rejected_inputs;
     m.clamped_setpoint_count = st.clamped_setpoints;
     m.origin_reset_count = st.origin_resets;
@@ -188,7 +188,7 @@ class ControllerNode {
     ControllerDebug m;
     m.header.stamp = stamp;
     m.header.frame_id = "world";
-    m.accel_desired = toVector3Msg(d.accel_des_W);
+    m.accel_desired = toVector3Msg(d.accel_des_E);
     m.thrust_desired = d.thrust_des;
     m.attitude_desired = toQuatMsg(common::rotationToQuat(d.R_ES_des));
     m.attitude_error = toVector3Msg(d.e_R);

@@ -14,8 +14,8 @@
 #include "monoquad/PositionTarget.h"
 #include "monoquad/common/rotation.h"
 #include "monoquad/control/setpoint_script.h"
-#include "ros_conversions.h"
-#include "ros_params.h"
+#include "monoquad/ros/ros_conversions.h"
+#include "monoquad/ros/ros_params.h"
 
 namespace monoquad {
 namespace {
@@ -111,7 +111,7 @@ class MissionNode {
         break;
       case Phase::kPaused:
         if (!holding) return;
-        anchor_ = controllerSetpoint() - script_.at(script_t_).p_W;
+        anchor_ = controllerSetpoint() - script_.at(script_t_).p_E;
         next_publish_ = t;
         setPhase(Phase::kRunning);
         break;
@@ -139,9 +139,9 @@ class MissionNode {
     // stamped before an origin reset into the new frame.
     m.header.stamp = stamp;
     m.header.frame_id = "world";
-    m.position = ros_conv::toPointMsg(anchor_ + s.p_W);
-    m.velocity = ros_conv::toVector3Msg(s.v_W);
-    m.acceleration = ros_conv::toVector3Msg(s.a_W);
+    m.position = ros_conv::toPointMsg(anchor_ + s.p_E);
+    m.velocity = ros_conv::toVector3Msg(s.v_E);
+    m.acceleration = ros_conv::toVector3Msg(s.a_E);
     m.heading = heading_ + s.heading;
     m.heading_rate = 0.0;
     setpoint_pub_.publish(m);

@@ -18,8 +18,8 @@
 #include "monoquad/FusionState.h"
 #include "monoquad/VoStatus.h"
 #include "monoquad/fusion/position_fuser.h"
-#include "ros_conversions.h"
-#include "ros_params.h"
+#include "monoquad/ros/ros_conversions.h"
+#include "monoquad/ros/ros_params.h"
 
 namespace monoquad {
 namespace ros_nodes {

@@ -94,7 +94,7 @@ int main() {
     const Eigen::Matrix3d R = common::fromRollPitchYaw(0.02 + 1e-4 * (i % 5), -0.01, 0.3);
     const Eigen::Vector3d w(0.01, -0.02, 0.005);
     const Eigen::Vector3d w_des = rate.update(ta, R_des);
-    const Eigen::Vector3d M = desiredMoment(params.attitude, af.J_B, attitudeError(R, R_des),
+    const Eigen::Vector3d M = desiredMoment(params.attitude, af.J_S, attitudeError(R, R_des),
                                             rateError(R, R_des, w, w_des), w);
     g_sink += mixer.mix(M, 6.0).delta[0];
   });

@@ -32,11 +32,11 @@ struct Result {
 // Hover thrust plus a PD attitude hold (M = -J (k_R e_R + k_w omega), mixed with the airframe's
 // mixer): keeps the free-flying body level so the run is a realistic flight.
 sim::RotorArray attitudeHold(const common::Airframe& a, const sim::TruthSample& s) {
-  const Eigen::Matrix3d R = s.q_WB.toRotationMatrix();
+  const Eigen::Matrix3d R = s.q_ES.toRotationMatrix();
   const Eigen::Matrix3d R_des = Eigen::AngleAxisd(std::atan2(R(1, 0), R(0, 0)), Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const Eigen::Matrix3d E = R_des.transpose() * R - R.transpose() * R_des;
   const Eigen::Vector3d e_R(0.5 * E(2, 1), 0.5 * E(0, 2), 0.5 * E(1, 0));
-  const Eigen::Vector3d M = -a.J_B * (100.0 * e_R + 20.0 * s.omega_B);
+  const Eigen::Vector3d M = -a.J_S * (100.0 * e_R + 20.0 * s.omega_S);
   Eigen::Vector4d wrench;
   wrench << M, a.mass * 9.80665 / R(2, 2);
   const Eigen::Vector4d T = a.mixer().inverse() * wrench;
@@ -75,15 +75,15 @@ Result run(const std::string& root, const std::string& scenario_name, double sec
     if (e.camera_time) pending = *e.camera_time;
     if (renderer && pending >= 0.0 && simulation.time() >= renderer->subframeTimes(pending).back() - 1e-9) {
       const auto t0 = Clock::now();
-      std::vector<Eigen::Isometry3d> T_W_C;
+      std::vector<Eigen::Isometry3d> T_E_C;
       for (double ts : renderer->subframeTimes(pending)) {
         const sim::TruthSample s = simulation.truthAt(ts);
-        Eigen::Isometry3d T_W_B = Eigen::Isometry3d::Identity();
-        T_W_B.linear() = s.q_WB.toRotationMatrix();
-        T_W_B.translation() = s.p_WB;
-        T_W_C.push_back(T_W_B * airframe.T_B_camera);
+        Eigen::Isometry3d T_E_S = Eigen::Isometry3d::Identity();
+        T_E_S.linear() = s.q_ES.toRotationMatrix();
+        T_E_S.translation() = s.p_ES;
+        T_E_C.push_back(T_E_S * airframe.T_S_camera);
       }
-      renderer->render(T_W_C, pending, image);
+      renderer->render(T_E_C, pending, image);
       r.render += std::chrono::duration<double>(Clock::now() - t0).count();
       ++r.frames;
       pending = -1.0;
@@ -91,7 +91,7 @@ Result run(const std::string& root, const std::string& scenario_name, double sec
   }
   r.wall = std::chrono::duration<double>(Clock::now() - start).count();
   r.sim = simulation.time();
-  r.z = simulation.truthAt(r.sim).p_WB.z();
+  r.z = simulation.truthAt(r.sim).p_ES.z();
   return r;
 }
 

@@ -45,11 +45,11 @@ int main(int argc, char** argv) {
   cv::GaussianBlur(texture, texture, cv::Size(5, 5), 1.5);
   const auto world = sim::World::fromTexture(texture, 0.005, Eigen::Vector2d(-10.0, 10.0));
 
-  Eigen::Isometry3d T_B_C = Eigen::Isometry3d::Identity();
-  T_B_C.linear() = common::fromRollPitchYaw(common::kPi, 0.0, -common::kPi / 2.0);
-  T_B_C.translation() << 0.0, 0.0, -0.03;
+  Eigen::Isometry3d T_S_C = Eigen::Isometry3d::Identity();
+  T_S_C.linear() = common::fromRollPitchYaw(common::kPi, 0.0, -common::kPi / 2.0);
+  T_S_C.translation() << 0.0, 0.0, -0.03;
   sim::VoEmulatorParams params;  // defaults of config/vo_emulator.yaml
-  sim::VoEmulator emu(params, T_B_C, [&](double x, double y) { return world->featureQuality(x, y); },
+  sim::VoEmulator emu(params, T_S_C, [&](double x, double y) { return world->featureQuality(x, y); },
                       sim::Footprint());
 
   std::vector<double> plain_us, keyframe_us;
@@ -58,8 +58,8 @@ int main(int argc, char** argv) {
   for (int k = 0; k < frames; ++k) {
     sim::VoFrameInput in;
     in.t = k / 40.0;
-    in.T_W_B = handheld(in.t);
-    in.q_ES_given = common::rotationToQuat(in.T_W_B.linear());
+    in.T_E_S = handheld(in.t);
+    in.q_ES_given = common::rotationToQuat(in.T_E_S.linear());
     const auto t0 = Clock::now();
     const sim::VoOutput out = emu.processFrame(in);
     const double us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();

@@ -34,9 +34,9 @@ std::string readFile(const std::string& p) {
 TEST(Airframe, ReadsBackWhatTheUrdfSays) {
   const Airframe a = loadAirframe(kUrdf, kProp);
   EXPECT_DOUBLE_EQ(a.mass, 0.6);
-  EXPECT_DOUBLE_EQ(a.J_B(0, 0), 1.5e-3);
-  EXPECT_DOUBLE_EQ(a.J_B(1, 1), 1.7e-3);
-  EXPECT_DOUBLE_EQ(a.J_B(2, 2), 2.6e-3);
+  EXPECT_DOUBLE_EQ(a.J_S(0, 0), 1.5e-3);
+  EXPECT_DOUBLE_EQ(a.J_S(1, 1), 1.7e-3);
+  EXPECT_DOUBLE_EQ(a.J_S(2, 2), 2.6e-3);
   EXPECT_TRUE(a.rotors[0].p_BR.isApprox(Eigen::Vector3d(0.088388, 0.088388, 0.02)));
   EXPECT_TRUE(a.rotors[2].p_BR.isApprox(Eigen::Vector3d(-0.088388, -0.088388, 0.02)));
   // 250 mm motor to motor on the diagonal.
@@ -45,9 +45,9 @@ TEST(Airframe, ReadsBackWhatTheUrdfSays) {
   EXPECT_EQ(a.rotors[0].spin, -1);
   EXPECT_EQ(a.rotors[1].spin, 1);
   // Camera looks down: optical z is -z of base_link.
-  EXPECT_TRUE((a.T_B_camera.linear() * Eigen::Vector3d::UnitZ()).isApprox(-Eigen::Vector3d::UnitZ(), 1e-9));
-  EXPECT_TRUE((a.T_B_camera.linear() * Eigen::Vector3d::UnitY()).isApprox(-Eigen::Vector3d::UnitX(), 1e-9));
-  EXPECT_NEAR(a.T_B_camera.translation().z(), -0.03, 1e-12);
+  EXPECT_TRUE((a.T_S_camera.linear() * Eigen::Vector3d::UnitZ()).isApprox(-Eigen::Vector3d::UnitZ(), 1e-9));
+  EXPECT_TRUE((a.T_S_camera.linear() * Eigen::Vector3d::UnitY()).isApprox(-Eigen::Vector3d::UnitX(), 1e-9));
+  EXPECT_NEAR(a.T_S_camera.translation().z(), -0.03, 1e-12);
 }
 
 TEST(Airframe, ThrustToWeightAndHover) {

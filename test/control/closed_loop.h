@@ -38,8 +38,8 @@ struct PlantState {
 
 struct PlantConfig {
   double thrust_scale = 1.0;       // true thrust / modelled (battery, air density)
-  Eigen::Vector3d moment_offset_B = Eigen::Vector3d::Zero();  // centre of mass offset [N m]
-  Eigen::Vector3d wind_force_W = Eigen::Vector3d::Zero();     // constant [N]
+  Eigen::Vector3d moment_offset_S = Eigen::Vector3d::Zero();  // centre of mass offset [N m]
+  Eigen::Vector3d wind_force_E = Eigen::Vector3d::Zero();     // constant [N]
   // Drag as config/quad_sim.yaml models it: frame [N s/m] per body axis, rotor [1/(m/s)]
   // in-plane per newton of thrust.
   Eigen::Vector3d frame_drag{0.05, 0.05, 0.10};
@@ -69,14 +69,14 @@ class ClosedLoop {
   const MotorOutput& lastCommand() const { return cmd_; }
 
   void setHand(bool holding) { hand_ = holding; }
-  void setExternalForce(const Eigen::Vector3d& f_W) { f_ext_ = f_W; }
+  void setExternalForce(const Eigen::Vector3d& f_E) { f_ext_ = f_E; }
   void setEstimateHealthy(bool healthy) { healthy_ = healthy; }
   void setOdomEnabled(bool on) { odom_on_ = on; }
   void setButton(bool pressed) { ctrl_.setButton(pressed); }
   void setOriginResetCount(std::uint32_t c) { origin_count_ = c; }
-  // Frame offset of the estimate: odom position = true position - origin_W (re-origin).
-  void setOrigin(const Eigen::Vector3d& origin_W) { origin_W_ = origin_W; }
-  const Eigen::Vector3d& origin() const { return origin_W_; }
+  // Frame offset of the estimate: odom position = true position - origin_E (re-origin).
+  void setOrigin(const Eigen::Vector3d& origin_E) { origin_E_ = origin_E; }
+  const Eigen::Vector3d& origin() const { return origin_E_; }
 
   // Runs `seconds`; `each` is called after every controller step.
   void run(double seconds, const std::function<void()>& each = {}) {
@@ -111,7 +111,7 @@ class ClosedLoop {
       o.t = cfg_.odom_stamped_true_time ? h.t : t_;
       if (o.t > last_odom_stamp_) {
         last_odom_stamp_ = o.t;
-        o.p_ES = h.x.p - origin_W_ + noise3(cfg_.pos_noise);
+        o.p_ES = h.x.p - origin_E_ + noise3(cfg_.pos_noise);
         o.q_ES = h.x.q;
         o.v_S = common::quatToRotation(h.x.q).transpose() * (h.x.v + noise3(cfg_.vel_noise));
         ctrl_.setOdometry(o);
@@ -141,16 +141,16 @@ class ClosedLoop {
     }
     d.dT = (T_cmd - s.T) / airframe_.propulsion.motor_time_constant;
     const Eigen::Matrix3d R = common::quatToRotation(s.q);
-    const Eigen::Vector3d v_B = R.transpose() * s.v;
-    const Eigen::Vector3d drag_B =
-        -cfg_.frame_drag.cwiseProduct(v_B) - cfg_.rotor_drag * s.T.sum() * Eigen::Vector3d(v_B.x(), v_B.y(), 0.0);
+    const Eigen::Vector3d v_S = R.transpose() * s.v;
+    const Eigen::Vector3d drag_S =
+        -cfg_.frame_drag.cwiseProduct(v_S) - cfg_.rotor_drag * s.T.sum() * Eigen::Vector3d(v_S.x(), v_S.y(), 0.0);
     const Eigen::Vector3d F = R.col(2) * s.T.sum() + Eigen::Vector3d(0, 0, -airframe_.mass * common::kGravity) +
-                              f_ext_ + cfg_.wind_force_W + R * drag_B;
+                              f_ext_ + cfg_.wind_force_E + R * drag_S;
     d.dp = s.v;
     d.dv = F / airframe_.mass;  // (3.26)
     d.dq = 0.5 * common::quatMultiply(s.q, common::quatPure(s.w));
-    const Eigen::Vector3d M = A_ * s.T + cfg_.moment_offset_B;
-    d.dw = airframe_.J_B.ldlt().solve(M - s.w.cross(airframe_.J_B * s.w));  // (3.27) in full
+    const Eigen::Vector3d M = A_ * s.T + cfg_.moment_offset_S;
+    d.dw = airframe_.J_S.ldlt().solve(M - s.w.cross(airframe_.J_S * s.w));  // (3.27) in full
     return d;
   }
 
@@ -207,7 +207,7 @@ class ClosedLoop {
   bool healthy_ = true;
   bool odom_on_ = true;
   std::uint32_t origin_count_ = 0;
-  Eigen::Vector3d origin_W_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d origin_E_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d f_ext_ = Eigen::Vector3d::Zero();
   double last_odom_ = -1e9, last_odom_stamp_ = -1e9;
   struct Hist {

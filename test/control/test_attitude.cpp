@@ -39,12 +39,12 @@ TEST(AttitudeController, MomentIsInertiaTimesAlphaPlusGyroscopic) {
   g.k_p = Eigen::Vector3d(200, 200, 30);
   g.k_d = Eigen::Vector3d(25, 25, 10);
   const Eigen::Matrix3d J = Eigen::Vector3d(1.5e-3, 1.7e-3, 2.6e-3).asDiagonal();
-  const Eigen::Vector3d e_R(0.1, -0.05, 0.02), e_W(0.3, 0.2, -0.1), w(1.0, -2.0, 0.5);
+  const Eigen::Vector3d e_R(0.1, -0.05, 0.02), e_E(0.3, 0.2, -0.1), w(1.0, -2.0, 0.5);
   const Eigen::Vector3d alpha(-200 * 0.1 - 25 * 0.3, -200 * -0.05 - 25 * 0.2, -30 * 0.02 - 10 * -0.1);
   const Eigen::Vector3d expected = J * alpha + w.cross(J * w);
-  EXPECT_LT((desiredMoment(g, J, e_R, e_W, w) - expected).norm(), 1e-15);
+  EXPECT_LT((desiredMoment(g, J, e_R, e_E, w) - expected).norm(), 1e-15);
   // The thesis' printed J^-1 alpha* would be about 10^6 times larger: (3.34) corrected.
-  EXPECT_LT(desiredMoment(g, J, e_R, e_W, w).norm(), 0.1);
+  EXPECT_LT(desiredMoment(g, J, e_R, e_E, w).norm(), 0.1);
 }
 
 TEST(DesiredRateFilter, RecoversConstantRateOfDesiredRotation) {
@@ -157,7 +157,7 @@ TEST(AccelerationController, AttitudeFromAccelerationAndHeading) {
   const AccelerationCommand t = accelerationToAttitude(Eigen::Vector3d(30, 30, 0), 0.0, m, g, lim);
   EXPECT_TRUE(t.limited);
   EXPECT_NEAR(std::acos(t.R_ES_des(2, 2)), lim.max_tilt, 1e-9);
-  EXPECT_NEAR(t.accel_W.x(), t.accel_W.y(), 1e-9);
+  EXPECT_NEAR(t.accel_E.x(), t.accel_E.y(), 1e-9);
   EXPECT_LE(t.thrust_total, lim.thrust_limit + 1e-9);
 }
 
@@ -172,25 +172,25 @@ TEST(PositionController, PiALawFeedForwardAndAntiWindup) {
   g.integral_limit = 2.0;
   pc.setGains(g);
   PositionSetpoint sp;
-  sp.p_W = Eigen::Vector3d(1, 2, 3);
-  sp.v_W = Eigen::Vector3d(0.5, 0, 0);
-  sp.a_W = Eigen::Vector3d(0, 0.3, 0);
+  sp.p_E = Eigen::Vector3d(1, 2, 3);
+  sp.v_E = Eigen::Vector3d(0.5, 0, 0);
+  sp.a_E = Eigen::Vector3d(0, 0.3, 0);
   // On the setpoint, moving with it: the output is the feed-forward acceleration.
-  EXPECT_LT((pc.update(0.0025, sp.p_W, sp.v_W, sp.a_W, sp, false) - sp.a_W).norm(), 1e-12);
+  EXPECT_LT((pc.update(0.0025, sp.p_E, sp.v_E, sp.a_E, sp, false) - sp.a_E).norm(), 1e-12);
   // (3.53) term by term.
-  const Eigen::Vector3d p = sp.p_W + Eigen::Vector3d(0.1, -0.2, 0.05), v(0.4, 0.1, 0), a(0.2, 0.1, -0.1);
+  const Eigen::Vector3d p = sp.p_E + Eigen::Vector3d(0.1, -0.2, 0.05), v(0.4, 0.1, 0), a(0.2, 0.1, -0.1);
   const Eigen::Vector3d out = pc.update(0.0, p, v, a, sp, false);
-  const Eigen::Vector3d expected = sp.a_W - g.k_i.cwiseProduct(p - sp.p_W) - g.k_p.cwiseProduct(v - sp.v_W) -
-                                   g.k_a.cwiseProduct(a - sp.a_W);
+  const Eigen::Vector3d expected = sp.a_E - g.k_i.cwiseProduct(p - sp.p_E) - g.k_p.cwiseProduct(v - sp.v_E) -
+                                   g.k_a.cwiseProduct(a - sp.a_E);
   EXPECT_LT((out - expected).norm(), 1e-12);
   // Integral: runs inside the band only, clamped, frozen on request.
   pc.reset();
-  pc.update(1.0, sp.p_W + Eigen::Vector3d(0.1, 0.5, 0), sp.v_W, sp.a_W, sp, false);
+  pc.update(1.0, sp.p_E + Eigen::Vector3d(0.1, 0.5, 0), sp.v_E, sp.a_E, sp, false);
   EXPECT_NEAR(pc.accelOffset().x(), -0.06, 1e-12);
   EXPECT_EQ(pc.accelOffset().y(), 0.0);
-  for (int i = 0; i < 100; ++i) pc.update(1.0, sp.p_W + Eigen::Vector3d(0.2, 0, 0), sp.v_W, sp.a_W, sp, false);
+  for (int i = 0; i < 100; ++i) pc.update(1.0, sp.p_E + Eigen::Vector3d(0.2, 0, 0), sp.v_E, sp.a_E, sp, false);
   EXPECT_NEAR(pc.accelOffset().x(), -2.0, 1e-12);
   pc.reset();
-  pc.update(1.0, sp.p_W + Eigen::Vector3d(0.1, 0, 0), sp.v_W, sp.a_W, sp, true);
+  pc.update(1.0, sp.p_E + Eigen::Vector3d(0.1, 0, 0), sp.v_E, sp.a_E, sp, true);
   EXPECT_EQ(pc.accelOffset().norm(), 0.0);
 }

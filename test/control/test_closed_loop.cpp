@@ -18,8 +18,8 @@ namespace {
 PlantConfig realisticPlant() {
   PlantConfig c;
   c.thrust_scale = 0.95;
-  c.moment_offset_B = Eigen::Vector3d(0.004, -0.003, 0.0);  // ~7 mm centre-of-mass offset
-  c.wind_force_W = Eigen::Vector3d(0.1, -0.05, 0.0);
+  c.moment_offset_S = Eigen::Vector3d(0.004, -0.003, 0.0);  // ~7 mm centre-of-mass offset
+  c.wind_force_E = Eigen::Vector3d(0.1, -0.05, 0.0);
   c.odom_delay = 0.025;
   c.gyro_noise = 0.005;
   c.accel_noise = 0.05;
@@ -37,7 +37,7 @@ PlantConfig estimatorChainPlant() {
 
 // RMS of |p - p*| over `seconds` of hover after settling.
 double hoverRms(ClosedLoop& loop, double seconds) {
-  const Eigen::Vector3d sp = loop.controller().status().setpoint_W + loop.origin();
+  const Eigen::Vector3d sp = loop.controller().status().setpoint_E + loop.origin();
   double sum = 0.0;
   int n = 0;
   loop.run(seconds, [&] {
@@ -50,7 +50,7 @@ double hoverRms(ClosedLoop& loop, double seconds) {
 // Flies a mission script from the current hold point, /setpoint at 50 Hz; returns the max
 // tracking error |p - p*(t)| (true position, setpoint at the same time).
 double flyScript(ClosedLoop& loop, const SetpointScript& script, double* rms = nullptr) {
-  const Eigen::Vector3d hold = loop.controller().status().setpoint_W;
+  const Eigen::Vector3d hold = loop.controller().status().setpoint_E;
   double max_err = 0.0, sum = 0.0, t0 = loop.time();
   int n = 0, k = 0;
   PositionSetpoint current;
@@ -58,14 +58,14 @@ double flyScript(ClosedLoop& loop, const SetpointScript& script, double* rms = n
     const double ts = loop.time() - t0;
     if (k++ % 8 == 0) {  // 50 Hz
       current = script.at(ts);
-      current.p_W += hold;
+      current.p_E += hold;
       SetpointInput in;
       in.t = loop.time();
       in.setpoint = current;
       loop.controller().setSetpoint(in);
     }
     const PositionSetpoint now = script.at(ts);
-    const double e = (loop.state().p - (hold + now.p_W)).norm();
+    const double e = (loop.state().p - (hold + now.p_E)).norm();
     max_err = std::max(max_err, e);
     sum += e * e;
     ++n;
@@ -84,7 +84,7 @@ SetpointScript squareScript() {
 // controller, hold 2 s, release; returns the time from release until the vehicle stays
 // within 5 cm of the setpoint, and the overshoot past it as a fraction of the pull.
 void pullAndRelease(ClosedLoop& loop, double& recovery, double& overshoot) {
-  const Eigen::Vector3d sp = loop.controller().status().setpoint_W + loop.origin();
+  const Eigen::Vector3d sp = loop.controller().status().setpoint_E + loop.origin();
   const Eigen::Vector3d target = sp + Eigen::Vector3d(-0.7, 0.0, -0.3);
   loop.run(3.0, [&] {
     loop.setExternalForce(40.0 * (target - loop.state().p) - 8.0 * loop.state().v);
@@ -171,7 +171,7 @@ TEST(ClosedLoop, DisturbanceRecovery) {
 
   // The push of config/sim_scenarios/disturbance.yaml: 1.2 N along -x and 0.6 N down for 1.5 s.
   loop.run(4.0);
-  const Eigen::Vector3d sp = loop.controller().status().setpoint_W;
+  const Eigen::Vector3d sp = loop.controller().status().setpoint_E;
   double max_dev = 0.0;
   loop.setExternalForce(Eigen::Vector3d(-1.2, 0.0, -0.6));
   loop.run(1.5, [&] { max_dev = std::max(max_dev, (loop.state().p - sp).norm()); });
@@ -211,7 +211,7 @@ TEST(ClosedLoop, BlackoutOpenLoopHoverThenReanchor) {
   // the dead-reckoned velocity is damped out and the learnt offset holds the rest.
   SetpointScript line;
   line.setWaypoints({{2, 0, 0, 0}}, 0.25, 1.0, false);
-  const Eigen::Vector3d hold = loop.controller().status().setpoint_W;
+  const Eigen::Vector3d hold = loop.controller().status().setpoint_E;
   double t0 = loop.time();
   int k = 0;
   loop.run(4.0, [&] {
@@ -219,7 +219,7 @@ TEST(ClosedLoop, BlackoutOpenLoopHoverThenReanchor) {
     SetpointInput in;
     in.t = loop.time();
     in.setpoint = line.at(loop.time() - t0);
-    in.setpoint.p_W += hold;
+    in.setpoint.p_E += hold;
     loop.controller().setSetpoint(in);
   });
   ASSERT_GT(loop.state().v.x(), 0.2);
@@ -247,7 +247,7 @@ TEST(ClosedLoop, BlackoutOpenLoopHoverThenReanchor) {
   EXPECT_EQ(loop.controller().status().origin_resets, 1u);
   loop.run(3.0);
   EXPECT_LT((loop.state().p - here).norm(), 0.15);  // holds where it re-anchored
-  EXPECT_LT(loop.controller().status().setpoint_W.norm(), 0.15);
+  EXPECT_LT(loop.controller().status().setpoint_E.norm(), 0.15);
 }
 
 // In OPEN_LOOP_HOVER the vehicle sways by open_loop/parallax_amplitude so that the VO gets the
@@ -290,17 +290,17 @@ TEST(ClosedLoop, ReOriginWhileHealthyKeepsTheVehicleStill) {
   handLaunch(loop);
   loop.run(10.0);
   const Eigen::Vector3d before = loop.state().p;
-  const Eigen::Vector3d sp_before = loop.controller().status().setpoint_W;
+  const Eigen::Vector3d sp_before = loop.controller().status().setpoint_E;
   loop.setOrigin(Eigen::Vector3d(1.0, -0.5, 0.2));
   loop.setOriginResetCount(1);
   double dev = 0.0;
   loop.run(3.0, [&] { dev = std::max(dev, (loop.state().p - before).norm()); });
   EXPECT_LT(dev, 0.03);
-  EXPECT_LT((loop.controller().status().setpoint_W - (sp_before - Eigen::Vector3d(1.0, -0.5, 0.2))).norm(), 0.03);
+  EXPECT_LT((loop.controller().status().setpoint_E - (sp_before - Eigen::Vector3d(1.0, -0.5, 0.2))).norm(), 0.03);
   // A setpoint computed in the old frame (stamped before the reset) is moved with the origin.
   SetpointInput old;
   old.t = loop.time() - 3.5;
-  old.setpoint.p_W = sp_before;
+  old.setpoint.p_E = sp_before;
   ASSERT_TRUE(loop.controller().setSetpoint(old));
   loop.run(2.0);
   EXPECT_LT((loop.state().p - before).norm(), 0.03);
@@ -360,7 +360,7 @@ TEST(ClosedLoop, NanInputsNeverReachTheMotors) {
   EXPECT_EQ(held.delta, loop.lastCommand().delta);  // last safe command repeated
   SetpointInput sp;
   sp.t = loop.time();
-  sp.setpoint.p_W = Eigen::Vector3d(0, 0, std::numeric_limits<double>::infinity());
+  sp.setpoint.p_E = Eigen::Vector3d(0, 0, std::numeric_limits<double>::infinity());
   EXPECT_FALSE(c.setSetpoint(sp));
   bool open_loop = false;
   loop.run(3.0, [&] {
@@ -398,13 +398,13 @@ TEST(ClosedLoop, SetpointsClampedToVolumeAndSpeed) {
   handLaunch(loop);
   SetpointInput sp;
   sp.t = loop.time();
-  sp.setpoint.p_W = Eigen::Vector3d(0.0, 0.0, -5.0);  // below the floor limit
-  sp.setpoint.v_W = Eigen::Vector3d(10.0, 0.0, 0.0);
+  sp.setpoint.p_E = Eigen::Vector3d(0.0, 0.0, -5.0);  // below the floor limit
+  sp.setpoint.v_E = Eigen::Vector3d(10.0, 0.0, 0.0);
   ASSERT_TRUE(loop.controller().setSetpoint(sp));
   EXPECT_EQ(loop.controller().status().clamped_setpoints, 1u);
   loop.run(0.01);
   EXPECT_EQ(loop.controller().state(), FlightState::kTracking);
-  EXPECT_NEAR(loop.controller().status().setpoint_W.z(), defaultParams().volume_min.z(), 1e-12);
+  EXPECT_NEAR(loop.controller().status().setpoint_E.z(), defaultParams().volume_min.z(), 1e-12);
 }
 
 TEST(ClosedLoop, ParamsFromYamlAndBadValueNamed) {

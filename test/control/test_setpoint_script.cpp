@@ -16,8 +16,8 @@ void expectConsistent(const SetpointScript& s, double v_tol, double a_tol) {
   const double h = 1e-4;
   for (double t = 0.0; t < s.duration(); t += 0.01) {
     const PositionSetpoint a = s.at(t), b = s.at(t + h);
-    ASSERT_LT(((b.p_W - a.p_W) / h - 0.5 * (a.v_W + b.v_W)).norm(), v_tol) << t;
-    ASSERT_LT(((b.v_W - a.v_W) / h - 0.5 * (a.a_W + b.a_W)).norm(), a_tol) << t;
+    ASSERT_LT(((b.p_E - a.p_E) / h - 0.5 * (a.v_E + b.v_E)).norm(), v_tol) << t;
+    ASSERT_LT(((b.v_E - a.v_E) / h - 0.5 * (a.a_E + b.a_E)).norm(), a_tol) << t;
   }
 }
 }  // namespace
@@ -47,19 +47,19 @@ TEST(SetpointScript, BlendedSquareIsSmoothAndStaysNearTheSquare) {
   double vmax = 0.0, amax = 0.0;
   for (double t = 0.0; t <= s.duration(); t += 0.01) {
     const PositionSetpoint p = s.at(t);
-    vmax = std::max(vmax, p.v_W.norm());
-    amax = std::max(amax, p.a_W.norm());
+    vmax = std::max(vmax, p.v_E.norm());
+    amax = std::max(amax, p.a_E.norm());
     // On the square's sides or cutting a corner by at most the ramp distance (0.25 m).
-    const double dx = std::min(std::abs(p.p_W.x()), std::abs(p.p_W.x() - 2.0));
-    const double dy = std::min(std::abs(p.p_W.y()), std::abs(p.p_W.y() - 2.0));
+    const double dx = std::min(std::abs(p.p_E.x()), std::abs(p.p_E.x() - 2.0));
+    const double dy = std::min(std::abs(p.p_E.y()), std::abs(p.p_E.y() - 2.0));
     if (t > 3.0) {
       EXPECT_LT(std::min(dx, dy), 0.26) << t;
     }
   }
   EXPECT_LE(vmax, 0.5 + 1e-9);
   EXPECT_LT(amax, 1.2);
-  EXPECT_LT((s.at(s.duration()).p_W - Eigen::Vector3d(0, 0, 0.5)).norm(), 1e-9);
-  EXPECT_EQ(s.at(s.duration()).v_W.norm(), 0.0);
+  EXPECT_LT((s.at(s.duration()).p_E - Eigen::Vector3d(0, 0, 0.5)).norm(), 1e-9);
+  EXPECT_EQ(s.at(s.duration()).v_E.norm(), 0.0);
 }
 
 TEST(SetpointScript, Figure8AroundTheLastWaypoint) {
@@ -67,7 +67,7 @@ TEST(SetpointScript, Figure8AroundTheLastWaypoint) {
   s.setWaypoints({{0, 0, 0.5, 1.0}}, 0.25, 1.0, true);
   s.setPattern(SetpointScript::Pattern::kFigure8, 1.0, 1.0, 10.0, 2.0, 3.0);
   expectConsistent(s, 1e-3, 1e-2);
-  EXPECT_LT((s.at(s.duration()).p_W - Eigen::Vector3d(0, 0, 0.5)).norm(), 1e-9);
+  EXPECT_LT((s.at(s.duration()).p_E - Eigen::Vector3d(0, 0, 0.5)).norm(), 1e-9);
 }
 
 // Circle of radius 1 m at 0.5 m/s (period 4 pi s): on the circle, at the cruise speed, back at
@@ -81,12 +81,12 @@ TEST(SetpointScript, CircleFromTheLastWaypoint) {
   double vmax = 0.0;
   for (double t = 5.0; t < s.duration(); t += 0.05) {
     const PositionSetpoint p = s.at(t);
-    EXPECT_NEAR((p.p_W - centre).norm(), 1.0, 1e-9) << t;
-    vmax = std::max(vmax, p.v_W.norm());
+    EXPECT_NEAR((p.p_E - centre).norm(), 1.0, 1e-9) << t;
+    vmax = std::max(vmax, p.v_E.norm());
   }
   EXPECT_NEAR(vmax, 0.5, 1e-6);
-  EXPECT_LT((s.at(s.duration()).p_W - Eigen::Vector3d(0, 0, 0.5)).norm(), 1e-9);
-  EXPECT_EQ(s.at(s.duration()).v_W.norm(), 0.0);
+  EXPECT_LT((s.at(s.duration()).p_E - Eigen::Vector3d(0, 0, 0.5)).norm(), 1e-9);
+  EXPECT_EQ(s.at(s.duration()).v_E.norm(), 0.0);
 }
 
 TEST(SetpointScript, EveryMissionFileLoads) {

@@ -16,7 +16,7 @@ using common::kGravity;
 
 KinematicState at(const Eigen::Vector3d& p) {
   KinematicState s;
-  s.p_WB = p;
+  s.p_ES = p;
   return s;
 }
 
@@ -28,11 +28,11 @@ TEST(Dynamics, FreeFallMatchesGravity) {
   const int n = 2 * params.rate;
   for (int i = 0; i < n; ++i) dyn.step();
   const double t = dyn.time();
-  EXPECT_NEAR(-dyn.state().v_WB.z() / t, kGravity, 1e-3 * kGravity);
-  EXPECT_NEAR(2.0 * (30.0 - dyn.state().p_WB.z()) / (t * t), kGravity, 1e-3 * kGravity);
+  EXPECT_NEAR(-dyn.state().v_ES.z() / t, kGravity, 1e-3 * kGravity);
+  EXPECT_NEAR(2.0 * (30.0 - dyn.state().p_ES.z()) / (t * t), kGravity, 1e-3 * kGravity);
   // An accelerometer in free fall reads nothing.
-  EXPECT_LT(dyn.state().f_B.norm(), 1e-9);
-  EXPECT_LT(dyn.state().p_WB.head<2>().norm(), 1e-12);
+  EXPECT_LT(dyn.state().f_S.norm(), 1e-9);
+  EXPECT_LT(dyn.state().p_ES.head<2>().norm(), 1e-12);
 }
 
 TEST(Dynamics, HoverDeltaHolds) {
@@ -43,10 +43,10 @@ TEST(Dynamics, HoverDeltaHolds) {
   dyn.reset(at({0, 0, 2.0}), {d, d, d, d});
   for (int i = 0; i < 1000; ++i) dyn.step();
   // Net vertical acceleration over 1 s (ground effect at 2 m included).
-  EXPECT_LT(std::abs(dyn.state().v_WB.z() / dyn.time()), 0.01);
-  EXPECT_NEAR(dyn.state().f_B.z(), kGravity, 0.01);
-  EXPECT_LT(dyn.state().omega_B.norm(), 1e-9);
-  EXPECT_LT(std::abs(dyn.state().p_WB.z() - 2.0), 0.005);
+  EXPECT_LT(std::abs(dyn.state().v_ES.z() / dyn.time()), 0.01);
+  EXPECT_NEAR(dyn.state().f_S.z(), kGravity, 0.01);
+  EXPECT_LT(dyn.state().omega_S.norm(), 1e-9);
+  EXPECT_LT(std::abs(dyn.state().p_ES.z() - 2.0), 0.005);
 }
 
 // The model of dynamics.cpp written independently: state x = [p, v, q, omega, delta_eff].
@@ -63,9 +63,9 @@ struct Rk4Model {
     Eigen::Vector4d T;
     for (int i = 0; i < 4; ++i) T(i) = a.propulsion.thrust(x.d(i));
     const Eigen::Matrix3d R = x.q.normalized().toRotationMatrix();
-    const Eigen::Vector3d v_B = R.transpose() * x.v;
-    const Eigen::Vector3d F_B = Eigen::Vector3d(0, 0, T.sum()) - p.linear_drag.cwiseProduct(v_B) -
-                                p.rotor_drag * T.sum() * Eigen::Vector3d(v_B.x(), v_B.y(), 0);
+    const Eigen::Vector3d v_S = R.transpose() * x.v;
+    const Eigen::Vector3d F_S = Eigen::Vector3d(0, 0, T.sum()) - p.linear_drag.cwiseProduct(v_S) -
+                                p.rotor_drag * T.sum() * Eigen::Vector3d(v_S.x(), v_S.y(), 0);
     // Moments by hand from the geometry: roll = y T, pitch = -x T, yaw = -spin c_Q T.
     Eigen::Vector3d M = Eigen::Vector3d::Zero();
     for (int i = 0; i < 4; ++i) {
@@ -73,10 +73,10 @@ struct Rk4Model {
     }
     X dx;
     dx.p = x.v;
-    dx.v = R * F_B / a.mass - Eigen::Vector3d(0, 0, kGravity);
+    dx.v = R * F_S / a.mass - Eigen::Vector3d(0, 0, kGravity);
     const Eigen::Quaterniond wq(0, x.w.x(), x.w.y(), x.w.z());
     dx.q.coeffs() = 0.5 * (x.q * wq).coeffs();
-    dx.w = a.J_B.inverse() * (M - x.w.cross(a.J_B * x.w));
+    dx.w = a.J_S.inverse() * (M - x.w.cross(a.J_S * x.w));
     dx.d = (cmd - x.d) / a.propulsion.motor_time_constant;
     return dx;
   }
@@ -125,10 +125,10 @@ TEST(Dynamics, OpenLoopMatchesRk4) {
   QuadDynamics dyn(a, params);
   const double hover = hoverDelta(a);
   KinematicState s0 = at({0, 0, 3.0});
-  s0.v_WB = Eigen::Vector3d(0.5, -0.3, 0.0);
+  s0.v_ES = Eigen::Vector3d(0.5, -0.3, 0.0);
   dyn.reset(s0, {hover, hover, hover, hover});
   Rk4Model model{a, params};
-  Rk4Model::X x{s0.p_WB, s0.v_WB, Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero(), Eigen::Vector4d::Constant(hover)};
+  Rk4Model::X x{s0.p_ES, s0.v_ES, Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero(), Eigen::Vector4d::Constant(hover)};
 
   double max_pos_err = 0, max_att_err = 0, max_tilt = 0, max_rate = 0, max_speed = 0;
   const int substeps = 10;  // RK4 at 10 kHz, the command held over each 1 ms physics step
@@ -137,8 +137,8 @@ TEST(Dynamics, OpenLoopMatchesRk4) {
     dyn.setCommand({cmd(0), cmd(1), cmd(2), cmd(3)});
     dyn.step();
     for (int j = 0; j < substeps; ++j) x = model.step(x, cmd, dyn.dt() / substeps);
-    max_pos_err = std::max(max_pos_err, (dyn.state().p_WB - x.p).norm());
-    max_att_err = std::max(max_att_err, dyn.state().q_WB.angularDistance(x.q));
+    max_pos_err = std::max(max_pos_err, (dyn.state().p_ES - x.p).norm());
+    max_att_err = std::max(max_att_err, dyn.state().q_ES.angularDistance(x.q));
     max_tilt = std::max(max_tilt, std::acos(std::min(1.0, x.q.toRotationMatrix()(2, 2))));
     max_rate = std::max(max_rate, x.w.norm());
     max_speed = std::max(max_speed, x.v.norm());
@@ -161,12 +161,12 @@ TEST(Dynamics, PushAndWindActOnTheBody) {
   dyn.reset(at({0, 0, 3.0}), {d, d, d, d});
   dyn.setExternalForce(Eigen::Vector3d(-1.2, 0.0, 0.0));  // the pull of thesis 5.3.3
   dyn.step();
-  EXPECT_NEAR(dyn.state().f_B.x(), -1.2 / a.mass, 1e-6);  // the accelerometer feels the pull
+  EXPECT_NEAR(dyn.state().f_S.x(), -1.2 / a.mass, 1e-6);  // the accelerometer feels the pull
   for (int i = 1; i < 500; ++i) dyn.step();
   // 0.5 s of the pull against body and rotor drag c = linear_drag + rotor_drag T_total:
   // v = -(F / c) (1 - exp(-c t / m)).
   const double c = params.linear_drag.x() + params.rotor_drag * a.mass * kGravity;
-  EXPECT_NEAR(dyn.state().v_WB.x(), -1.2 / c * (1.0 - std::exp(-c * 0.5 / a.mass)), 1e-3);
+  EXPECT_NEAR(dyn.state().v_ES.x(), -1.2 / c * (1.0 - std::exp(-c * 0.5 / a.mass)), 1e-3);
 
   QuadDynamics windy(a, params);
   windy.reset(at({0, 0, 3.0}), {d, d, d, d});
@@ -174,8 +174,8 @@ TEST(Dynamics, PushAndWindActOnTheBody) {
   windy.step();
   // Air moving +y past a body at rest: body drag plus rotor drag push it along +y.
   const double expected = (params.linear_drag.y() + params.rotor_drag * a.mass * kGravity) / a.mass;
-  EXPECT_NEAR(windy.state().v_WB.y() / windy.dt(), expected, 0.02 * expected);
-  EXPECT_NEAR(windy.state().f_B.y(), expected, 0.02 * expected);
+  EXPECT_NEAR(windy.state().v_ES.y() / windy.dt(), expected, 0.02 * expected);
+  EXPECT_NEAR(windy.state().f_S.y(), expected, 0.02 * expected);
 }
 
 TEST(MotorModel, FirstOrderLag) {
@@ -233,13 +233,13 @@ TEST(Dynamics, RestsOnGroundMeasuresGravityAndNeverSleeps) {
       touched = true;
     }
     if (i >= 1000) {
-      f_sum += dyn.state().f_B;
+      f_sum += dyn.state().f_S;
       ++n_sum;
     }
   }
   EXPECT_TRUE(touched);
   EXPECT_TRUE(dyn.inContact());
-  EXPECT_NEAR(dyn.state().p_WB.z(), half_height, 0.005);
+  EXPECT_NEAR(dyn.state().p_ES.z(), half_height, 0.005);
   EXPECT_LT((f_sum / n_sum - Eigen::Vector3d(0, 0, kGravity)).norm(), 0.05);
   // Thrust above weight after resting must lift it off (a sleeping body would not move).
   const double d = a.propulsion.deltaForThrust(0.4 * a.mass * kGravity);
@@ -250,7 +250,7 @@ TEST(Dynamics, RestsOnGroundMeasuresGravityAndNeverSleeps) {
     lifted = lifted || (dyn.contactEvent() && dyn.contactEvent()->type == ContactEvent::Type::kLiftoff);
   }
   EXPECT_TRUE(lifted);
-  EXPECT_GT(dyn.state().p_WB.z(), half_height + 0.3);
+  EXPECT_GT(dyn.state().p_ES.z(), half_height + 0.3);
   EXPECT_FALSE(dyn.crashed());
 }
 
@@ -284,17 +284,17 @@ TEST(Dynamics, HeldBodyIgnoresThrustAndHandOverIsContinuous) {
     h = hand->at(dyn.time() + dyn.dt());
     dyn.step(&h);
   }
-  EXPECT_LT((dyn.state().p_WB - h.p_WB).norm(), 1e-12);
+  EXPECT_LT((dyn.state().p_ES - h.p_ES).norm(), 1e-12);
   EXPECT_NEAR(dyn.motors().effectiveDelta()[0], 1.0, 1e-6);  // rotors spun up meanwhile
   // Let go at hover thrust: the first free step continues the hand's velocity and rate.
   const double d = hoverDelta(a);
   dyn.setCommand({d, d, d, d});
-  const Eigen::Vector3d v0 = dyn.state().v_WB, w0 = dyn.state().omega_B, p0 = dyn.state().p_WB;
+  const Eigen::Vector3d v0 = dyn.state().v_ES, w0 = dyn.state().omega_S, p0 = dyn.state().p_ES;
   dyn.step();
   const double dt = dyn.dt();
-  EXPECT_LT((dyn.state().p_WB - (p0 + v0 * dt)).norm(), 40.0 * dt * dt);
-  EXPECT_LT((dyn.state().v_WB - v0).norm(), 40.0 * dt);
-  EXPECT_LT((dyn.state().omega_B - w0).norm(), 0.01);
+  EXPECT_LT((dyn.state().p_ES - (p0 + v0 * dt)).norm(), 40.0 * dt * dt);
+  EXPECT_LT((dyn.state().v_ES - v0).norm(), 40.0 * dt);
+  EXPECT_LT((dyn.state().omega_S - w0).norm(), 0.01);
 }
 
 TEST(Dynamics, CollisionBoxFromUrdf) {

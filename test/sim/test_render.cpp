@@ -47,7 +47,7 @@ RenderSettings cleanSettings() {
   return s;
 }
 
-// Looking straight down from (x, y, h) with yaw psi: optical z = -z_W, x_C = x_W rotated.
+// Looking straight down from (x, y, h) with yaw psi: optical z = -z_E, x_C = x_E rotated.
 Eigen::Isometry3d downward(double x, double y, double h, double yaw = 0,
                            const Eigen::Matrix3d& tilt = Eigen::Matrix3d::Identity()) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
@@ -105,23 +105,23 @@ TEST(Render, MarkersRenderWhereTheCameraModelProjectsThem) {
     const double mpp = sigma_px * h / cam.fx / spec.marker_sigma;
     const double half = 0.5 * spec.width * mpp;
     const auto world = World::fromTexture(tex, mpp, {-half, half});
-    const Eigen::Isometry3d T_W_C =
+    const Eigen::Isometry3d T_E_C =
         downward((U(rng) - 0.5) * 0.3 * h, (U(rng) - 0.5) * 0.3 * h, h, 2 * M_PI * U(rng), tilt);
     CameraRenderer renderer(cam, world, settings, 7);
     cv::Mat img;
-    renderer.render({T_W_C}, 0.0, img);
+    renderer.render({T_E_C}, 0.0, img);
 
-    const Eigen::Isometry3d T_C_W = T_W_C.inverse();
+    const Eigen::Isometry3d T_C_E = T_E_C.inverse();
     int checked_here = 0;
     for (const cv::Point2d& c : centres) {
-      const Eigen::Vector3d p_W(-half + (c.x + 0.5) * mpp, half - (c.y + 0.5) * mpp, 0.0);
+      const Eigen::Vector3d p_E(-half + (c.x + 0.5) * mpp, half - (c.y + 0.5) * mpp, 0.0);
       Eigen::Vector2d px;
-      if (!cam.project(T_C_W * p_W, px)) continue;
+      if (!cam.project(T_C_E * p_E, px)) continue;
       // Image size of the dot from the projection of points one sigma away.
       Eigen::Vector2d px_x, px_y;
       const double s_w = spec.marker_sigma * mpp;
-      if (!cam.project(T_C_W * (p_W + Eigen::Vector3d(s_w, 0, 0)), px_x) ||
-          !cam.project(T_C_W * (p_W + Eigen::Vector3d(0, s_w, 0)), px_y)) {
+      if (!cam.project(T_C_E * (p_E + Eigen::Vector3d(s_w, 0, 0)), px_x) ||
+          !cam.project(T_C_E * (p_E + Eigen::Vector3d(0, s_w, 0)), px_y)) {
         continue;
       }
       const double s_img = std::max((px_x - px).norm(), (px_y - px).norm());
@@ -408,12 +408,12 @@ TEST(Render, RollingShutterExposesEachRowAtItsOwnPose) {
   int checked = 0;
   double worst = 0, worst_global = 0;
   for (const cv::Point2d& c : markerCentres(spec)) {
-    const Eigen::Vector3d p_W(-2.0 + (c.x + 0.5) * spec.metres_per_pixel, 2.0 - (c.y + 0.5) * spec.metres_per_pixel, 0);
+    const Eigen::Vector3d p_E(-2.0 + (c.x + 0.5) * spec.metres_per_pixel, 2.0 - (c.y + 0.5) * spec.metres_per_pixel, 0);
     Eigen::Vector2d px;
-    if (!cam.project(pose(t_frame).inverse() * p_W, px)) continue;
+    if (!cam.project(pose(t_frame).inverse() * p_E, px)) continue;
     bool ok = true;
     for (int it = 0; it < 4 && ok; ++it) {  // fixed point: the row decides the time
-      ok = cam.project(pose(t_frame + (px.y() - 0.5 * (cam.height - 1)) * s.line_time).inverse() * p_W, px);
+      ok = cam.project(pose(t_frame + (px.y() - 0.5 * (cam.height - 1)) * s.line_time).inverse() * p_E, px);
     }
     const int u0 = static_cast<int>(std::lround(px.x())), v0 = static_cast<int>(std::lround(px.y())), r = 7;
     if (!ok || u0 - r < 0 || v0 - r < 0 || u0 + r >= cam.width || v0 + r >= cam.height) continue;

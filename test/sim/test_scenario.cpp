@@ -121,7 +121,7 @@ TEST(Simulation, EventRatesAndHandOver) {
     if (e.released) {
       released = true;
       EXPECT_NEAR(sim.time(), 3.501, 1e-9);  // released at the start of the step from 3.5 s
-      v_release = sim.dynamics().state().v_WB;
+      v_release = sim.dynamics().state().v_ES;
     }
     EXPECT_EQ(sim.held(), sim.time() <= 3.5 + 1e-9);
   }
@@ -180,10 +180,10 @@ TEST(Simulation, BitIdenticalForTheSameSeed) {
       const StepEvents& e = sim.step();
       if (!e.imu) continue;
       const TruthSample& t = e.imu_truth;
-      for (const Eigen::Vector3d* v : {&e.imu->gyro, &e.imu->accel, &t.p_WB, &t.v_WB, &t.omega_B}) {
+      for (const Eigen::Vector3d* v : {&e.imu->gyro, &e.imu->accel, &t.p_ES, &t.v_ES, &t.omega_S}) {
         log.insert(log.end(), v->data(), v->data() + 3);
       }
-      log.insert(log.end(), t.q_WB.coeffs().data(), t.q_WB.coeffs().data() + 4);
+      log.insert(log.end(), t.q_ES.coeffs().data(), t.q_ES.coeffs().data() + 4);
     }
     return log;
   };

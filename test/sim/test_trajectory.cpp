@@ -30,11 +30,11 @@ TEST_P(TrajectoryTypes, DerivativesMatchFiniteDifferences) {
   const double h = 1e-5;
   for (double t = 0.3; t < 60.0; t += 1.37) {
     const KinematicState s = traj->at(t), sp = traj->at(t + h), sm = traj->at(t - h);
-    EXPECT_LT((s.v_WB - (sp.p_WB - sm.p_WB) / (2 * h)).norm(), 1e-6) << t;
-    EXPECT_LT((s.a_WB - (sp.v_WB - sm.v_WB) / (2 * h)).norm(), 1e-5) << t;
-    // omega_B = vee(R^T dR/dt)
-    const Eigen::Vector3d w = common::logSO3(sm.q_WB.toRotationMatrix().transpose() * sp.q_WB.toRotationMatrix()) / (2 * h);
-    EXPECT_LT((s.omega_B - w).norm(), 1e-6) << t;
+    EXPECT_LT((s.v_ES - (sp.p_ES - sm.p_ES) / (2 * h)).norm(), 1e-6) << t;
+    EXPECT_LT((s.a_ES - (sp.v_ES - sm.v_ES) / (2 * h)).norm(), 1e-5) << t;
+    // omega_S = vee(R^T dR/dt)
+    const Eigen::Vector3d w = common::logSO3(sm.q_ES.toRotationMatrix().transpose() * sp.q_ES.toRotationMatrix()) / (2 * h);
+    EXPECT_LT((s.omega_S - w).norm(), 1e-6) << t;
   }
 }
 
@@ -42,20 +42,20 @@ TEST_P(TrajectoryTypes, StartsAtRestStaysTiltedBelow30DegAndRotatesAboutAllAxes)
   const TrajectorySpec spec = specFor(GetParam());
   const auto traj = makeTrajectory(spec);
   const KinematicState s0 = traj->at(0.0);
-  EXPECT_LT(s0.v_WB.norm(), 1e-12);
-  EXPECT_LT(s0.a_WB.norm(), 1e-12);
-  EXPECT_LT(s0.omega_B.norm(), 1e-12);
+  EXPECT_LT(s0.v_ES.norm(), 1e-12);
+  EXPECT_LT(s0.a_ES.norm(), 1e-12);
+  EXPECT_LT(s0.omega_S.norm(), 1e-12);
   double max_tilt = 0;
   Eigen::Vector3d max_rate = Eigen::Vector3d::Zero();
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
   double max_speed = 0;
   for (double t = 0.0; t < 120.0; t += 0.01) {
     const KinematicState s = traj->at(t);
-    max_tilt = std::max(max_tilt, std::acos(std::min(1.0, s.q_WB.toRotationMatrix()(2, 2))));
-    max_rate = max_rate.cwiseMax(s.omega_B.cwiseAbs());
-    lo = lo.cwiseMin(s.p_WB);
-    hi = hi.cwiseMax(s.p_WB);
-    max_speed = std::max(max_speed, s.v_WB.norm());
+    max_tilt = std::max(max_tilt, std::acos(std::min(1.0, s.q_ES.toRotationMatrix()(2, 2))));
+    max_rate = max_rate.cwiseMax(s.omega_S.cwiseAbs());
+    lo = lo.cwiseMin(s.p_ES);
+    hi = hi.cwiseMax(s.p_ES);
+    max_speed = std::max(max_speed, s.v_ES.norm());
   }
   EXPECT_LE(max_tilt, 30.0 * common::kDegToRad + 1e-9);
   EXPECT_GT(max_tilt, 10.0 * common::kDegToRad);
@@ -81,9 +81,9 @@ TEST(Trajectory, HandHoldWigglesGently) {
   double max_offset = 0, max_tilt = 0, max_rate = 0;
   for (double t = 0.0; t < 30.0; t += 0.01) {
     const KinematicState s = traj->at(t);
-    max_offset = std::max(max_offset, (s.p_WB - spec.origin).norm());
-    max_tilt = std::max(max_tilt, std::acos(std::min(1.0, s.q_WB.toRotationMatrix()(2, 2))));
-    max_rate = std::max(max_rate, s.omega_B.norm());
+    max_offset = std::max(max_offset, (s.p_ES - spec.origin).norm());
+    max_tilt = std::max(max_tilt, std::acos(std::min(1.0, s.q_ES.toRotationMatrix()(2, 2))));
+    max_rate = std::max(max_rate, s.omega_S.norm());
   }
   EXPECT_GT(max_offset, 0.01);
   EXPECT_LT(max_offset, 0.06);  // a few cm
@@ -102,18 +102,18 @@ TEST(Trajectory, CubeVisitsCornersAtRest) {
   const auto traj = makeTrajectory(spec);
   for (int k = 0; k < 9; ++k) {
     const KinematicState s = traj->at(2.0 * k);
-    EXPECT_NEAR(s.p_WB.cwiseAbs().maxCoeff(), 0.5, 1e-9);
-    EXPECT_NEAR(s.p_WB.cwiseAbs().minCoeff(), 0.5, 1e-9);
-    EXPECT_LT(s.v_WB.norm(), 1e-9);
-    EXPECT_LT(s.a_WB.norm(), 1e-9);
+    EXPECT_NEAR(s.p_ES.cwiseAbs().maxCoeff(), 0.5, 1e-9);
+    EXPECT_NEAR(s.p_ES.cwiseAbs().minCoeff(), 0.5, 1e-9);
+    EXPECT_LT(s.v_ES.norm(), 1e-9);
+    EXPECT_LT(s.a_ES.norm(), 1e-9);
   }
 }
 
 TEST(Trajectory, SeedChangesHandheldPathOnly) {
   TrajectorySpec a = specFor("handheld"), b = a;
   b.seed = 6;
-  EXPECT_GT((makeTrajectory(a)->at(30.0).p_WB - makeTrajectory(b)->at(30.0).p_WB).norm(), 1e-3);
-  EXPECT_EQ(makeTrajectory(a)->at(30.0).p_WB, makeTrajectory(a)->at(30.0).p_WB);
+  EXPECT_GT((makeTrajectory(a)->at(30.0).p_ES - makeTrajectory(b)->at(30.0).p_ES).norm(), 1e-3);
+  EXPECT_EQ(makeTrajectory(a)->at(30.0).p_ES, makeTrajectory(a)->at(30.0).p_ES);
 }
 
 TEST(Trajectory, RejectsBadSpecs) {

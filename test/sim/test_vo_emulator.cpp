@@ -27,7 +27,7 @@ constexpr double kFrameDt = 1.0 / 40.0;
 Eigen::Isometry3d cameraExtrinsic() {
   const auto airframe = common::loadAirframe(std::string(MONOQUAD_SOURCE_DIR) + "/config/airframe.urdf",
                                              std::string(MONOQUAD_SOURCE_DIR) + "/config/propulsion.yaml");
-  return airframe.T_B_camera;
+  return airframe.T_S_camera;
 }
 
 // Hand-held-like motion about (0, 0, 1 m): 0.3 m, 0.25 m, 0.1 m sways, +-17 deg of yaw and
@@ -62,14 +62,14 @@ FrameLog run(VoEmulator& emu, const std::function<Eigen::Isometry3d(double)>& tr
   for (int k = 0; k < n; ++k) {
     VoFrameInput in;
     in.t = t0 + k / 40.0;  // exact multiples, as the simulator's frame clock
-    in.T_W_B = traj(in.t);
+    in.T_E_S = traj(in.t);
     if (given) {
       in.q_ES_given = given(in.t);
     } else {
-      in.q_ES_given = common::rotationToQuat(in.T_W_B.linear());
+      in.q_ES_given = common::rotationToQuat(in.T_E_S.linear());
     }
     r.out.push_back(emu.processFrame(in));
-    r.truth.push_back(in.T_W_B);
+    r.truth.push_back(in.T_E_S);
   }
   return r;
 }
@@ -122,8 +122,8 @@ TEST(VoEmulator, InitialisesAfterFramesAndTranslationAlignedToGivenOrientation) 
   ASSERT_GT(k0, 0);
   EXPECT_GE(k0 + 1, p.init_frames);
   // Enough camera translation since the first initialising frame, and not one frame earlier.
-  const Eigen::Isometry3d T_B_C = cameraExtrinsic();
-  const auto cam = [&](int k) { return Eigen::Vector3d((r.truth[k] * T_B_C).translation()); };
+  const Eigen::Isometry3d T_S_C = cameraExtrinsic();
+  const auto cam = [&](int k) { return Eigen::Vector3d((r.truth[k] * T_S_C).translation()); };
   EXPECT_GE((cam(k0) - cam(0)).norm(), p.init_translation);
   if (k0 + 1 > p.init_frames) {
     EXPECT_LT((cam(k0 - 1) - cam(0)).norm(), p.init_translation);
@@ -137,7 +137,7 @@ TEST(VoEmulator, InitialisesAfterFramesAndTranslationAlignedToGivenOrientation) 
   EXPECT_TRUE(o0.T_V_B.linear().isApprox(R_err * r.truth[k0].linear(), 1e-12));
   EXPECT_EQ(o0.reset_count, 0u);
   EXPECT_FALSE(o0.used_fallback_orientation);
-  // Afterwards T_V_B = [R_init, 0] * scaled(T_W_B(t0)^-1 T_W_B(t)).
+  // Afterwards T_V_B = [R_init, 0] * scaled(T_E_S(t0)^-1 T_E_S(t)).
   const Eigen::Matrix3d R_VW = R_err * r.truth[k0].linear() * r.truth[k0].linear().transpose();
   for (int k = k0; k < 200; ++k) {
     ASSERT_TRUE(r.out[k].has_pose);
@@ -149,7 +149,7 @@ TEST(VoEmulator, InitialisesAfterFramesAndTranslationAlignedToGivenOrientation) 
 
 TEST(VoEmulator, Equation426UndoesTheAlignmentError) {
   // The fuser's thesis (4.26): pbar_E = q_ES (x) (q_VS^* (x) pbar_VS (x) q_VS) (x) q_ES^*, i.e.
-  // R_ES R_VS^T pbar_V. With q_ES the current orientation, it gives lambda (p_W - p_W0) whatever
+  // R_ES R_VS^T pbar_V. With q_ES the current orientation, it gives lambda (p_E - p_W0) whatever
   // orientation error the VO was initialised with.
   VoEmulator emu(quiet(), cameraExtrinsic(), richFloor(), Footprint());
   const Eigen::Matrix3d R_err = common::fromRollPitchYaw(-3.0 * kDegToRad, 2.0 * kDegToRad, 0.7);
@@ -282,8 +282,8 @@ TEST(VoEmulator, DriftRandomWalksHaveTheConfiguredRates) {
   for (int k = 0; k < 8000; ++k) {
     VoFrameInput in;
     in.t = k * kFrameDt;
-    in.T_W_B = handheld(in.t);
-    in.q_ES_given = common::rotationToQuat(in.T_W_B.linear());
+    in.T_E_S = handheld(in.t);
+    in.q_ES_given = common::rotationToQuat(in.T_E_S.linear());
     const VoOutput a = emu.processFrame(in);
     const VoOutput b = ref.processFrame(in);
     if (!a.has_pose) continue;
@@ -354,8 +354,8 @@ TEST(VoEmulator, LatencyStampsAndQueue) {
     if (i % 10 == 0 && i < 4000) {
       VoFrameInput in;
       in.t = now;
-      in.T_W_B = handheld(now);
-      in.q_ES_given = common::rotationToQuat(in.T_W_B.linear());
+      in.T_E_S = handheld(now);
+      in.q_ES_given = common::rotationToQuat(in.T_E_S.linear());
       const VoOutput o = emu.processFrame(in);
       EXPECT_DOUBLE_EQ(o.stamp, now);
       EXPECT_DOUBLE_EQ(o.publish_time, now + 0.02);
@@ -499,8 +499,8 @@ TEST(VoEmulator, CameraBlackoutCountsAsTrackingFailure) {
     if ((t > 5.0 && t < 5.3) || (t > 8.0 && t < 9.0)) continue;
     VoFrameInput in;
     in.t = t;
-    in.T_W_B = handheld(t);
-    in.q_ES_given = common::rotationToQuat(in.T_W_B.linear());
+    in.T_E_S = handheld(t);
+    in.q_ES_given = common::rotationToQuat(in.T_E_S.linear());
     out.push_back(emu.processFrame(in));
     if (std::abs(t - 5.3) < 1e-9) {
       EXPECT_EQ(out.back().stage, VoStage::kTracking);
@@ -595,8 +595,8 @@ TEST(VoEmulator, MapPointsOnTexturedGroundWithPersistentIdsAndPlausibleCovarianc
   p.position_sigma = 0.0;
   p.orientation_sigma = 0.0;
   p.max_map_points = 100;
-  const Eigen::Isometry3d T_B_C = cameraExtrinsic();
-  VoEmulator emu(p, T_B_C, floor, Footprint());
+  const Eigen::Isometry3d T_S_C = cameraExtrinsic();
+  VoEmulator emu(p, T_S_C, floor, Footprint());
   const auto traj = [](double t) {
     Eigen::Isometry3d T = handheld(t);
     T.translation().y() += 0.3;  // keep the view mostly on the rich half
@@ -611,10 +611,10 @@ TEST(VoEmulator, MapPointsOnTexturedGroundWithPersistentIdsAndPlausibleCovarianc
   int keyframes = 0, overlapping = 0;
   std::vector<double> z_nees;
   std::set<std::uint64_t> prev_ids;
-  Eigen::Vector3d c_last_kf = (r.truth[k0] * T_B_C).translation();
+  Eigen::Vector3d c_last_kf = (r.truth[k0] * T_S_C).translation();
   for (int k = k0; k < 800; ++k) {
     const VoOutput& o = r.out[k];
-    const Eigen::Vector3d c = (r.truth[k] * T_B_C).translation();
+    const Eigen::Vector3d c = (r.truth[k] * T_S_C).translation();
     if (!o.keyframe) {
       EXPECT_TRUE(o.map.empty());
       continue;
@@ -628,25 +628,25 @@ TEST(VoEmulator, MapPointsOnTexturedGroundWithPersistentIdsAndPlausibleCovarianc
     EXPECT_LE(o.map.size(), 100u);
     EXPECT_EQ(o.n_map_points, o.map.size());
     std::set<std::uint64_t> ids;
-    const Eigen::Isometry3d T_C_W = (r.truth[k] * T_B_C).inverse();
+    const Eigen::Isometry3d T_C_E = (r.truth[k] * T_S_C).inverse();
     for (const VoMapPoint& mp : o.map) {
       ids.insert(mp.id);
       // Back to the world: on the ground as the covariance says, on the rich half, in view.
-      const Eigen::Vector3d p_W = R_VW.transpose() * mp.p_V / 1.26 + p_W0;
-      const Eigen::Matrix3d cov_W = R_VW.transpose() * mp.cov_V * R_VW / (1.26 * 1.26);
-      z_nees.push_back(p_W.z() * p_W.z() / cov_W(2, 2));
-      EXPECT_LT(std::abs(p_W.z()), 5.5 * std::sqrt(cov_W(2, 2)));
-      EXPECT_GT(p_W.y(), -4.0 * std::sqrt(cov_W(1, 1)));
-      const Eigen::Vector3d p_C = T_C_W * p_W;
+      const Eigen::Vector3d p_E = R_VW.transpose() * mp.p_V / 1.26 + p_W0;
+      const Eigen::Matrix3d cov_E = R_VW.transpose() * mp.cov_V * R_VW / (1.26 * 1.26);
+      z_nees.push_back(p_E.z() * p_E.z() / cov_E(2, 2));
+      EXPECT_LT(std::abs(p_E.z()), 5.5 * std::sqrt(cov_E(2, 2)));
+      EXPECT_GT(p_E.y(), -4.0 * std::sqrt(cov_E(1, 1)));
+      const Eigen::Vector3d p_C = T_C_E * p_E;
       ASSERT_GT(p_C.z(), 0.0);
       const Footprint fp;
       EXPECT_NEAR(fp.fx * p_C.x() / p_C.z() + fp.cx, 320.0, 330.0);  // in the image, 10 px margin
       EXPECT_NEAR(fp.fy * p_C.y() / p_C.z() + fp.cy, 240.0, 250.0);
       // Symmetric positive definite, elongated along the viewing ray.
       EXPECT_TRUE(mp.cov_V.isApprox(mp.cov_V.transpose(), 1e-12));
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov_W);
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov_E);
       EXPECT_GT(es.eigenvalues()(0), 0.0);
-      const Eigen::Vector3d ray = (p_W - c).normalized();
+      const Eigen::Vector3d ray = (p_E - c).normalized();
       EXPECT_GT(std::abs(es.eigenvectors().col(2).dot(ray)), 0.99);
       EXPECT_GE(mp.n_observations, 1u);
     }
@@ -690,7 +690,7 @@ TEST(VoEmulator, MapCovarianceGrowsWithDepthAndShrinksWithObservations) {
     in.t = 0.0;
     for (int k = 0; k < 2000; ++k) {
       in.t = k * kFrameDt;
-      in.T_W_B = at(height)(in.t * 10.0);
+      in.T_E_S = at(height)(in.t * 10.0);
       in.q_ES_given = common::quatIdentity();
       VoOutput o = emu.processFrame(in);
       if (o.keyframe) return o;
@@ -707,7 +707,7 @@ TEST(VoEmulator, MapCovarianceGrowsWithDepthAndShrinksWithObservations) {
   for (int k = 0; k < 4000; ++k) {
     VoFrameInput in;
     in.t = k * kFrameDt;
-    in.T_W_B = at(1.0)(in.t * 10.0);
+    in.T_E_S = at(1.0)(in.t * 10.0);
     in.q_ES_given = common::quatIdentity();
     const VoOutput o = emu.processFrame(in);
     for (const auto& mp : o.map) {
@@ -755,7 +755,7 @@ TEST(VoEmulator, RejectsBadFramesWithoutChangingState) {
   VoEmulator emu(VoEmulatorParams(), cameraExtrinsic(), richFloor(), Footprint());
   VoFrameInput in;
   in.t = 1.0;
-  in.T_W_B = handheld(1.0);
+  in.T_E_S = handheld(1.0);
   EXPECT_EQ(emu.check(in), "");
   emu.processFrame(in);
   VoFrameInput dup = in;
@@ -765,7 +765,7 @@ TEST(VoEmulator, RejectsBadFramesWithoutChangingState) {
   EXPECT_EQ(emu.check(back), "time going backwards");
   VoFrameInput nan = in;
   nan.t = 2.0;
-  nan.T_W_B.translation().x() = std::nan("");
+  nan.T_E_S.translation().x() = std::nan("");
   EXPECT_EQ(emu.check(nan), "non-finite pose");
   EXPECT_THROW(emu.processFrame(nan), std::invalid_argument);
   VoFrameInput bad_q = in;

@@ -36,17 +36,17 @@ struct Propulsion {
 struct Rotor {
   std::string link;        // URDF link name, rotor_1 .. rotor_4
   Eigen::Vector3d p_BR;    // hub position in base_link [m]
-  int spin = 1;            // +1 counter-clockwise seen from above (omega along +z_B), -1 clockwise
+  int spin = 1;            // +1 counter-clockwise seen from above (omega along +z_S), -1 clockwise
 };
 
 struct Airframe {
   double mass = 0.0;                        // [kg]
-  Eigen::Matrix3d J_B = Eigen::Matrix3d::Zero();  // inertia about the CoM, base_link axes [kg m^2]
+  Eigen::Matrix3d J_S = Eigen::Matrix3d::Zero();  // inertia about the CoM, base_link axes [kg m^2]
   Eigen::Vector3d p_B_com = Eigen::Vector3d::Zero();  // centre of mass in base_link [m]
   std::array<Rotor, 4> rotors;
   double arm_length = 0.0;                  // mean hub distance from the CoM in the rotor plane [m]
-  Eigen::Isometry3d T_B_imu = Eigen::Isometry3d::Identity();     // base_link <- imu
-  Eigen::Isometry3d T_B_camera = Eigen::Isometry3d::Identity();  // base_link <- camera (optical)
+  Eigen::Isometry3d T_S_imu = Eigen::Isometry3d::Identity();     // base_link <- imu
+  Eigen::Isometry3d T_S_camera = Eigen::Isometry3d::Identity();  // base_link <- camera (optical)
   Propulsion propulsion;
 
   // Body moments from rotor thrusts, M = A T: rows roll, pitch, yaw. Built from the rotor

@@ -1,6 +1,6 @@
 // Parameter loading with validation. Core modules read their parameters through a
 // ParamReader over an abstract ParamSource: ROS nodes pass a source backed by the parameter
-// server (src/nodes/ros_params.h), tests and tools a YAML file. Every bad value is rejected
+// server (include/monoquad/ros/ros_params.h), tests and tools a YAML file. Every bad value is rejected
 // with a ParamError that names the parameter; every value read is listed by summary() so a
 // node prints its configuration once at start-up.
 #pragma once

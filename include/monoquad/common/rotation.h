@@ -2,8 +2,8 @@
 //
 // Conventions (thesis 4.2): quaternions are Hamilton, stored [w, x, y, z] as Eigen::Vector4d
 // (type Quat) where the thesis writes them as 4-vectors; q_AB rotates a vector from frame B
-// into frame A: v_A = q_AB (x) [0, v_B] (x) q_AB^*. Rotation matrices follow the same naming:
-// v_A = R_AB v_B. Roll/pitch/yaw are the ZYX (yaw-pitch-roll) Euler angles of R_AB.
+// into frame A: v_A = q_AB (x) [0, v_S] (x) q_AB^*. Rotation matrices follow the same naming:
+// v_A = R_AB v_S. Roll/pitch/yaw are the ZYX (yaw-pitch-roll) Euler angles of R_AB.
 #pragma once
 
 #include <Eigen/Core>
@@ -21,8 +21,8 @@ Quat quatConjugate(const Quat& q);
 Quat quatNormalized(const Quat& q);
 // Pure quaternion [0, v].
 Quat quatPure(const Eigen::Vector3d& v);
-// v_A = q_AB (x) [0, v_B] (x) q_AB^*.
-Eigen::Vector3d quatRotate(const Quat& q_AB, const Eigen::Vector3d& v_B);
+// v_A = q_AB (x) [0, v_S] (x) q_AB^*.
+Eigen::Vector3d quatRotate(const Quat& q_AB, const Eigen::Vector3d& v_S);
 Eigen::Matrix3d quatToRotation(const Quat& q_AB);
 Quat rotationToQuat(const Eigen::Matrix3d& R_AB);
 Quat fromEigen(const Eigen::Quaterniond& q);

@@ -24,7 +24,7 @@ struct AttitudeGains {
 // M* = J alpha* + Omega x J Omega with alpha* = -k_p e_R - k_d e_Omega, thesis (3.33), (3.34)
 // corrected (the thesis prints J^-1 alpha*); the gyroscopic term cancels the rigid-body
 // coupling of (3.27) written in full (J Omega' + Omega x J Omega = M).
-Eigen::Vector3d desiredMoment(const AttitudeGains& gains, const Eigen::Matrix3d& J_B,
+Eigen::Vector3d desiredMoment(const AttitudeGains& gains, const Eigen::Matrix3d& J_S,
                               const Eigen::Vector3d& e_R, const Eigen::Vector3d& e_Omega,
                               const Eigen::Vector3d& omega_S);
 

@@ -98,7 +98,7 @@ struct MotorOutput {
 };
 
 struct ControllerDebugInfo {
-  Eigen::Vector3d accel_des_W = Eigen::Vector3d::Zero();
+  Eigen::Vector3d accel_des_E = Eigen::Vector3d::Zero();
   double thrust_des = 0.0;
   Eigen::Matrix3d R_ES_des = Eigen::Matrix3d::Identity();
   Eigen::Vector3d e_R = Eigen::Vector3d::Zero();
@@ -112,8 +112,8 @@ struct ControllerStatusInfo {
   LedPattern led = LedPattern::kOff;
   bool estimate_healthy = false;
   bool attitude_loop = false, acceleration_loop = false, position_loop = false;
-  Eigen::Vector3d position_error_W = Eigen::Vector3d::Zero();
-  Eigen::Vector3d setpoint_W = Eigen::Vector3d::Zero();  // p* in use
+  Eigen::Vector3d position_error_E = Eigen::Vector3d::Zero();
+  Eigen::Vector3d setpoint_E = Eigen::Vector3d::Zero();  // p* in use
   std::uint32_t rejected_inputs = 0;
   std::uint32_t clamped_setpoints = 0;
   std::uint32_t origin_resets = 0;  // origin resets followed
@@ -150,7 +150,7 @@ class FlightController {
  private:
   void reject(const std::string& kind);
   bool estimateHealthy(double t) const;
-  void predictEstimate(double t, double dt, const Eigen::Vector3d& a_W);
+  void predictEstimate(double t, double dt, const Eigen::Vector3d& a_E);
   void onTransition(double t, const Eigen::Matrix3d& R_ES);
   void followOriginReset(double t);
   MotorOutput idle(double t);
@@ -178,18 +178,18 @@ class FlightController {
   // Estimate predicted to the IMU time (5.2.4) and dead-reckoned velocity for open loop.
   double t_imu_ = -1e9;
   bool have_imu_ = false;
-  Eigen::Vector3d p_pred_W_ = Eigen::Vector3d::Zero();
-  Eigen::Vector3d v_pred_W_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d p_pred_E_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v_pred_E_ = Eigen::Vector3d::Zero();
   bool odom_new_ = false;
-  Eigen::Vector3d v_dr_W_ = Eigen::Vector3d::Zero();
-  Eigen::Vector3d a_filt_W_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v_dr_E_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d a_filt_E_ = Eigen::Vector3d::Zero();
 
   // Re-origin (thesis 5.2.2).
   std::uint32_t origin_count_ = 0;
   bool origin_pending_ = false;      // count changed, waiting for the new-frame /odom
   bool origin_continuous_ = false;   // the reset happened while the loop was closed
-  Eigen::Vector3d origin_error_W_ = Eigen::Vector3d::Zero();  // p - p* kept across the reset
-  Eigen::Vector3d origin_shift_W_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d origin_error_E_ = Eigen::Vector3d::Zero();  // p - p* kept across the reset
+  Eigen::Vector3d origin_shift_E_ = Eigen::Vector3d::Zero();
   double origin_reset_t_ = -1e9;     // IMU time of the latest reset
   bool reanchor_ = false;            // hold the current position when the estimate returns
 
@@ -201,7 +201,7 @@ class FlightController {
   double fault_t_ = -1e9;            // time of the latest NaN input
   struct AccelSample {
     double t;
-    Eigen::Vector3d a_W;
+    Eigen::Vector3d a_E;
   };
   std::deque<AccelSample> accel_history_;  // for the delay compensation
   double thrust_cmd_prev_ = 0.0;

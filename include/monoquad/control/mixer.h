@@ -25,7 +25,7 @@ class MotorMixer {
   // pitch are scaled down only if their spread alone exceeds T_max, the collective is shifted
   // to fit them (total thrust yields before attitude), then as much yaw as fits is added.
   // delta_i from the inverse propulsion map, thesis (3.37).
-  MixResult mix(const Eigen::Vector3d& M_B, double thrust_total) const;
+  MixResult mix(const Eigen::Vector3d& M_S, double thrust_total) const;
   // [M; T_total] produced by rotor thrusts T, thesis (3.35).
   Eigen::Vector4d wrench(const Eigen::Vector4d& thrust_N) const { return mixer_ * thrust_N; }
   double maxRotorThrust() const { return t_max_; }

@@ -21,9 +21,9 @@ struct PositionGains {
 };
 
 struct PositionSetpoint {
-  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();  // p* [m]
-  Eigen::Vector3d v_W = Eigen::Vector3d::Zero();  // feed-forward velocity [m/s]
-  Eigen::Vector3d a_W = Eigen::Vector3d::Zero();  // feed-forward acceleration [m/s^2]
+  Eigen::Vector3d p_E = Eigen::Vector3d::Zero();  // p* [m]
+  Eigen::Vector3d v_E = Eigen::Vector3d::Zero();  // feed-forward velocity [m/s]
+  Eigen::Vector3d a_E = Eigen::Vector3d::Zero();  // feed-forward acceleration [m/s^2]
   double heading = 0.0;                           // [rad] yaw of proj[x_b*]
 };
 
@@ -37,8 +37,8 @@ class PositionController {
   // acceleration offset of 5.2.1). Anti-windup: the integral stops while `hold_integral`
   // (the previous a* was limited, or the vehicle is held by hand) or outside integral_band,
   // and is clamped to integral_limit.
-  Eigen::Vector3d update(double dt, const Eigen::Vector3d& p_W, const Eigen::Vector3d& v_W,
-                         const Eigen::Vector3d& a_W, const PositionSetpoint& setpoint,
+  Eigen::Vector3d update(double dt, const Eigen::Vector3d& p_E, const Eigen::Vector3d& v_E,
+                         const Eigen::Vector3d& a_E, const PositionSetpoint& setpoint,
                          bool hold_integral);
 
   // The integral term a_int [m/s^2]: constant disturbance (centre of mass, thrust model,

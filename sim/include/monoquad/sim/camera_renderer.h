@@ -58,21 +58,21 @@ class CameraRenderer {
   CameraRenderer(const CameraModel& camera, std::shared_ptr<const World> world,
                  const RenderSettings& settings, uint64_t seed);
 
-  // Times [s] at which the caller samples T_W_C for the frame stamped t (the middle of the
+  // Times [s] at which the caller samples T_E_C for the frame stamped t (the middle of the
   // exposure): settings.subframes instants evenly spread over the current exposure time
   // (rolling shutter: over the readout, first to last row).
   std::vector<double> subframeTimes(double t) const;
 
-  // mono8 frame exposed over the sub-frame poses (T_W_C: world <- camera optical), time t [s].
+  // mono8 frame exposed over the sub-frame poses (T_E_C: world <- camera optical), time t [s].
   // Non-finite poses are skipped; with none left the frame shows the uniform sky grey.
   void render(const std::vector<Eigen::Isometry3d>& T_W_C_subframes, double t, cv::Mat& image);
 
   // The two stages of render(), public for the benchmark and the tests:
   // adds the scene radiance [texture DN] seen from one pose to `accumulator` (CV_32FC1, size
   // of the image);
-  void accumulateRadiance(const Eigen::Isometry3d& T_W_C, cv::Mat& accumulator) const;
+  void accumulateRadiance(const Eigen::Isometry3d& T_E_C, cv::Mat& accumulator) const;
   // The same for image rows [row_begin, row_end) only.
-  void accumulateRows(const Eigen::Isometry3d& T_W_C, int row_begin, int row_end, cv::Mat& accumulator) const;
+  void accumulateRows(const Eigen::Isometry3d& T_E_C, int row_begin, int row_end, cv::Mat& accumulator) const;
   // exposure, gain, lighting, vignetting, noise and quantisation of radiance summed over
   // `n_subframes` poses; advances the auto exposure and the noise bank.
   void expose(const cv::Mat& accumulator, int n_subframes, double t, cv::Mat& image);
@@ -85,7 +85,7 @@ class CameraRenderer {
 
  private:
   // Pose at time t, linear in position and slerp in rotation between the sampled poses.
-  static Eigen::Isometry3d interpolatePose(const std::vector<Eigen::Isometry3d>& T_W_C,
+  static Eigen::Isometry3d interpolatePose(const std::vector<Eigen::Isometry3d>& T_E_C,
                                            const std::vector<double>& times, double t);
 
   CameraModel camera_;

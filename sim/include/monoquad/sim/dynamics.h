@@ -20,9 +20,9 @@ namespace sim {
 
 struct DynamicsParams {
   int rate = 1000;  // physics steps per second [Hz]
-  // Body-axis linear drag F_B = -diag(linear_drag) v_air_B [N/(m/s)].
+  // Body-axis linear drag F_S = -diag(linear_drag) v_air_S [N/(m/s)].
   Eigen::Vector3d linear_drag = Eigen::Vector3d(0.05, 0.05, 0.10);
-  // Rotor (induced) drag in the rotor plane: F_B = -rotor_drag T_total v_air_B,xy [1/(m/s)].
+  // Rotor (induced) drag in the rotor plane: F_S = -rotor_drag T_total v_air_S,xy [1/(m/s)].
   double rotor_drag = 0.02;
   bool ground_effect = true;   // Cheeseman-Bennett thrust gain near the ground
   double rotor_radius = 0.0635;  // [m] for the ground effect
@@ -43,15 +43,15 @@ Eigen::Vector3d collisionBoxFromUrdf(const std::string& urdf_path);
 
 // State of base_link in world at the end of the last step.
 struct BodyState {
-  Eigen::Vector3d p_WB = Eigen::Vector3d::Zero();
-  Eigen::Vector3d v_WB = Eigen::Vector3d::Zero();
-  Eigen::Quaterniond q_WB = Eigen::Quaterniond::Identity();
-  Eigen::Vector3d omega_B = Eigen::Vector3d::Zero();  // body rates [rad/s]
+  Eigen::Vector3d p_ES = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v_ES = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q_ES = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d omega_S = Eigen::Vector3d::Zero();  // body rates [rad/s]
   // Specific force (F_total - F_gravity) / m in body axes over the last step [m/s^2]: what an
   // ideal accelerometer at the CoM measures (+g on z at rest).
-  Eigen::Vector3d f_B = Eigen::Vector3d::Zero();
+  Eigen::Vector3d f_S = Eigen::Vector3d::Zero();
   // Angular acceleration over the last step in body axes [rad/s^2] (lever-arm effects).
-  Eigen::Vector3d alpha_B = Eigen::Vector3d::Zero();
+  Eigen::Vector3d alpha_S = Eigen::Vector3d::Zero();
 };
 
 struct ContactEvent {
@@ -60,7 +60,7 @@ struct ContactEvent {
   double t = 0.0;             // [s]
   double impact_speed = 0.0;  // [m/s] along the contact normal when contact began
   double tilt = 0.0;          // [rad]
-  Eigen::Vector3d p_WB = Eigen::Vector3d::Zero();
+  Eigen::Vector3d p_ES = Eigen::Vector3d::Zero();
 };
 
 class QuadDynamics {
@@ -80,8 +80,8 @@ class QuadDynamics {
   void reset(const KinematicState& state, const RotorArray& delta = RotorArray{});
 
   void setCommand(const RotorArray& delta) { command_ = delta; }
-  void setExternalForce(const Eigen::Vector3d& F_W) { F_push_W_ = F_W; }  // [N], at the CoM
-  void setWind(const Eigen::Vector3d& v_wind_W) { v_wind_W_ = v_wind_W; }  // [m/s]
+  void setExternalForce(const Eigen::Vector3d& F_E) { F_push_E_ = F_E; }  // [N], at the CoM
+  void setWind(const Eigen::Vector3d& v_wind_E) { v_wind_E_ = v_wind_E; }  // [m/s]
 
   // Advances one physics step of dt(). With `hand` the body is held: it is put at the hand's
   // state at the end of the step and the thrust is ignored (the rotors still follow the
@@ -112,8 +112,8 @@ class QuadDynamics {
   MotorModel motors_;
   std::unique_ptr<Bullet> bullet_;
   RotorArray command_{};
-  Eigen::Vector3d F_push_W_ = Eigen::Vector3d::Zero();
-  Eigen::Vector3d v_wind_W_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d F_push_E_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v_wind_E_ = Eigen::Vector3d::Zero();
   BodyState state_;
   std::uint64_t steps_ = 0;
   bool in_contact_ = false;

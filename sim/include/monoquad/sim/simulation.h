@@ -32,11 +32,11 @@ struct SimulationParams {
 // True state of base_link at one instant.
 struct TruthSample {
   double t = 0.0;
-  Eigen::Vector3d p_WB = Eigen::Vector3d::Zero();
-  Eigen::Vector3d v_WB = Eigen::Vector3d::Zero();     // world axes
-  Eigen::Quaterniond q_WB = Eigen::Quaterniond::Identity();
-  Eigen::Vector3d omega_B = Eigen::Vector3d::Zero();  // body rates
-  Eigen::Vector3d f_B = Eigen::Vector3d::Zero();      // specific force, body axes
+  Eigen::Vector3d p_ES = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v_ES = Eigen::Vector3d::Zero();     // world axes
+  Eigen::Quaterniond q_ES = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d omega_S = Eigen::Vector3d::Zero();  // body rates
+  Eigen::Vector3d f_S = Eigen::Vector3d::Zero();      // specific force, body axes
 };
 
 // What happened during one physics step.

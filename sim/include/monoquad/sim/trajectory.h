@@ -20,11 +20,11 @@ namespace sim {
 
 // Pose and derivatives of the body (base_link) in world.
 struct KinematicState {
-  Eigen::Vector3d p_WB = Eigen::Vector3d::Zero();  // [m]
-  Eigen::Vector3d v_WB = Eigen::Vector3d::Zero();  // [m/s], world axes
-  Eigen::Vector3d a_WB = Eigen::Vector3d::Zero();  // [m/s^2], world axes
-  Eigen::Quaterniond q_WB = Eigen::Quaterniond::Identity();
-  Eigen::Vector3d omega_B = Eigen::Vector3d::Zero();  // body rates [rad/s], body axes
+  Eigen::Vector3d p_ES = Eigen::Vector3d::Zero();  // [m]
+  Eigen::Vector3d v_ES = Eigen::Vector3d::Zero();  // [m/s], world axes
+  Eigen::Vector3d a_ES = Eigen::Vector3d::Zero();  // [m/s^2], world axes
+  Eigen::Quaterniond q_ES = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d omega_S = Eigen::Vector3d::Zero();  // body rates [rad/s], body axes
 };
 
 class TrajectoryError : public std::runtime_error {

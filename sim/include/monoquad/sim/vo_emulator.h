@@ -113,7 +113,7 @@ struct Footprint {
 
 struct VoFrameInput {
   double t = 0.0;                                      // image stamp [s]
-  Eigen::Isometry3d T_W_B = Eigen::Isometry3d::Identity();  // true pose of base_link
+  Eigen::Isometry3d T_E_S = Eigen::Isometry3d::Identity();  // true pose of base_link
   std::optional<common::Quat> q_ES_given;              // latest /imu/data orientation
 };
 
@@ -146,7 +146,7 @@ struct VoOutput {
 
 class VoEmulator {
  public:
-  VoEmulator(const VoEmulatorParams& params, const Eigen::Isometry3d& T_B_C, FeatureQualityFn quality,
+  VoEmulator(const VoEmulatorParams& params, const Eigen::Isometry3d& T_S_C, FeatureQualityFn quality,
              const Footprint& footprint);
 
   // Why a frame cannot be processed ("" when it can): non-finite pose or time, stamp not after
@@ -163,9 +163,9 @@ class VoEmulator {
   double scale() const;  // current lambda incl. drift [VO units / m]
   const VoEmulatorParams& params() const { return params_; }
 
-  // Mean feature quality seen by the camera at T_W_C (0 where rays miss the ground) and the
+  // Mean feature quality seen by the camera at T_E_C (0 where rays miss the ground) and the
   // mean depth [m] of the ground hit along the optical axis.
-  double viewQuality(const Eigen::Isometry3d& T_W_C, double* mean_depth = nullptr) const;
+  double viewQuality(const Eigen::Isometry3d& T_E_C, double* mean_depth = nullptr) const;
 
  private:
   struct MapState {
@@ -185,16 +185,16 @@ class VoEmulator {
   };
 
   bool inDropout(double t, double dt);
-  void startTracking(const VoFrameInput& in, const Eigen::Isometry3d& T_W_C, double depth, VoOutput& out);
+  void startTracking(const VoFrameInput& in, const Eigen::Isometry3d& T_E_C, double depth, VoOutput& out);
   void advanceDrift(double dt);
   // World -> reported `vision` (scaled), and the rotation part of it.
-  Eigen::Vector3d toVision(const Eigen::Vector3d& p_W) const;
+  Eigen::Vector3d toVision(const Eigen::Vector3d& p_E) const;
   Eigen::Matrix3d rotationVW() const;
   void makePose(const VoFrameInput& in, VoOutput& out);
-  void makeMap(const Eigen::Isometry3d& T_W_C, VoOutput& out);
+  void makeMap(const Eigen::Isometry3d& T_E_C, VoOutput& out);
 
   VoEmulatorParams params_;
-  Eigen::Isometry3d T_B_C_;
+  Eigen::Isometry3d T_S_C_;
   FeatureQualityFn quality_;
   Footprint footprint_;
   Eigen::Matrix3d R_off_;

@@ -1,4 +1,4 @@
-#include "ros_params.h"
+#include "monoquad/ros/ros_params.h"
 
 #include <iostream>
 
@@ -80,6 +80,10 @@ void printParams(const common::ParamReader& reader) {
 
 std::string packageFile(const std::string& relative) {
   return ros::package::getPath("monoquad") + "/" + relative;
+}
+
+std::string resolvePath(const std::string& path) {
+  return path.empty() || path[0] == '/' ? path : packageFile(path);
 }
 
 common::Airframe loadAirframeParams(common::ParamReader& reader) {

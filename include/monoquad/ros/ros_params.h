@@ -35,6 +35,9 @@ common::Airframe loadAirframeParams(common::ParamReader& reader);
 // Path of a file inside this package ("config/airframe.urdf").
 std::string packageFile(const std::string& relative);
 
+// A parameter path as given when absolute (or empty), else a file inside this package.
+std::string resolvePath(const std::string& path);
+
 // Runs `body`; a ParamError or AirframeError is printed as a fatal configuration error naming
 // the parameter and the node exits with status 2 instead of crashing.
 int runNode(const std::string& name, int argc, char** argv, int (*body)());
