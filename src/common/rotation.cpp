@@ -7,6 +7,11 @@
 namespace monoquad {
 namespace common {
 
+bool isUnitQuaternion(const Quat& q) {
+  return q.allFinite() && std::abs(q.norm() - 1.0) <= kUnitQuaternionTolerance;
+}
+bool isUnitQuaternion(const Eigen::Quaterniond& q) { return isUnitQuaternion(fromEigen(q)); }
+
 Quat quatIdentity() { return Quat(1.0, 0.0, 0.0, 0.0); }
 
 Quat quatMultiply(const Quat& a, const Quat& b) {

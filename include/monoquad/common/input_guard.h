@@ -6,8 +6,6 @@
 #include <map>
 #include <string>
 
-#include <Eigen/Core>
-
 namespace monoquad {
 namespace common {
 
@@ -26,11 +24,6 @@ class RejectCounter {
   std::map<std::string, std::uint64_t> counts_;
   std::uint64_t total_ = 0;
 };
-
-template <typename Derived>
-bool allFinite(const Eigen::MatrixBase<Derived>& m) {
-  return m.allFinite();
-}
 
 }  // namespace common
 }  // namespace monoquad

@@ -14,6 +14,13 @@ namespace common {
 
 using Quat = Eigen::Vector4d;  // [w, x, y, z]
 
+// The one tolerance on |q| for an orientation taken from outside (a message, a file): a
+// quaternion normalised in float precision passes by far, a scaled or garbled one does not.
+constexpr double kUnitQuaternionTolerance = 0.01;
+// Finite, with |q| within kUnitQuaternionTolerance of 1.
+bool isUnitQuaternion(const Quat& q);
+bool isUnitQuaternion(const Eigen::Quaterniond& q);
+
 Quat quatIdentity();
 // Hamilton product a (x) b.
 Quat quatMultiply(const Quat& a, const Quat& b);
