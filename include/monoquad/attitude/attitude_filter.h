@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 
+#include "monoquad/common/constants.h"
 #include "monoquad/common/input_guard.h"
 #include "monoquad/common/params.h"
 #include "monoquad/common/rotation.h"
@@ -31,7 +32,7 @@ struct AttitudeParams {
   // (4.16): rate 2 beta (error / knee). The pure normalised step is a bang-bang corrector whose
   // pull back to the vertical, when linear acceleration dominates the error direction, is only
   // 2 beta / (|a_lin| / g): its tilt error under hand-held motion is several times larger.
-  double knee = 10.0 * 3.14159265358979323846 / 180.0;
+  double knee = 10.0 * common::kDegToRad;
   // Gyro-bias integral gain on the gravity error (tilt axes). thesis (4.22), (4.24)
   // A bias error db leaves a tilt error db knee / (2 beta): larger zeta follows the gyro bias
   // random walk better but takes more hand-held linear acceleration for bias. While the VO runs
@@ -54,7 +55,7 @@ struct AttitudeParams {
   // Heading step gain [rad/s] (correction rate 2 beta_vision) and bias gain of the vision
   // field (axis along gravity); applied once per VO orientation, scaled by the VO interval.
   double beta_vision = 0.05;
-  double knee_vision = 5.0 * 3.14159265358979323846 / 180.0;
+  double knee_vision = 5.0 * common::kDegToRad;
   double zeta_vision = 0.002;
   // Gyro-bias gain [1/s] on the VO's relative rotation, all three axes: since the VO
   // orientation about vision_rate_baseline [s] earlier the VO turned by dq_VS and the
@@ -67,7 +68,7 @@ struct AttitudeParams {
   double vision_rate_gain = 0.5;
   double vision_rate_baseline = 0.5;
   // A difference larger than this [rad] is a VO glitch, counted and not used.
-  double vision_rate_outlier = 2.0 * 3.14159265358979323846 / 180.0;
+  double vision_rate_outlier = 2.0 * common::kDegToRad;
   bool vision_enabled = true;
   // VO orientations skipped after a (re)initialisation before V -> E is learnt: the first
   // poses of a fresh map are the unreliable ones (thesis 5.2.2 waits for 20 before its EKF).
@@ -96,20 +97,20 @@ struct AttitudeParams {
   // rest_accel [m/s^2] of the mean), the gyro mean is the bias, including the heading axis
   // that nothing else observes before the VO runs. The running mean is used from the start;
   // a rest shorter than rest_time [s] counts as none (acquisition from zero).
-  double rest_gyro = 0.6 * 3.14159265358979323846 / 180.0;
+  double rest_gyro = 0.6 * common::kDegToRad;
   double rest_accel = 0.5;
   double rest_time = 0.25;
   // Converged once start-up is over and the low-passed gravity error (vector, so linear
   // acceleration averages out) is below converge_angle [rad], time constant converge_tau [s].
-  double converge_angle = 2.0 * 3.14159265358979323846 / 180.0;
+  double converge_angle = 2.0 * common::kDegToRad;
   double converge_tau = 0.5;
   // Orientation covariance model [rad], [rad/s]: tilt sigma when converged, heading sigma
   // right after a vision update growing by heading_drift per second without one, and the
   // sigma reported before convergence.
-  double tilt_sigma = 0.5 * 3.14159265358979323846 / 180.0;
-  double heading_sigma = 1.0 * 3.14159265358979323846 / 180.0;
-  double heading_drift = 0.3 * 3.14159265358979323846 / 180.0;
-  double unconverged_sigma = 30.0 * 3.14159265358979323846 / 180.0;
+  double tilt_sigma = 0.5 * common::kDegToRad;
+  double heading_sigma = 1.0 * common::kDegToRad;
+  double heading_drift = 0.3 * common::kDegToRad;
+  double unconverged_sigma = 30.0 * common::kDegToRad;
 };
 
 // Reads and validates every parameter (angles in the file in degrees, names ending _deg).

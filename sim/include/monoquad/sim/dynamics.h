@@ -11,6 +11,7 @@
 #include <Eigen/Geometry>
 
 #include "monoquad/common/airframe.h"
+#include "monoquad/common/constants.h"
 #include "monoquad/common/params.h"
 #include "monoquad/sim/motor_model.h"
 #include "monoquad/sim/trajectory.h"
@@ -30,7 +31,7 @@ struct DynamicsParams {
   double friction = 0.8;
   double restitution = 0.1;
   double crash_speed = 2.0;  // [m/s] contact faster than this along the normal is a crash
-  double crash_tilt = 60.0 * 3.14159265358979323846 / 180.0;  // [rad] contact tilted more: crash
+  double crash_tilt = 60.0 * common::kDegToRad;  // [rad] contact tilted more: crash
 
   // Reads rate, linear_drag, rotor_drag, ground_effect, rotor_radius, friction, restitution,
   // crash_speed, crash_tilt_deg. collision_box is not a parameter: see collisionBoxFromUrdf.

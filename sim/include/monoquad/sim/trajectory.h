@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "monoquad/common/constants.h"
 #include "monoquad/common/params.h"
 
 namespace monoquad {
@@ -50,11 +51,11 @@ struct TrajectorySpec {
   double period = 10.0;      // [s]: one loop (figure8, spiral, helix, cube), handheld time scale
   double rest = 0.0;         // [s] still at the start (power-on at rest, thesis 5.4)
   double ramp = 2.0;         // [s]: the motion speeds up smoothly from rest over this time
-  double tilt_amplitude = 15.0 * 3.14159265358979323846 / 180.0;  // [rad] roll/pitch wiggle
-  double yaw_amplitude = 30.0 * 3.14159265358979323846 / 180.0;   // [rad]
+  double tilt_amplitude = 15.0 * common::kDegToRad;  // [rad] roll/pitch wiggle
+  double yaw_amplitude = 30.0 * common::kDegToRad;   // [rad]
   double hold_wiggle = 0.03;  // [m] hand_hold position wiggle
   double hold_frequency = 0.3;  // [Hz] base frequency of the hand_hold position wiggle
-  double hold_tilt = 3.0 * 3.14159265358979323846 / 180.0;  // [rad] hand_hold attitude wiggle
+  double hold_tilt = 3.0 * common::kDegToRad;  // [rad] hand_hold attitude wiggle
   std::uint64_t seed = 0;     // handheld phases/frequencies and the hand wiggle phases
 
   static const std::vector<std::string>& types();
