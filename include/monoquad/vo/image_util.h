@@ -1,0 +1,30 @@
+// Pixel access of the VO's inner loops.
+#pragma once
+
+#include <cstdint>
+
+#include <opencv2/core.hpp>
+
+namespace monoquad {
+namespace vo {
+
+// Bilinear intensity of a CV_8UC1 image at (u, v) (pixel centres at integers); the caller
+// keeps (u, v) at least one pixel inside the image.
+inline float interpolate(const cv::Mat& img, float u, float v) {
+  const int x = static_cast<int>(u), y = static_cast<int>(v);
+  const float ax = u - x, ay = v - y;
+  const std::uint8_t* p = img.ptr<std::uint8_t>(y) + x;
+  const std::size_t step = img.step;
+  const float top = p[0] + ax * (static_cast<float>(p[1]) - p[0]);
+  const float bottom = p[step] + ax * (static_cast<float>(p[step + 1]) - p[step]);
+  return top + ay * (bottom - top);
+}
+
+// Whether a patch reaching `half` pixels around (u, v), plus one for interpolation and the
+// gradient, fits in the image.
+inline bool patchInside(const cv::Mat& img, float u, float v, float half) {
+  return u - half >= 1.f && v - half >= 1.f && u + half < img.cols - 2.f && v + half < img.rows - 2.f;
+}
+
+}  // namespace vo
+}  // namespace monoquad
