@@ -1,0 +1,1 @@
+monoquad_module(planning LIBS monoquad_common)
