@@ -1,0 +1,182 @@
+#include "monoquad/vo/feature_alignment.h"
+
+#include <cmath>
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+
+#include "monoquad/vo/image_util.h"
+
+namespace monoquad {
+namespace vo {
+
+namespace {
+
+constexpr int kPatch = 8;
+constexpr int kBordered = kPatch + 2;
+constexpr float kHalfBordered = 0.5f * kBordered;
+// Offset [reference px] at which the warp is measured by finite differences.
+constexpr double kWarpStep = 5.0;
+// Largest warp determinant kept on a level before moving a level up (SVO's choice: 3).
+constexpr double kMaxDeterminant = 3.0;
+
+// The bordered reference patch as seen on current level `level`: each current pixel offset
+// mapped back through the warp into the reference image at level_ref.
+bool warpPatch(const cv::Mat& ref_img, const Eigen::Matrix2d& A_cur_ref, const Eigen::Vector2d& px_ref,
+               int level_ref, int level, float* patch) {
+  const Eigen::Matrix2d A_ref_cur = A_cur_ref.inverse();
+  if (!A_ref_cur.allFinite()) return false;
+  const Eigen::Vector2d centre = px_ref * std::ldexp(1.0, -level_ref);
+  const double scale = std::ldexp(1.0, level);
+  int k = 0;
+  for (int r = 0; r < kBordered; ++r) {
+    for (int c = 0; c < kBordered; ++c, ++k) {
+      const Eigen::Vector2d o((c - kHalfBordered + 0.5) * scale, (r - kHalfBordered + 0.5) * scale);
+      const Eigen::Vector2d p = centre + A_ref_cur * o;
+      if (!patchInside(ref_img, static_cast<float>(p.x()), static_cast<float>(p.y()), 0.f)) return false;
+      patch[k] = interpolate(ref_img, static_cast<float>(p.x()), static_cast<float>(p.y()));
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+Eigen::Matrix2d affineWarp(const Camera& camera, const Eigen::Isometry3d& T_cur_ref, const Eigen::Vector2d& px_ref,
+                           const Eigen::Vector3d& f_ref, double distance, int level_ref,
+                           const std::optional<Eigen::Vector3d>& n_ref) {
+  const double h = kWarpStep * std::ldexp(1.0, level_ref);
+  const Eigen::Vector3d p_ref = distance * f_ref;
+  // The surface point seen along bearing f near f_ref.
+  auto onSurface = [&](const Eigen::Vector3d& f) -> Eigen::Vector3d {
+    if (n_ref) {
+      const double denominator = n_ref->dot(f);
+      if (std::abs(denominator) > 1e-6) return (n_ref->dot(p_ref) / denominator) * f;
+    }
+    return distance * f;
+  };
+  const auto centre = camera.project(T_cur_ref * p_ref);
+  const auto du = camera.project(T_cur_ref * onSurface(camera.unproject(px_ref + Eigen::Vector2d(h, 0))));
+  const auto dv = camera.project(T_cur_ref * onSurface(camera.unproject(px_ref + Eigen::Vector2d(0, h))));
+  Eigen::Matrix2d A = Eigen::Matrix2d::Constant(std::nan(""));
+  if (!centre || !du || !dv) return A;
+  A.col(0) = (*du - *centre) / kWarpStep;
+  A.col(1) = (*dv - *centre) / kWarpStep;
+  return A;
+}
+
+int searchLevel(const Eigen::Matrix2d& A_cur_ref, int max_level) {
+  double d = A_cur_ref.determinant();
+  int level = 0;
+  while (d > kMaxDeterminant && level < max_level) {
+    d *= 0.25;
+    ++level;
+  }
+  return level;
+}
+
+bool FeatureAligner::align(const cv::Mat& img, const float* patch_with_border, Eigen::Vector2d& px,
+                           const std::optional<Eigen::Vector2d>& edge_dir) const {
+  // Template and its gradient on the inner 8 x 8.
+  float T[kPatch * kPatch], gx[kPatch * kPatch], gy[kPatch * kPatch];
+  for (int r = 0; r < kPatch; ++r) {
+    for (int c = 0; c < kPatch; ++c) {
+      const float* p = patch_with_border + (r + 1) * kBordered + (c + 1);
+      const int k = r * kPatch + c;
+      T[k] = p[0];
+      gx[k] = 0.5f * (p[1] - p[-1]);
+      gy[k] = 0.5f * (p[kBordered] - p[-kBordered]);
+    }
+  }
+  const Eigen::Vector2d start = px;
+  double alpha = 1.0, beta = 0.0;
+  const int n = edge_dir ? 3 : 4;  // shift (2 or 1), gain, bias
+  constexpr float kHalf = 0.5f * kPatch;
+  for (int it = 0; it < settings_.max_iterations; ++it) {
+    const float u = static_cast<float>(px.x()), v = static_cast<float>(px.y());
+    if (!patchInside(img, u, v, kHalf)) return false;
+    Eigen::Matrix4d H = Eigen::Matrix4d::Zero();
+    Eigen::Vector4d b = Eigen::Vector4d::Zero(), a = Eigen::Vector4d::Zero();
+    double sse = 0;
+    for (int r = 0; r < kPatch; ++r) {
+      for (int c = 0; c < kPatch; ++c) {
+        const int k = r * kPatch + c;
+        const double I = interpolate(img, u + c - kHalf + 0.5f, v + r - kHalf + 0.5f);
+        const double e = I - alpha * T[k] - beta;
+        sse += e * e;
+        // e after the step: e + alpha grad T . d - d_alpha T - d_beta
+        if (edge_dir) {
+          a << alpha * (gx[k] * edge_dir->x() + gy[k] * edge_dir->y()), -T[k], -1.0, 0.0;
+        } else {
+          a << alpha * gx[k], alpha * gy[k], -T[k], -1.0;
+        }
+        H += a * a.transpose();
+        b += e * a;
+      }
+    }
+    const Eigen::VectorXd z = -H.topLeftCorner(n, n).ldlt().solve(b.head(n));
+    if (!z.allFinite()) return false;
+    const Eigen::Vector2d d = edge_dir ? Eigen::Vector2d(z[0] * *edge_dir) : Eigen::Vector2d(z[0], z[1]);
+    px += d;
+    alpha += z[n - 2];
+    beta += z[n - 1];
+    if ((px - start).norm() > settings_.max_shift) return false;
+    if (d.norm() < settings_.min_step) {
+      return std::sqrt(sse / (kPatch * kPatch)) <= settings_.max_residual;
+    }
+  }
+  return false;
+}
+
+std::optional<Feature> FeatureAligner::findMatch(const Point& point, const Frame& cur, Eigen::Vector2d& px_cur) const {
+  const auto ref_obs = point.closestObservation(cur.centre());
+  if (!ref_obs) return std::nullopt;
+  const Frame& ref = *ref_obs->first;
+  const Feature& ref_feature = ref.features[ref_obs->second];
+  const Eigen::Isometry3d T_cur_ref = cur.T_CV * ref.T_VC();
+  const double distance = (ref.T_CV * point.p_V).norm();
+  std::optional<Eigen::Vector3d> n_ref;
+  if (settings_.floor_patches) n_ref = ref.T_CV.linear().col(2);
+  const Eigen::Matrix2d A =
+      affineWarp(cur.camera(), T_cur_ref, ref_feature.px, ref_feature.f, distance, ref_feature.level, n_ref);
+  if (!A.allFinite()) return std::nullopt;
+  const int max_level = static_cast<int>(cur.pyramid().size()) - 1;
+  const int level = searchLevel(A, max_level);
+  float patch[kBordered * kBordered];
+  if (!warpPatch(ref.pyramid()[ref_feature.level], A, ref_feature.px, ref_feature.level, level, patch)) return std::nullopt;
+
+  const double scale = std::ldexp(1.0, level);
+  Eigen::Vector2d px_level = px_cur / scale;
+  std::optional<Eigen::Vector2d> edge_dir;
+  Eigen::Vector2d grad_cur = Eigen::Vector2d::Zero();
+  if (ref_feature.type == FeatureType::kEdgelet) {
+    // A gradient is a covector: it maps by A^-T.
+    grad_cur = (A.inverse().transpose() * ref_feature.grad).normalized();
+    edge_dir = grad_cur;
+  }
+  if (!align(cur.pyramid()[level], patch, px_level, edge_dir)) return std::nullopt;
+  px_cur = px_level * scale;
+  // A coarse level bounds the accuracy at its pixel size: finish on level 0 with the level-0
+  // reference patch, wherever the view keeps about the reference's scale.
+  if (level > 0 || ref_feature.level > 0) {
+    const Eigen::Matrix2d A0 = affineWarp(cur.camera(), T_cur_ref, ref_feature.px, ref_feature.f, distance, 0, n_ref);
+    Eigen::Vector2d px0 = px_cur;
+    if (A0.allFinite() && searchLevel(A0, max_level) == 0 &&
+        warpPatch(ref.pyramid()[0], A0, ref_feature.px, 0, 0, patch) &&
+        align(cur.pyramid()[0], patch, px0, edge_dir)) {
+      px_cur = px0;
+    }
+  }
+  if (!cur.camera().inImage(px_cur)) return std::nullopt;
+  Feature f;
+  f.type = ref_feature.type;
+  f.px = px_cur;
+  f.f = cur.camera().unproject(px_cur);
+  f.level = level;
+  f.grad = grad_cur;
+  f.score = ref_feature.score;
+  return f;
+}
+
+}  // namespace vo
+}  // namespace monoquad

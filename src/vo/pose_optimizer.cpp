@@ -1,0 +1,142 @@
+#include "monoquad/vo/pose_optimizer.h"
+
+#include <cmath>
+#include <vector>
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+
+#include "monoquad/common/rotation.h"
+
+namespace monoquad {
+namespace vo {
+
+namespace {
+
+// Reprojection residual of a feature (2-D for corners; edgelets fill the first row with the
+// error along the gradient and the second with zero) and its Jacobian w.r.t. p_C.
+int residual(const Camera& cam, const Feature& f, const Eigen::Vector3d& p_C, Eigen::Vector2d& r,
+             Eigen::Matrix<double, 2, 3>& J) {
+  const auto px = cam.project(p_C);
+  if (!px) return 0;
+  const Eigen::Matrix<double, 2, 3> Jp = cam.projectJacobian(p_C);
+  const Eigen::Vector2d e = f.px - *px;
+  if (f.type == FeatureType::kEdgelet) {
+    r << f.grad.dot(e), 0.0;
+    J.row(0) = f.grad.transpose() * Jp;
+    J.row(1).setZero();
+    return 1;
+  }
+  r = e;
+  J = Jp;
+  return 2;
+}
+
+}  // namespace
+
+PoseRefinement refinePose(Frame& frame, const PoseOptimizerSettings& settings) {
+  PoseRefinement out;
+  const Camera& cam = frame.camera();
+  int n_points = 0;
+  for (const Feature& f : frame.features) n_points += f.point != nullptr;
+  if (n_points < 6) return out;
+  std::vector<double> abs_r;
+  Matrix6d H;
+  for (int it = 0; it < settings.iterations; ++it) {
+    // The scale follows the inliers as the pose converges (from a poor start it is large and
+    // would keep gross outliers in).
+    abs_r.clear();
+    for (const Feature& f : frame.features) {
+      if (!f.point) continue;
+      Eigen::Vector2d r;
+      Eigen::Matrix<double, 2, 3> J;
+      const int dim = residual(cam, f, frame.T_CV * f.point->p_V, r, J);
+      if (dim > 0) abs_r.push_back(r.head(dim).norm() / std::sqrt(static_cast<double>(dim)));
+    }
+    const double sigma = std::max(robustSigma(abs_r), 0.5 * settings.pixel_sigma);
+    H.setZero();
+    Vector6d b = Vector6d::Zero();
+    for (const Feature& f : frame.features) {
+      if (!f.point) continue;
+      const Eigen::Vector3d p_C = frame.T_CV * f.point->p_V;
+      Eigen::Vector2d r;
+      Eigen::Matrix<double, 2, 3> Jp;
+      const int dim = residual(cam, f, p_C, r, Jp);
+      if (dim == 0) continue;
+      Eigen::Matrix<double, 2, 6> J;
+      J.leftCols<3>() = Jp;
+      J.rightCols<3>() = -Jp * common::skew(p_C);
+      const double w = tukeyWeight(r.norm(), sigma);
+      H += w * J.transpose() * J;
+      b += w * J.transpose() * r;
+    }
+    const Vector6d xi = H.ldlt().solve(b);
+    if (!xi.allFinite()) break;
+    frame.T_CV = expSE3(xi) * frame.T_CV;
+    if (xi.norm() < 1e-10) break;
+  }
+  std::vector<double> inlier_r;
+  H.setZero();
+  for (Feature& f : frame.features) {
+    if (!f.point) continue;
+    const Eigen::Vector3d p_C = frame.T_CV * f.point->p_V;
+    Eigen::Vector2d r;
+    Eigen::Matrix<double, 2, 3> Jp;
+    const int dim = residual(cam, f, p_C, r, Jp);
+    if (dim == 0 || r.norm() > settings.outlier_threshold) {
+      f.point.reset();
+      ++out.n_outliers;
+      continue;
+    }
+    Eigen::Matrix<double, 2, 6> J;
+    J.leftCols<3>() = Jp;
+    J.rightCols<3>() = -Jp * common::skew(p_C);
+    H += J.transpose() * J;
+    inlier_r.push_back(r.norm() / std::sqrt(static_cast<double>(dim)));
+    ++out.n_inliers;
+  }
+  out.sigma = robustSigma(inlier_r);
+  const double s = std::max(out.sigma, settings.pixel_sigma);
+  out.covariance = H.ldlt().solve(Matrix6d::Identity()) * (s * s);
+  return out;
+}
+
+void refinePoint(Point& point, int iterations, double pixel_sigma, const Frame* frame, std::size_t index) {
+  struct Obs {
+    const Frame* frame;
+    const Feature* feature;
+  };
+  std::vector<Obs> obs;
+  std::vector<std::shared_ptr<Frame>> keep_alive;
+  for (const Observation& o : point.observations) {
+    auto kf = o.frame.lock();
+    if (!kf) continue;
+    obs.push_back({kf.get(), &kf->features[o.feature]});
+    keep_alive.push_back(std::move(kf));
+  }
+  if (frame) obs.push_back({frame, &frame->features[index]});
+  if (obs.size() < 2) return;
+  Eigen::Matrix3d H;
+  for (int it = 0; it < iterations; ++it) {
+    H.setZero();
+    Eigen::Vector3d b = Eigen::Vector3d::Zero();
+    for (const Obs& o : obs) {
+      Eigen::Vector2d r;
+      Eigen::Matrix<double, 2, 3> Jp;
+      if (residual(o.frame->camera(), *o.feature, o.frame->T_CV * point.p_V, r, Jp) == 0) continue;
+      const Eigen::Matrix<double, 2, 3> J = Jp * o.frame->T_CV.linear();
+      const double w = huberWeight(r.norm(), pixel_sigma);
+      H += w * J.transpose() * J;
+      b += w * J.transpose() * r;
+    }
+    const Eigen::Vector3d dp = H.ldlt().solve(b);
+    if (!dp.allFinite()) return;
+    point.p_V += dp;
+    if (dp.norm() < 1e-10) break;
+  }
+  const Eigen::Matrix3d cov = H.inverse() * (pixel_sigma * pixel_sigma);
+  if (cov.allFinite()) point.cov = cov;
+}
+
+}  // namespace vo
+}  // namespace monoquad
