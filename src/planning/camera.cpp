@@ -72,6 +72,7 @@ LensCamera::LensCamera(const Intrinsics& in) : in_(in) {
   if (distortedRadius(max_angle_, slope) <= rd_corner) {
     throw ParamError("D: the " + in_.distortion_model + " distortion is not one-to-one out to the image corners");
   }
+  max_tan2_ = std::tan(max_angle_) * std::tan(max_angle_);
   double lo = 0, hi = max_angle_;  // bisection: the angle of the farthest corner
   for (int i = 0; i < 60; ++i) {
     const double mid = 0.5 * (lo + hi);
@@ -137,7 +138,7 @@ bool LensCamera::project(const Eigen::Vector3d& p_C, double border, Eigen::Vecto
   if (!(z > 0)) return false;
   const double inv_z = 1.0 / z;
   const Eigen::Vector2d m(p_C.x() * inv_z, p_C.y() * inv_z);
-  if (std::atan(m.norm()) > max_angle_) return false;
+  if (m.squaredNorm() > max_tan2_) return false;
   Eigen::Matrix2d J_d;
   const Eigen::Vector2d md = distort(m, J_d);
   const Eigen::Vector2d uv(in_.fx * md.x() + in_.cx, in_.fy * md.y() + in_.cy);

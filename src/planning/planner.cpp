@@ -159,7 +159,7 @@ double Planner::rollout(const VehicleState& s0, const Eigen::Vector3d& goal, con
 }
 
 Plan Planner::plan(const VehicleState& state, const Eigen::Vector3d& goal_in, const std::vector<MapPoint>& map,
-                   bool have_covariance, SearchMethod method) {
+                   bool have_covariance, SearchMethod method, int budget) {
   const auto start = std::chrono::steady_clock::now();
   Plan plan;
   if (!state.p_E.allFinite() || !state.v_E.allFinite() || !std::isfinite(state.yaw)) {
@@ -177,9 +177,12 @@ Plan Planner::plan(const VehicleState& state, const Eigen::Vector3d& goal_in, co
   const SearchPoint straight(0);
   plan.cost = rollout(state, goal, straight, horizon, nullptr, &plan.trace_term, &plan.goal_term);
   plan.evaluations = 1;
+  plan.best_after.reserve(budget);
+  plan.best_after.push_back(plan.cost);
   if (plan.fallback == Fallback::kNone && active_.empty()) plan.fallback = Fallback::kEmptyMap;
   if (plan.fallback == Fallback::kNone && !have_covariance) plan.fallback = Fallback::kNoCovariance;
-  if (plan.fallback != Fallback::kNone || params_.budget < 2) {
+  budget = std::min(budget, params_.budget);
+  if (plan.fallback != Fallback::kNone || budget < 2) {
     rollout(state, goal, straight, horizon, &plan.steps, nullptr, nullptr);
     return plan;
   }
@@ -191,7 +194,7 @@ Plan Planner::plan(const VehicleState& state, const Eigen::Vector3d& goal_in, co
   const double spread = params_.goal_weight * reach * (2.0 * d_goal + reach) + kMinCostScale;
   SearchOptions o;
   o.dims = 3 * horizon;
-  o.budget = params_.budget - 1;
+  o.budget = budget - 1;
   o.cost_lo = plan.cost - spread;
   o.cost_scale = spread;
   o.seed = params_.seed;
@@ -201,6 +204,7 @@ Plan Planner::plan(const VehicleState& state, const Eigen::Vector3d& goal_in, co
   const auto cost = [&](const SearchPoint& u) {
     const double c = rollout(state, goal, u, horizon, nullptr, nullptr, nullptr);
     plan.candidates.push_back({warpedPoint(state, goal, u.head<3>()), c});
+    plan.best_after.push_back(std::min(plan.best_after.back(), c));
     return c;
   };
   const SearchResult r = searcher_.search(method, o, cost);

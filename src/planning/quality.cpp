@@ -84,21 +84,23 @@ bool QualityModel::pointInformation(const CameraPose& pose, const MapPoint& poin
 }
 
 double QualityModel::recognitionProbability(const MapPoint& point, const Eigen::Vector3d& p_EC) const {
+  // exp(-(1 - cos a) / angle_sigma^2 - ln(s)^2 / (2 scale_sigma^2)): for small angles the
+  // Gaussian in a; written in cos a and s^2 so no acos and one log per point.
   const Eigen::Vector3d ray = p_EC - point.p_E;  // point -> camera
-  const double dist = ray.norm();
-  if (!(dist > 0)) return 0.0;
-  double angle, log_scale = 0.0;
+  const double d2 = ray.squaredNorm();
+  if (!(d2 > 0)) return 0.0;
+  double cos_a, log_scale = 0.0;
   if (point.first_view_E) {
     const Eigen::Vector3d ray0 = *point.first_view_E - point.p_E;
-    const double dist0 = ray0.norm();
-    if (!(dist0 > 0)) return 0.0;
-    angle = std::acos(std::clamp(ray.dot(ray0) / (dist * dist0), -1.0, 1.0));
-    log_scale = std::log(dist / dist0);
+    const double d02 = ray0.squaredNorm();
+    if (!(d02 > 0)) return 0.0;
+    cos_a = ray.dot(ray0) / std::sqrt(d2 * d02);
+    log_scale = 0.5 * std::log(d2 / d02);
   } else {
-    angle = std::acos(std::clamp(ray.z() / dist, -1.0, 1.0));  // from the floor normal
+    cos_a = ray.z() / std::sqrt(d2);  // against the floor normal
   }
-  const double a = angle / params_.angle_sigma, s = log_scale / params_.scale_sigma;
-  return std::exp(-0.5 * (a * a + s * s));
+  const double sa = params_.angle_sigma, ss = params_.scale_sigma;
+  return std::exp(-(1.0 - cos_a) / (sa * sa) - 0.5 * log_scale * log_scale / (ss * ss));
 }
 
 // thesis (6.15), (6.16)

@@ -155,7 +155,7 @@ TEST(Quality, SymmetricPatternMatchesClosedForm) {
   const Quality q = model.evaluate(model.cameraPose(Eigen::Matrix3d::Identity(), p_ES), ring);
   const double a = f / h, rho = r / h;
   const double alpha = sigma_l * sigma_l * a * a + qp.pixel_sigma * qp.pixel_sigma, beta = sigma_l * sigma_l * a * a;
-  const double p_k = std::exp(-0.5 * std::pow(std::atan(rho) / qp.angle_sigma, 2));
+  const double p_k = std::exp(-(1 - std::cos(std::atan(rho))) / (qp.angle_sigma * qp.angle_sigma));
   const double prior = 1.0 / (qp.prior_sigma * qp.prior_sigma);
   const double I_xy = p_k * n * a * a / alpha * (1 - beta * rho * rho / (2 * (alpha + beta * rho * rho))) + prior;
   const double I_z = p_k * n * a * a * rho * rho / (alpha + beta * rho * rho) + prior;
@@ -191,7 +191,7 @@ TEST(Quality, RecognitionFallsWithViewingAngleAndScale) {
   EXPECT_LT(model.recognitionProbability(m, {0, 0, 3}), far);
   m.first_view_E.reset();  // floor normal
   EXPECT_NEAR(model.recognitionProbability(m, {0, 0, 1}), 1.0, 1e-12);
-  EXPECT_NEAR(model.recognitionProbability(m, {1, 0, 1}), std::exp(-0.5 * std::pow(M_PI / 4 / 0.6, 2)), 1e-12);
+  EXPECT_NEAR(model.recognitionProbability(m, {1, 0, 1}), std::exp(-(1 - std::cos(M_PI / 4)) / (0.6 * 0.6)), 1e-12);
 }
 
 double spearman(const std::vector<double>& a, const std::vector<double>& b) {

@@ -59,6 +59,7 @@ class LensCamera : public CameraProjection {
   Intrinsics in_;
   bool equidistant_ = true;
   double max_angle_ = 0;       // [rad] where the distortion stops being one-to-one
+  double max_tan2_ = 0;        // tan^2(max_angle_)
   double max_view_angle_ = 0;  // [rad] of the farthest image corner
 };
 

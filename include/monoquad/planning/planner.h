@@ -74,6 +74,7 @@ struct Plan {
   Fallback fallback = Fallback::kNone;
   int points_used = 0;           // map points the cycle considered (after culling, thinning)
   std::vector<Candidate> candidates;  // every evaluated sequence (for the rviz markers)
+  std::vector<double> best_after;     // lowest cost after each evaluation (the first: straight)
 };
 
 class Planner {
@@ -84,11 +85,12 @@ class Planner {
   // One cycle from `state` toward `goal`. `map` in E [m]; non-finite points are skipped and
   // counted (rejectedPoints()). `have_covariance`: the pose estimate carries a usable
   // covariance; without it the quality prediction is not trusted (straight-line step).
+  // `method` and `budget` (<= params().budget) override the parameters (the benchmark).
   Plan plan(const VehicleState& state, const Eigen::Vector3d& goal, const std::vector<MapPoint>& map,
-            bool have_covariance, SearchMethod method);
+            bool have_covariance, SearchMethod method, int budget);
   Plan plan(const VehicleState& state, const Eigen::Vector3d& goal, const std::vector<MapPoint>& map,
             bool have_covariance) {
-    return plan(state, goal, map, have_covariance, params_.method);
+    return plan(state, goal, map, have_covariance, params_.method, params_.budget);
   }
 
   // The passive step: toward the goal along the straight line, braking to stop on it.

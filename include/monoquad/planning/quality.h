@@ -41,8 +41,9 @@ struct QualityParams {
   // p_t falls below 1. false: the thesis' (6.15), I = p_t sum p_k I_k, whose inverse stays
   // tiny until p_t is ~1e-5, so the planner rides the very edge of losing track.
   bool track_mixture = true;
-  // Recognition probability p_k = exp(-a^2 / (2 angle_sigma^2) - ln(s)^2 / (2 scale_sigma^2)),
-  // a the change of viewing angle [rad], s the ratio of distances against the first view.
+  // Recognition probability p_k = exp(-(1 - cos a) / angle_sigma^2 - ln(s)^2 / (2 scale_sigma^2))
+  // (~ a Gaussian in a for small a), a the change of viewing angle, s the ratio of distances
+  // against the first view.
   double angle_sigma = 0.6;     // [rad]
   double scale_sigma = 0.5;     // [ln units]: 0.5 halves p_k at a scale change of 1.8
 

@@ -1,0 +1,43 @@
+# Active-SLAM planner (thesis chapter 6; docs/planning.md). Loaded as active_planner's private
+# parameters by launch/include/planner.launch.
+active: true              # false: the goal is passed through as a minimum-jerk setpoint
+rate_divider: 1           # plan every n-th planning period (dt below)
+frames:
+  world: world
+  vision: vision
+# Goals outside this box (world, relative to the origin) are rejected with a message.
+flight_volume:
+  min: [-10.0, -10.0, 0.3]
+  max: [10.0, 10.0, 2.5]
+passive:
+  speed: 0.3              # [m/s] cruise speed of the minimum-jerk passthrough
+  min_duration: 1.0       # [s]
+odom_timeout: 0.2         # [s] older /odom: no plan (the controller carries the last setpoint)
+map_timeout: 2.0          # [s] older /vo/map: planned as an empty map (straight-line step)
+max_position_std: 0.5     # [m] /odom covariance above this (or zero, or NaN): "no covariance"
+markers: true             # planner/markers (off saves the message on a loaded CPU)
+planner:
+  dt: 0.2                 # [s] planning step (thesis delta t)
+  a_max: 1.0              # [m/s^2] per axis, (6.17)
+  v_max: 0.5              # [m/s] per axis, (6.18)
+  goal_weight: 1.0        # w of (6.2) [1]
+  horizon: 3              # steps of look-ahead (1 = the thesis' one step)
+  budget: 100             # cost evaluations per cycle
+  time_budget: 0.005      # [s] wall time per cycle; the best point so far when it runs out
+  method: hoo             # hoo | grid | random
+  max_points: 100         # map points per cycle at most (thinned evenly, weighted up)
+  seed: 1
+  hoo:
+    nu1: 0.1              # v1 of (6.22), reward units
+    rho: 0.0              # rho of (6.22); 0 = 2^(-1/D)
+    exploration: 0.0      # factor on sqrt(2 ln i / v): the cost is deterministic
+    sample_centre: true   # a node's action is its centre (false: uniform in it, thesis)
+  quality:
+    pixel_sigma: 1.0      # [px] tracking noise R_ck
+    prior_sigma: 3.0      # [m] prior; Tr = 27 m^2 when track is lost
+    image_border: 4.0     # [px]
+    m_min: 30.0           # (6.15) in expected recognised map points
+    m_max: 70.0
+    track_mixture: true   # P* = p_t P_track + (1 - p_t) P_prior (false: thesis' I = p_t sum)
+    angle_sigma: 0.6      # [rad] recognition vs change of viewing angle
+    scale_sigma: 0.5      # [ln] recognition vs change of scale
