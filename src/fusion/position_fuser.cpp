@@ -1,10 +1,17 @@
 #include "monoquad/fusion/position_fuser.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
 namespace monoquad {
 namespace fusion {
+
+namespace {
+// The mean vision NIS a (re)started filter begins with: the expected value of a 3-dof
+// chi-square, no verdict before the VO has spoken.
+constexpr double kExpectedVisionNis = 3.0;
+}  // namespace
 
 const char* phaseName(Phase phase) {
   switch (phase) {
@@ -12,6 +19,17 @@ const char* phaseName(Phase phase) {
     case Phase::Initialising: return "INITIALISING";
     case Phase::Healthy: return "HEALTHY";
     case Phase::Lost: return "LOST";
+  }
+  return "?";
+}
+
+const char* stageName(VoStage stage) {
+  switch (stage) {
+    case VoStage::Paused: return "PAUSED";
+    case VoStage::Initializing: return "INITIALIZING";
+    case VoStage::Tracking: return "TRACKING";
+    case VoStage::Relocalizing: return "RELOCALIZING";
+    case VoStage::Lost: return "LOST";
   }
   return "?";
 }
@@ -34,7 +52,7 @@ FuserParams loadFuserParams(common::ParamReader& r) {
   p.reinit_from_last_scale = r.getBool("reinit_from_last_scale", p.reinit_from_last_scale);
   p.reinit_inverse_scale_rel_std =
       r.getDouble("reinit_inverse_scale_rel_std", p.reinit_inverse_scale_rel_std, Range::closed(1e-3, 10.0));
-  FuserParams::ScaleHandover& h = p.handover;
+  ScaleHandoverParams& h = p.handover;
   h.enabled = r.getBool("scale_handover/enabled", h.enabled);
   h.rel_std = r.getDouble("scale_handover/rel_std", h.rel_std, Range::closed(1e-4, 1.0));
   h.max_bridge = r.getDouble("scale_handover/max_bridge", h.max_bridge, Range::closed(0.0, 30.0));
@@ -73,7 +91,11 @@ FuserParams loadFuserParams(common::ParamReader& r) {
   return p;
 }
 
-PositionFuser::PositionFuser(const FuserParams& params) : params_(params), kf_(params.noise) {}
+PositionFuser::PositionFuser(const FuserParams& params)
+    : params_(params),
+      states_(params.noise, params.history),
+      initialiser_(params.init_good_count, params.vo_max_speed),
+      handover_(params.handover, params.history) {}
 
 void PositionFuser::reject(const std::string& kind, const std::string& detail) {
   if (rejects_.reject(kind)) log_.push_back("dropped input (" + kind + "): " + detail + "; further ones are only counted");
@@ -83,26 +105,31 @@ void PositionFuser::setPhase(Phase phase, const std::string& reason) {
   if (phase == phase_) return;
   log_.push_back(std::string(phaseName(phase_)) + " -> " + phaseName(phase) + ": " + reason);
   phase_ = phase;
+  phase_reason_ = reason;
 }
 
 void PositionFuser::stopFilter(bool keep_inertial) {
   // The velocity, acceleration and bias stay valid for a while on the IMU alone: they seed
   // the re-initialisation, so the new scale converges fast (the VO brings a new origin and
   // possibly a new scale, but the vehicle's velocity is the same).
-  inertial_ = (running_ || inertial_) && keep_inertial && kf_.isHealthy(params_.max_state_variance);
-  if (running_) inertial_since_ = filter_t_;
+  const bool inertial = (running_ || bridge_since_) && keep_inertial &&
+                        states_.filter().isHealthy(params_.max_state_variance);
+  if (!inertial) {
+    bridge_since_.reset();
+    states_.clearStates();
+  } else if (running_) {
+    bridge_since_ = states_.filterTime();
+  }
   running_ = false;
-  if (!inertial_) snapshots_.clear();
   pending_vo_.clear();
-  consecutive_good_ = 0;
+  initialiser_.clear();
   consecutive_rejects_ = 0;
-  init_track_.clear();
 }
 
 void PositionFuser::requestVoReset() {
   reset_requested_ = true;
   waiting_for_vo_reset_ = true;
-  reset_request_t_ = have_imu_ ? imu_.back().t : 0.0;
+  vo_reset_request_t_ = states_.hasImu() ? now() : 0.0;
 }
 
 void PositionFuser::enterLost(const std::string& reason, bool request_vo_reset, bool keep_inertial) {
@@ -150,42 +177,28 @@ bool PositionFuser::addImu(const ImuSample& in) {
     reject("imu_bad_quaternion", "IMU orientation is not a unit quaternion");
     return false;
   }
-  if (have_imu_ && in.t <= imu_.back().t) {
-    reject(in.t == imu_.back().t ? "imu_duplicate" : "imu_out_of_order",
-           "IMU stamp not after the previous one");
+  if (states_.hasImu() && in.t <= now()) {
+    reject(in.t == now() ? "imu_duplicate" : "imu_out_of_order", "IMU stamp not after the previous one");
     return false;
   }
   ImuSample imu = in;
   imu.q_ES /= qn;
-  if (have_imu_ && imu.t - imu_.back().t > params_.max_imu_gap) {
+  if (states_.hasImu() && imu.t - now() > params_.max_imu_gap) {
     reject("imu_gap", "IMU stream interrupted");
     if (running_) {
       std::ostringstream why;
-      why << "IMU gap of " << imu.t - imu_.back().t << " s";
+      why << "IMU gap of " << imu.t - now() << " s";
       enterLost(why.str(), false, false);
     } else {
       stopFilter(false);
     }
   }
-  if (!have_imu_) first_imu_t_ = imu.t;
-  have_imu_ = true;
-  imu_.push_back(imu);
-  while (imu_.front().t < imu.t - params_.history) imu_.pop_front();
-
-  if (running_ || inertial_) {
-    stepImu(imu);
-    while (!snapshots_.empty() && snapshots_.front().t < imu.t - params_.history) snapshots_.pop_front();
-  }
+  if (!first_imu_t_) first_imu_t_ = imu.t;
+  states_.addImu(imu);
+  if (running_ || bridge_since_) states_.step(imu);
   processPendingVo();
   checkHealth();
   return true;
-}
-
-void PositionFuser::stepImu(const ImuSample& imu) {
-  kf_.predict(imu.t - filter_t_);
-  filter_t_ = imu.t;
-  kf_.updateAccel(dynamicAccelerationE(imu.q_ES, imu.accel_S), common::quatToRotation(imu.q_ES));
-  snapshots_.push_back(Snapshot{filter_t_, kf_.x(), kf_.P()});
 }
 
 bool PositionFuser::addVo(const VoSample& in) {
@@ -203,23 +216,20 @@ bool PositionFuser::addVo(const VoSample& in) {
     reject("vo_bad_covariance", "VO position covariance not positive");
     return false;
   }
-  if (have_vo_ && in.t <= last_vo_t_) {
-    reject(in.t == last_vo_t_ ? "vo_duplicate" : "vo_out_of_order", "VO stamp not after the previous one");
+  if (last_vo_t_ && in.t <= *last_vo_t_) {
+    reject(in.t == *last_vo_t_ ? "vo_duplicate" : "vo_out_of_order", "VO stamp not after the previous one");
     return false;
   }
-  if (have_imu_ && in.t > imu_.back().t + params_.history) {
+  if (states_.hasImu() && in.t > now() + params_.history) {
     reject("vo_future", "VO stamp far ahead of the IMU clock");
     return false;
   }
   VoSample vo = in;
   vo.q_VS /= qn;
-  have_vo_ = true;
   last_vo_t_ = vo.t;
-  if (have_imu_) {
+  if (states_.hasImu()) {
     // Latency from the stamps: the IMU clock at arrival minus the image stamp.
-    const double latency = std::max(0.0, imu_.back().t - vo.t);
-    vo_latency_ = have_latency_ ? vo_latency_ + params_.latency_filter_gain * (latency - vo_latency_) : latency;
-    have_latency_ = true;
+    vo_latency_.update(std::max(0.0, now() - vo.t), params_.latency_filter_gain);
   }
   pending_vo_.push_back(vo);
   processPendingVo();
@@ -235,153 +245,83 @@ void PositionFuser::addVoStatus(double t, VoStage stage, std::uint32_t reset_cou
     reject("vo_status_bad_depth", "VO status with a negative or non-finite scene depth");
     scene_depth = 0.0;
   }
-  const bool vo_reinitialised = have_status_ && reset_count != vo_reset_count_;
-  if (vo_reinitialised) scene_depths_.clear();  // depths of the old map are in its units
-  if (scene_depth > 0.0 && (scene_depths_.empty() || t > scene_depths_.back().first)) {
-    scene_depths_.emplace_back(t, scene_depth);
-    while (scene_depths_.front().first < t - params_.history) scene_depths_.pop_front();
-  }
-  if (!have_status_ || stage != vo_stage_) vo_stage_since_ = t;
-  have_status_ = true;
-  vo_stage_ = stage;
-  vo_reset_count_ = reset_count;
-  if (stage != VoStage::Tracking) {
-    consecutive_good_ = 0;
-    init_track_.clear();
-  }
+  const bool vo_reinitialised = vo_ && reset_count != vo_->reset_count;
+  if (vo_reinitialised) handover_.newMap();
+  if (scene_depth > 0.0) handover_.addSceneDepth(t, scene_depth);
+  const double since = vo_ && stage == vo_->stage ? vo_->since : t;
+  vo_ = VoState{stage, since, reset_count};
+  if (stage != VoStage::Tracking) initialiser_.clear();
   if (vo_reinitialised) {
     waiting_for_vo_reset_ = false;
-    consecutive_good_ = 0;
-    init_track_.clear();
+    initialiser_.clear();
     // The VO has a new origin: the running filter's origin is no longer the VO's.
     if (running_) enterLost("VO re-initialised (new map origin)", false, true);
   }
 }
 
 void PositionFuser::processPendingVo() {
-  if (!have_imu_) return;
-  while (!pending_vo_.empty() && pending_vo_.front().t <= imu_.back().t) {
+  if (!states_.hasImu()) return;
+  while (!pending_vo_.empty() && pending_vo_.front().t <= now()) {
     const VoSample vo = pending_vo_.front();
     pending_vo_.pop_front();
     processVo(vo);
   }
 }
 
-bool PositionFuser::sceneDepthAt(double t, double& depth) const {
-  // The nearest status within a few frames: status and pose of one frame travel on separate
-  // topics, in either order, and the depth changes slowly.
-  constexpr double kMaxStampDistance = 0.1;  // [s]
-  double best = kMaxStampDistance;
-  bool found = false;
-  for (auto it = scene_depths_.rbegin(); it != scene_depths_.rend() && it->first >= t - kMaxStampDistance; ++it) {
-    if (std::abs(it->first - t) <= best) {
-      best = std::abs(it->first - t);
-      depth = it->second;
-      found = true;
-    }
-  }
-  return found;
-}
-
-double PositionFuser::cameraHeight(double depth, const common::Quat& q_ES, double mu) const {
-  // The depth is along the optical axis: a camera tilted by theta over a plane sees the floor
-  // at depth h / cos(theta) in the image centre.
-  const double cos_tilt = -(common::quatToRotation(q_ES) * params_.handover.camera_axis_S).z();
-  return depth * mu * cos_tilt;
-}
-
-void PositionFuser::updateFloor(const VoSample& vo, const common::Quat& q_ES) {
-  double depth = 0.0;
-  if (!params_.handover.enabled || phase_ != Phase::Healthy || !sceneDepthAt(vo.t, depth)) return;
-  const double h = cameraHeight(depth, q_ES, kf_.x()[kS]);
-  if (!(h > params_.handover.min_height)) return;
-  const double z_floor = kf_.x()[kP + 2] - h;
-  floor_z_E_ = have_floor_ ? floor_z_E_ + params_.handover.floor_gain * (z_floor - floor_z_E_) : z_floor;
-  have_floor_ = true;
-}
-
-bool PositionFuser::orientationAt(double t, common::Quat& q_ES) const {
-  if (imu_.empty() || t < imu_.front().t || t > imu_.back().t) return false;
-  for (std::size_t i = imu_.size(); i-- > 0;) {
-    if (imu_[i].t <= t) {
-      if (imu_[i].t == t || i + 1 == imu_.size()) {
-        q_ES = imu_[i].q_ES;
-      } else {
-        const double s = (t - imu_[i].t) / (imu_[i + 1].t - imu_[i].t);
-        q_ES = common::quatSlerp(imu_[i].q_ES, imu_[i + 1].q_ES, s);
-      }
-      return true;
-    }
-  }
-  return false;
-}
-
 void PositionFuser::processVo(const VoSample& vo) {
-  const double now = imu_.back().t;
   if (waiting_for_vo_reset_) {
-    if (now - reset_request_t_ < params_.vo_reset_wait) return;
+    if (now() - *vo_reset_request_t_ < params_.vo_reset_wait) return;
     waiting_for_vo_reset_ = false;  // no reset seen: the VO may not support it; go on
   }
-  if (have_status_ && vo_stage_ != VoStage::Tracking) {
-    consecutive_good_ = 0;
-    init_track_.clear();
+  if (vo_ && vo_->stage != VoStage::Tracking) {
+    initialiser_.clear();
     return;
   }
-  common::Quat q_ES;
-  if (!orientationAt(vo.t, q_ES)) {
+  const std::optional<common::Quat> q_ES = states_.orientationAt(vo.t);
+  if (!q_ES) {
     reject("vo_too_old", "VO stamp older than the IMU history (latency above 'history')");
     return;
   }
 
   if (!running_) {
     // Before initialisation: count consecutive measurements without jumps (5.2.2).
-    const Eigen::Vector3d pbar_E = visionPositionE(q_ES, vo.q_VS, vo.pbar_VS);
-    const bool jump = !init_track_.empty() && (pbar_E - init_track_.back().pbar_E).norm() >
-                                                  params_.vo_max_speed * (vo.t - init_track_.back().t);
-    if (jump) {
-      ++vo_rejected_count_;
-      consecutive_good_ = 0;
-      init_track_.clear();
-    }
-    ++consecutive_good_;
-    init_track_.push_back(TrackPoint{vo.t, pbar_E});
-    while (static_cast<int>(init_track_.size()) > params_.init_good_count) init_track_.pop_front();
-    if (consecutive_good_ >= params_.init_good_count) initialiseAt(vo, q_ES);
+    if (!initialiser_.add(vo.t, visionPositionE(*q_ES, vo.q_VS, vo.pbar_VS))) ++vo_rejected_count_;
+    if (initialiser_.ready()) initialiseAt(vo, *q_ES);
     return;
   }
 
-  if (!rollBackTo(vo.t)) {
+  if (!states_.rollBackTo(vo.t)) {
     reject("vo_too_old", "VO stamp older than the buffered filter states");
     return;
   }
-  const Eigen::Vector3d z = visionPositionE(q_ES, vo.q_VS, vo.pbar_VS);  // thesis (4.26)
+  ScaleKf& kf = states_.filter();
+  const Eigen::Vector3d z = visionPositionE(*q_ES, vo.q_VS, vo.pbar_VS);  // thesis (4.26)
   const double gate = phase_ == Phase::Healthy ? params_.gate_nis : params_.init_gate_nis;
   Eigen::Matrix3d R_vs = params_.noise.sigma_vs * params_.noise.sigma_vs * Eigen::Matrix3d::Identity();
   if (vo.has_cov) {
-    const Eigen::Matrix3d R_EV = visionToEarth(q_ES, vo.q_VS);
+    const Eigen::Matrix3d R_EV = visionToEarth(*q_ES, vo.q_VS);
     R_vs = R_EV * vo.cov_VS * R_EV.transpose();
   }
-  UpdateResult result = kf_.updateVision(z, R_vs, gate);
+  UpdateResult result = kf.updateVision(z, R_vs, gate);
   if (!result.applied && phase_ == Phase::Healthy && result.nis <= params_.init_gate_nis) {
     // Soft gate: a VO that disagrees moderately (not a giant jump) is applied with its noise
-    // inflated by NIS / gate instead of being dropped. Hard rejection let an overconfident
-    // filter drift away from a VO that was still tracking (rejections piled up over 4 s at a
-    // square corner until the fuser declared itself lost); jumps are still rejected.
-    result = kf_.updateVision(z, (result.nis / gate) * R_vs, 0.0);
+    // inflated by NIS / gate instead of being dropped: with hard rejection an overconfident
+    // filter drifts away from a VO that is still tracking until it declares itself lost
+    // (docs/fusion.md); jumps are still rejected.
+    result = kf.updateVision(z, (result.nis / gate) * R_vs, 0.0);
     ++vo_softened_count_;
   }
   last_nis_ = result.nis;
-  mean_nis_ += params_.nis_filter_gain * (result.nis - mean_nis_);
+  mean_nis_.update(result.nis, params_.nis_filter_gain);
   if (result.applied) {
     consecutive_rejects_ = 0;
-    have_good_vo_ = true;
     last_good_vo_t_ = vo.t;
-    updateFloor(vo, q_ES);
+    if (phase_ == Phase::Healthy) handover_.updateFloor(vo.t, *q_ES, kf.x()[kP + 2], kf.x()[kS]);
   } else {
     ++vo_rejected_count_;
     ++consecutive_rejects_;
   }
-  repropagate();
+  states_.repropagate();
   if (consecutive_rejects_ >= params_.max_consecutive_rejects) {
     enterLost("VO measurements inconsistent with the filter (innovation gate)", true, true);
   }
@@ -389,42 +329,35 @@ void PositionFuser::processVo(const VoSample& vo) {
 
 void PositionFuser::initialiseAt(const VoSample& vo, const common::Quat& q_ES) {
   const Eigen::Vector3d pbar_E = visionPositionE(q_ES, vo.q_VS, vo.pbar_VS);
-  const Eigen::Vector3d vbar_E = trackVelocity();
-
+  const Eigen::Vector3d vbar_E = initialiser_.velocity();
   // Nearest IMU sample at or before the image for the initial acceleration.
-  const ImuSample* imu = &imu_.front();
-  for (const auto& s : imu_) {
-    if (s.t > vo.t) break;
-    imu = &s;
-  }
+  const ImuSample imu = states_.imuAtOrBefore(vo.t);
+
   // Re-initialisation after a loss: velocity, acceleration and bias from the IMU-only
   // propagation at the image time (metric, independent of the VO's new scale).
-  const bool bridged = inertial_ && rollBackTo(vo.t);
-  const double bridge_age = vo.t - inertial_since_;
+  const bool bridged = bridge_since_ && states_.rollBackTo(vo.t);
+  const double bridge_age = bridged ? vo.t - *bridge_since_ : 0.0;
   const bool inertial = bridged && bridge_age <= params_.inertial_bridge;
-  inertial_ = false;
-  const StateVec x_dr = kf_.x();
-  const StateCov P_dr = kf_.P();
+  bridge_since_.reset();
+  const StateVec x_dr = states_.filter().x();
+  const StateCov P_dr = states_.filter().P();
 
   // Initial scale: hand-over from the camera height, else the last healthy scale, else lambda0.
   double mu0 = 1.0 / params_.initial_scale;
   double sigma_mu0 = params_.initial_inverse_scale_std;
   std::string scale_source = "initial_scale";
-  double depth = 0.0;
-  const double height = bridged && have_floor_ ? x_dr[kP + 2] - floor_z_E_ : 0.0;
-  handed_over_ = params_.handover.enabled && bridged && bridge_age <= params_.handover.max_bridge &&
-                 height > params_.handover.min_height && sceneDepthAt(vo.t, depth);
-  if (handed_over_) {
-    // cameraHeight(depth, q, mu) = height gives mu; the height's variance comes from the bridge.
-    mu0 = height / cameraHeight(depth, q_ES, 1.0);
-    const double rel = params_.handover.rel_std;
-    sigma_mu0 = mu0 * std::sqrt(rel * rel + P_dr(kP + 2, kP + 2) / (height * height));
+  const std::optional<ScaleHandover::Start> handover =
+      bridged ? handover_.handOver(vo.t, q_ES, x_dr[kP + 2], P_dr(kP + 2, kP + 2), bridge_age) : std::nullopt;
+  handed_over_ = handover.has_value();
+  if (handover) {
+    mu0 = handover->mu0;
+    sigma_mu0 = handover->sigma_mu0;
     std::ostringstream src;
-    src << "hand-over from the camera height " << height << " +- " << std::sqrt(P_dr(kP + 2, kP + 2)) << " m";
+    src << "hand-over from the camera height " << handover->height << " +- " << std::sqrt(P_dr(kP + 2, kP + 2))
+        << " m";
     scale_source = src.str();
-    ++handover_count_;
-  } else if (params_.reinit_from_last_scale && have_last_scale_) {
-    mu0 = 1.0 / last_healthy_scale_;
+  } else if (params_.reinit_from_last_scale && last_healthy_scale_) {
+    mu0 = 1.0 / *last_healthy_scale_;
     sigma_mu0 = params_.reinit_inverse_scale_rel_std * mu0;
     scale_source = "last healthy scale";
   }
@@ -434,7 +367,7 @@ void PositionFuser::initialiseAt(const VoSample& vo, const common::Quat& q_ES) {
   StateVec x0 = StateVec::Zero();
   x0.segment<3>(kP) = mu0 * pbar_E;
   x0.segment<3>(kV) = mu0 * vbar_E;
-  x0.segment<3>(kA) = dynamicAccelerationE(imu->q_ES, imu->accel_S);
+  x0.segment<3>(kA) = dynamicAccelerationE(imu.q_ES, imu.accel_S);
   x0[kS] = mu0;
 
   // Positive definite, and correlated as [p, v] = mu [pbar, vbar] implies: without this the
@@ -464,90 +397,57 @@ void PositionFuser::initialiseAt(const VoSample& vo, const common::Quat& q_ES) {
     x0.segment<3>(kB) = x_dr.segment<3>(kB);
     P0.block<3, 3>(kB, kB) = P_dr.block<3, 3>(kB, kB);
   }
-  kf_.reset(x0, P0);
+  states_.start(x0, P0, vo.t);
   // The floor in the new origin frame, so that a second loss before HEALTHY hands over too.
-  have_floor_ = handed_over_;
-  if (handed_over_) floor_z_E_ = x0[kP + 2] - height;
-  filter_t_ = vo.t;
+  handover_.restartFloor(handover ? std::optional<double>(x0[kP + 2] - handover->height) : std::nullopt);
   running_ = true;
-  snapshots_.clear();
   consecutive_rejects_ = 0;
-  have_good_vo_ = true;
   last_good_vo_t_ = vo.t;
   ++origin_reset_count_;
-  converging_ = false;
-  mean_nis_ = 3.0;  // the expected value: no verdict before the VO has spoken
+  converging_.reset();
+  mean_nis_.reset(kExpectedVisionNis);
   std::ostringstream why;
-  why << consecutive_good_ << " consecutive good VO measurements, lambda0 = " << lambda0 << " ("
+  why << initialiser_.count() << " consecutive good VO measurements, lambda0 = " << lambda0 << " ("
       << scale_source << ", std " << sigma_mu0 / mu0 * 100.0 << " %)";
   setPhase(Phase::Initialising, why.str());
-  repropagate();
+  states_.repropagate();
 }
 
-// Least-squares slope of the last 8 points (0.2 s at 40 Hz). It is the velocity of the
-// window's middle; under hand-held acceleration that lag (~0.1 m/s) stays inside
-// initial_velocity_std, and it is less noisy than a quadratic fit evaluated at the end.
-Eigen::Vector3d PositionFuser::trackVelocity() const {
-  const std::size_t n = std::min<std::size_t>(init_track_.size(), 8);
-  if (n < 2) return Eigen::Vector3d::Zero();
-  const std::size_t first = init_track_.size() - n;
-  double t_mean = 0.0;
-  Eigen::Vector3d p_mean = Eigen::Vector3d::Zero();
-  for (std::size_t i = first; i < init_track_.size(); ++i) {
-    t_mean += init_track_[i].t / n;
-    p_mean += init_track_[i].pbar_E / n;
-  }
-  double stt = 0.0;
-  Eigen::Vector3d stp = Eigen::Vector3d::Zero();
-  for (std::size_t i = first; i < init_track_.size(); ++i) {
-    const double dt = init_track_[i].t - t_mean;
-    stt += dt * dt;
-    stp += dt * (init_track_[i].pbar_E - p_mean);
-  }
-  return stt > 0.0 ? Eigen::Vector3d(stp / stt) : Eigen::Vector3d::Zero();
+double PositionFuser::scaleRelStdNeeded() const {
+  return handed_over_ ? params_.handover.converged_rel_std : params_.converged_scale_rel_std;
 }
 
-bool PositionFuser::rollBackTo(double t) {
-  if (snapshots_.empty() || t < snapshots_.front().t) {
-    // Between the initialisation stamp and the first IMU sample the filter is still at t0.
-    if (!(snapshots_.empty() && t >= filter_t_)) return false;
-    kf_.predict(t - filter_t_);
-    filter_t_ = t;
-    return true;
+void PositionFuser::checkConvergence(double t, bool certain) {
+  // INITIALISING -> HEALTHY once the scale is certain and steady for converged_hold.
+  const double lambda = states_.filter().scale();
+  if (!certain || (converging_ && std::abs(lambda / converging_->scale - 1.0) > params_.converged_scale_rel_std)) {
+    converging_.reset();
   }
-  std::size_t i = snapshots_.size() - 1;
-  while (snapshots_[i].t > t) --i;  // stops: snapshots_.front().t <= t
-  const Snapshot& s = snapshots_[i];
-  kf_.setState(s.x, s.P);
-  filter_t_ = s.t;
-  snapshots_.resize(i + 1);
-  kf_.predict(t - filter_t_);
-  filter_t_ = t;
-  return true;
-}
-
-void PositionFuser::repropagate() {
-  for (const auto& imu : imu_) {
-    if (imu.t > filter_t_) stepImu(imu);
+  if (certain && !converging_) converging_ = Convergence{t, lambda};
+  if (converging_ && t - converging_->t >= params_.converged_hold) {
+    std::ostringstream why;
+    why << "scale converged to " << lambda << " (mean vision NIS " << mean_nis_.valueOr(0.0) << ")";
+    setPhase(Phase::Healthy, why.str());
   }
 }
 
 void PositionFuser::checkHealth() {
-  if (!have_imu_) return;
-  const double now = imu_.back().t;
+  if (!states_.hasImu()) return;
+  const double t = now();
+  const ScaleKf& kf = states_.filter();
   if (running_) {
-    if (!kf_.isHealthy(params_.max_state_variance)) {
+    if (!kf.isHealthy(params_.max_state_variance)) {
       enterLost("filter diverged (non-finite state or covariance blow-up)", true, false);
       return;
     }
-    const double since_vo = now - last_good_vo_t_;
+    const double since_vo = t - *last_good_vo_t_;
     if (since_vo > params_.vo_loss_timeout) {
       std::ostringstream why;
       why << "no good VO for " << since_vo << " s";
       enterLost(why.str(), true, true);
       return;
     }
-    const double lambda = kf_.scale();
+    const double lambda = kf.scale();
     const bool in_range = lambda >= params_.scale_min && lambda <= params_.scale_max;
     if (phase_ == Phase::Healthy && !in_range) {
       std::ostringstream why;
@@ -555,46 +455,28 @@ void PositionFuser::checkHealth() {
       enterLost(why.str(), true, false);
       return;
     }
-    // INITIALISING -> HEALTHY once the scale is certain and steady for converged_hold.
-    const double rel_std_needed =
-        handed_over_ ? params_.handover.converged_rel_std : params_.converged_scale_rel_std;
-    const bool certain = in_range && std::sqrt(kf_.P()(kS, kS)) < rel_std_needed * kf_.x()[kS] &&
-                         mean_nis_ < params_.max_mean_nis;
-    if (phase_ == Phase::Initialising) {
-      if (!certain || (converging_ && std::abs(lambda / converging_scale_ - 1.0) > params_.converged_scale_rel_std)) {
-        converging_ = false;
-      }
-      if (certain && !converging_) {
-        converging_ = true;
-        converging_t_ = now;
-        converging_scale_ = lambda;
-      }
-      if (converging_ && now - converging_t_ >= params_.converged_hold) {
-        std::ostringstream why;
-        why << "scale converged to " << lambda << " (mean vision NIS " << mean_nis_ << ")";
-        setPhase(Phase::Healthy, why.str());
-      }
-    }
-    if (phase_ == Phase::Healthy) {
-      have_last_scale_ = true;
-      last_healthy_scale_ = lambda;
-    }
+    const bool certain = in_range && std::sqrt(kf.P()(kS, kS)) < scaleRelStdNeeded() * kf.x()[kS] &&
+                         mean_nis_.valueOr(0.0) < params_.max_mean_nis;
+    if (phase_ == Phase::Initialising) checkConvergence(t, certain);
+    if (phase_ == Phase::Healthy) last_healthy_scale_ = lambda;
     return;
   }
   const double bridge = std::max(params_.inertial_bridge, params_.handover.enabled ? params_.handover.max_bridge : 0.0);
-  if (inertial_ && (now - inertial_since_ > bridge || !kf_.isHealthy(params_.max_state_variance))) {
-    inertial_ = false;
-    snapshots_.clear();
+  if (bridge_since_ && (t - *bridge_since_ > bridge || !kf.isHealthy(params_.max_state_variance))) {
+    bridge_since_.reset();
+    states_.clearStates();
   }
   // Not running: keep asking the VO to re-initialise while nothing good arrives (5.2.3), but
   // not while it is initialising: a reset would throw away the parallax it has gathered (in
   // hover the VO waits for the drift to give it enough), and not before it has been in its
   // present stage for vo_reset_retry: a VO that has just started tracking has sent no pose yet.
-  if (phase_ == Phase::Lost && now - reset_request_t_ > params_.vo_reset_retry && consecutive_good_ == 0 &&
-      vo_stage_ != VoStage::Initializing && now - vo_stage_since_ > params_.vo_reset_retry) {
+  const VoState vo = vo_.value_or(VoState{VoStage::Paused, 0.0, 0});
+  const double since_request = t - vo_reset_request_t_.value_or(0.0);
+  if (phase_ == Phase::Lost && since_request > params_.vo_reset_retry && initialiser_.count() == 0 &&
+      vo.stage != VoStage::Initializing && t - vo.since > params_.vo_reset_retry) {
     std::ostringstream why;
-    why << "no good VO for " << now - reset_request_t_ << " s (VoStatus.stage " << static_cast<int>(vo_stage_)
-        << " since " << now - vo_stage_since_ << " s): /vo/reset again";
+    why << "no good VO for " << since_request << " s (VoStatus.stage " << stageName(vo.stage) << " since "
+        << t - vo.since << " s): /vo/reset again";
     log_.push_back(why.str());
     requestVoReset();
   }
@@ -602,13 +484,14 @@ void PositionFuser::checkHealth() {
 
 FuserOutput PositionFuser::output() const {
   FuserOutput out;
-  if (!have_imu_) return out;
-  out.t = imu_.back().t;
-  out.q_ES = imu_.back().q_ES;
-  out.gyro_S = imu_.back().gyro_S;
+  if (!states_.hasImu()) return out;
+  const ImuSample& imu = states_.newestImu();
+  out.t = imu.t;
+  out.q_ES = imu.q_ES;
+  out.gyro_S = imu.gyro_S;
   if (!running_) return out;
-  const StateVec& x = kf_.x();
-  const StateCov& P = kf_.P();
+  const StateVec& x = states_.filter().x();
+  const StateCov& P = states_.filter().P();
   out.valid = true;
   out.p_ES = x.segment<3>(kP);
   out.v_ES = x.segment<3>(kV);
@@ -621,23 +504,31 @@ FuserOutput PositionFuser::output() const {
 FuserStatus PositionFuser::status() const {
   FuserStatus s;
   s.phase = phase_;
+  s.phase_reason = phase_reason_;
+  const ScaleKf& kf = states_.filter();
   if (running_) {
-    s.scale = kf_.scale();
-    s.scale_variance = kf_.scaleVariance();
-    s.accel_bias = kf_.x().segment<3>(kB);
-    s.position_std = std::sqrt(kf_.P().block<3, 3>(kP, kP).trace());
+    s.scale = kf.scale();
+    s.scale_variance = kf.scaleVariance();
+    s.scale_rel_std = std::sqrt(kf.P()(kS, kS)) / kf.x()[kS];
+    s.accel_bias = kf.x().segment<3>(kB);
+    s.position_std = std::sqrt(kf.P().block<3, 3>(kP, kP).trace());
+    if (converging_) s.converged_for = now() - converging_->t;
   }
-  if (have_imu_) s.time_since_vo = imu_.back().t - (have_good_vo_ ? last_good_vo_t_ : first_imu_t_);
-  s.vo_latency = vo_latency_;
+  s.scale_rel_std_needed = scaleRelStdNeeded();
+  if (states_.hasImu()) s.time_since_vo = now() - last_good_vo_t_.value_or(*first_imu_t_);
+  s.vo_latency = vo_latency_.valueOr(0.0);
   s.origin_reset_count = origin_reset_count_;
   s.vo_rejected_count = vo_rejected_count_;
   s.vo_softened_count = vo_softened_count_;
   s.bad_input_count = static_cast<std::uint32_t>(rejects_.total());
   s.last_vision_nis = last_nis_;
-  s.mean_vision_nis = mean_nis_;
-  s.consecutive_good_vo = consecutive_good_;
+  s.mean_vision_nis = mean_nis_.valueOr(0.0);
+  s.max_mean_nis = params_.max_mean_nis;
+  s.consecutive_good_vo = initialiser_.count();
+  s.init_good_count = params_.init_good_count;
+  s.vo_stage = vo_ ? vo_->stage : VoStage::Paused;
   s.scale_handed_over = running_ && handed_over_;
-  s.handover_count = handover_count_;
+  s.handover_count = handover_.count();
   return s;
 }
 

@@ -116,10 +116,10 @@ UpdateResult ScaleKf::updateVision(const Eigen::Vector3d& z_vs, const Eigen::Mat
   const double mu2 = mu_hi * mu_hi;
   // Linearised at the measured pbar, the gain is correlated with the measurement noise
   // (errors in variables): every update then pulls mu down by about P_mu tr(R S^-1), so lambda
-  // creeps upward whenever the motion carries no scale information (hover: +34 % in 60 s in
-  // sim_flight). Once the scale is known to a few per cent the predicted measurement p / mu is
-  // an accurate linearisation point and carries no noise; before that (lambda0 = 10, p = 0) only
-  // the measurement carries the scale information.
+  // creeps upward whenever the motion carries no scale information (hover; docs/fusion.md).
+  // Once the scale is known to a few per cent the predicted measurement p / mu is an accurate
+  // linearisation point and carries no noise; before that (lambda0 = 10, p = 0) only the
+  // measurement carries the scale information.
   const bool scale_known = std::sqrt(P_(kS, kS)) < noise_.vision_linearise_rel_std * std::abs(x_[kS]);
   const Eigen::Vector3d z_lin = scale_known ? visionModel(x_) : z_vs;
   UpdateResult r = update(-visionConstraint(x_, z_vs), visionJacobian(z_lin), mu2 * R_vs, gate_nis);

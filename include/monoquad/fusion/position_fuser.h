@@ -1,10 +1,9 @@
 // The position fuser: the 13-state Kalman filter of thesis 4.4 (ScaleKf) inside the robust
 // integration of thesis 5.2: pose health check (5.2.1), initialisation after consecutive good
-// VO measurements and re-initialisation at the origin (5.2.2), failure handling (5.2.3) and
-// the delay compensation of 5.2.4, done exactly: a VO measurement stamped t_img is applied to
-// the buffered filter state at t_img and the newer IMU samples are re-propagated, so the
-// output is always at the newest IMU stamp (the "velocity delay compensation" of 5.2.4 comes
-// out of the re-propagation). The latency is measured from the stamps, not assumed.
+// VO measurements and re-initialisation at the origin (5.2.2, VoInitialiser), failure handling
+// (5.2.3) and the delay compensation of 5.2.4 (StateBuffer). Across a VO re-initialisation in
+// hover the new map's scale comes from the camera height (ScaleHandover). The latency is
+// measured from the stamps, not assumed.
 //
 // Time is the IMU stamp: every check (VO loss, latency) runs on the IMU clock, so the fuser
 // behaves the same in lockstep simulation, in real time and in tests.
@@ -12,25 +11,28 @@
 
 #include <cstdint>
 #include <deque>
+#include <optional>
 #include <string>
-#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "monoquad/common/input_guard.h"
+#include "monoquad/common/low_pass.h"
 #include "monoquad/common/params.h"
 #include "monoquad/common/rotation.h"
+#include "monoquad/fusion/inputs.h"
+#include "monoquad/fusion/scale_handover.h"
 #include "monoquad/fusion/scale_kf.h"
+#include "monoquad/fusion/state_buffer.h"
+#include "monoquad/fusion/vo_initialiser.h"
 
 namespace monoquad {
 namespace fusion {
 
-// Values of monoquad/FusionState phase.
+// Values of monoquad/FusionState phase (the node asserts that they agree).
 enum class Phase : std::uint8_t { Waiting = 0, Initialising = 1, Healthy = 2, Lost = 3 };
-// Values of monoquad/VoStatus stage.
-enum class VoStage : std::uint8_t { Paused = 0, Initializing = 1, Tracking = 2, Relocalizing = 3, Lost = 4 };
-
+// The FusionState constant's name (WAITING, INITIALISING, ...), for logs.
 const char* phaseName(Phase phase);
 
 struct FuserParams {
@@ -48,20 +50,7 @@ struct FuserParams {
   // 1 s scale re-convergence (5.2.2) needs the head start.
   bool reinit_from_last_scale = true;
   double reinit_inverse_scale_rel_std = 0.3;  // std of mu0 relative to 1/last scale
-  // Scale hand-over across a VO re-initialisation: the new map's scale is unobservable in
-  // hover (no excitation), but its scene depth (VoStatus.scene_depth, VO units) divided by the
-  // metric camera height carried through the loss by the IMU-only bridge gives it directly.
-  // The floor height in E is learnt from the scene depth while healthy; the floor is assumed
-  // flat (a downward camera over the ground, thesis 5.4).
-  struct ScaleHandover {
-    bool enabled = true;
-    double rel_std = 0.02;           // relative std of the hand-over (floor flatness, depth noise)
-    double max_bridge = 5.0;         // [s] longest IMU-only bridge whose height is trusted
-    double min_height = 0.2;         // [m] lower camera heights give no hand-over
-    double floor_gain = 0.05;        // first-order mean of the floor height over VO frames
-    double converged_rel_std = 0.06;  // std(lambda)/lambda for HEALTHY after a hand-over
-    Eigen::Vector3d camera_axis_S{0.0, 0.0, -1.0};  // optical axis in the IMU frame (unit)
-  } handover;
+  ScaleHandoverParams handover;
 
   int init_good_count = 20;              // consecutive good VO measurements, thesis 5.2.2
   double vo_max_speed = 10.0;            // [VO units/s] faster VO motion is a jump (5.2.2)
@@ -82,36 +71,26 @@ struct FuserParams {
   int max_consecutive_rejects = 8;       // gated VO in a row -> lost
   double max_state_variance = 1e4;       // any diagonal of P above -> diverged
   double history = 0.5;                  // [s] of filter states / IMU samples kept
-  // [s] after a VO loss the filter keeps propagating on the IMU alone (not published); a
-  // re-initialisation within this time starts from its velocity and acceleration, a later one
-  // (up to handover.max_bridge, for the camera height) from its accelerometer bias only.
+  // [s] a re-initialisation within this time of a VO loss starts from the velocity and
+  // acceleration of the IMU-only propagation (not published) that runs after the loss; a later
+  // one (up to handover.max_bridge, for the camera height) from its accelerometer bias only.
   double inertial_bridge = 5.0;
   double max_imu_gap = 0.1;              // [s] a longer IMU gap -> lost
   double latency_filter_gain = 0.1;      // first-order filter on the measured VO latency
 };
 
-// Reads the parameters (group `prefix`, e.g. "" for a node's private namespace) with ranges.
+// Reads the parameters (names as in config/position_fuser.yaml), validated against their ranges.
 FuserParams loadFuserParams(common::ParamReader& reader);
 
-struct ImuSample {
-  double t = 0.0;                                       // stamp [s]
-  common::Quat q_ES = common::quatIdentity();           // orientation from the attitude filter
-  Eigen::Vector3d gyro_S = Eigen::Vector3d::Zero();     // bias-corrected rate [rad/s]
-  Eigen::Vector3d accel_S = Eigen::Vector3d::Zero();    // raw specific force [m/s^2]
-};
-
-struct VoSample {
-  double t = 0.0;                                       // image stamp [s]
-  Eigen::Vector3d pbar_VS = Eigen::Vector3d::Zero();    // [VO units]
-  common::Quat q_VS = common::quatIdentity();
-  bool has_cov = false;                                 // use cov_VS instead of sigma_vs
-  Eigen::Matrix3d cov_VS = Eigen::Matrix3d::Zero();     // position covariance [VO units^2]
-};
-
+// What decides the phase, and the counters (published in monoquad/FusionState).
 struct FuserStatus {
   Phase phase = Phase::Waiting;
+  std::string phase_reason;           // why the last phase change happened
   double scale = 0.0;
   double scale_variance = 0.0;
+  double scale_rel_std = 0.0;         // std(lambda)/lambda (from mu: std(mu)/mu)
+  double scale_rel_std_needed = 0.0;  // ... below this for HEALTHY (after a hand-over: its own)
+  double converged_for = 0.0;         // [s] the HEALTHY criterion has held (converged_hold needed)
   Eigen::Vector3d accel_bias = Eigen::Vector3d::Zero();
   double time_since_vo = 0.0;         // [s] IMU time minus the last accepted VO stamp
   double vo_latency = 0.0;            // [s] filtered (IMU time at arrival - image stamp)
@@ -122,7 +101,10 @@ struct FuserStatus {
   double position_std = 0.0;          // [m] sqrt(trace(P_pp))
   double last_vision_nis = 0.0;
   double mean_vision_nis = 0.0;       // running mean (3 for a consistent filter)
+  double max_mean_nis = 0.0;          // the HEALTHY threshold of mean_vision_nis
   int consecutive_good_vo = 0;
+  int init_good_count = 0;            // consecutive good VO needed to start
+  VoStage vo_stage = VoStage::Paused;  // the VO's last reported stage
   bool scale_handed_over = false;     // the running filter's scale came from the hand-over
   std::uint32_t handover_count = 0;
 };
@@ -164,15 +146,21 @@ class PositionFuser {
   FuserStatus status() const;
   Phase phase() const { return phase_; }
   bool running() const { return running_; }
-  const ScaleKf& filter() const { return kf_; }
+  const ScaleKf& filter() const { return states_.filter(); }
   const common::RejectCounter& rejects() const { return rejects_; }
   const FuserParams& params() const { return params_; }
 
  private:
-  struct Snapshot {
+  // The VO's last status.
+  struct VoState {
+    VoStage stage;
+    double since;                  // stamp of the status that entered `stage` [s]
+    std::uint32_t reset_count;
+  };
+  // The HEALTHY criterion holds since `t`, at scale `scale`.
+  struct Convergence {
     double t;
-    StateVec x;
-    StateCov P;
+    double scale;
   };
 
   void reject(const std::string& kind, const std::string& detail);
@@ -184,74 +172,39 @@ class PositionFuser {
   void processPendingVo();
   void processVo(const VoSample& vo);
   void initialiseAt(const VoSample& vo, const common::Quat& q_ES);
-  // VO velocity from the newest init_track_ points [VO units/s].
-  Eigen::Vector3d trackVelocity() const;
-  // Restores the newest snapshot at or before t, predicts to t; false if t is too old.
-  bool rollBackTo(double t);
-  // Re-runs predict + accelerometer update over the buffered IMU samples newer than the
-  // filter time, storing a snapshot after each.
-  void repropagate();
-  void stepImu(const ImuSample& imu);
   void checkHealth();
-  bool orientationAt(double t, common::Quat& q_ES) const;
-  // Scene depth [VO units] of the VO frame nearest to stamp t (within 0.1 s); false if none.
-  bool sceneDepthAt(double t, double& depth) const;
-  // Metric camera height above the floor for a frame of scene depth `depth` [VO units] at
-  // orientation q_ES and inverse scale mu: depth mu cos(tilt of the optical axis).
-  double cameraHeight(double depth, const common::Quat& q_ES, double mu) const;
-  // While healthy: the floor height in E from this frame (the filter is at vo.t).
-  void updateFloor(const VoSample& vo, const common::Quat& q_ES);
+  void checkConvergence(double t, bool certain);
+  // The std(lambda)/lambda the HEALTHY criterion needs now.
+  double scaleRelStdNeeded() const;
+  double now() const { return states_.newestImu().t; }  // only with states_.hasImu()
 
   FuserParams params_;
-  ScaleKf kf_;
+  StateBuffer states_;
+  VoInitialiser initialiser_;
+  ScaleHandover handover_;
   Phase phase_ = Phase::Waiting;
-  bool running_ = false;              // the filter is initialised and its output valid
-  bool inertial_ = false;             // lost, the filter propagates on the IMU (not valid)
-  double inertial_since_ = 0.0;
-  double filter_t_ = 0.0;
+  std::string phase_reason_;
+  bool running_ = false;                   // the filter is initialised and its output valid
+  // Lost, the filter propagates on the IMU alone (not valid) since this filter time.
+  std::optional<double> bridge_since_;
+  std::deque<VoSample> pending_vo_;        // VO waiting for the IMU to pass its stamp
 
-  std::deque<ImuSample> imu_;       // oldest first, `history` seconds
-  std::deque<Snapshot> snapshots_;  // filter state after each IMU sample while running
-  std::deque<VoSample> pending_vo_;  // VO waiting for the IMU to pass its stamp
-
-  bool have_imu_ = false;
-  double first_imu_t_ = 0.0;
-  bool have_vo_ = false;
-  double last_vo_t_ = 0.0;            // last VO stamp received (order check)
-  bool have_good_vo_ = false;
-  double last_good_vo_t_ = 0.0;       // last VO stamp accepted (loss timer)
-  // The consecutive good VO positions (in E) before initialisation: jump check, and the
-  // initial velocity (their slope).
-  struct TrackPoint {
-    double t;
-    Eigen::Vector3d pbar_E;
-  };
-  std::deque<TrackPoint> init_track_;
-  int consecutive_good_ = 0;
+  std::optional<double> first_imu_t_;
+  std::optional<double> last_vo_t_;        // last VO stamp received (order check)
+  std::optional<double> last_good_vo_t_;   // last VO stamp accepted (loss timer)
   int consecutive_rejects_ = 0;
 
-  bool have_status_ = false;
-  VoStage vo_stage_ = VoStage::Paused;
-  double vo_stage_since_ = 0.0;  // stamp of the status that entered vo_stage_ [s]
-  std::uint32_t vo_reset_count_ = 0;
-  bool waiting_for_vo_reset_ = false;
-  double reset_request_t_ = 0.0;
-  bool reset_requested_ = false;
+  std::optional<VoState> vo_;
+  std::optional<double> vo_reset_request_t_;  // IMU time of the last /vo/reset request
+  bool waiting_for_vo_reset_ = false;      // VO ignored until it re-initialises or vo_reset_wait
+  bool reset_requested_ = false;           // not yet taken by the node
 
-  bool have_latency_ = false;
-  double vo_latency_ = 0.0;
-  std::deque<std::pair<double, double>> scene_depths_;  // (image stamp, depth [VO units])
-  bool have_floor_ = false;
-  double floor_z_E_ = 0.0;            // [m] floor height in the current E (origin frame)
-  bool handed_over_ = false;          // the running filter's scale came from the hand-over
-  std::uint32_t handover_count_ = 0;
-  bool have_last_scale_ = false;
-  double last_healthy_scale_ = 0.0;
+  common::LowPass<double> vo_latency_;     // [s]
+  bool handed_over_ = false;               // the running filter's scale came from the hand-over
+  std::optional<double> last_healthy_scale_;
   double last_nis_ = 0.0;
-  double mean_nis_ = 0.0;             // running mean of the applied-or-gated vision NIS
-  bool converging_ = false;           // the convergence criterion holds since converging_t_
-  double converging_t_ = 0.0;
-  double converging_scale_ = 0.0;
+  common::LowPass<double> mean_nis_;       // of the applied-or-gated vision NIS
+  std::optional<Convergence> converging_;
 
   std::uint32_t origin_reset_count_ = 0;
   std::uint32_t vo_rejected_count_ = 0;

@@ -6,8 +6,8 @@
 // becomes the constraint p = mu pbar, linear in the state for a given measurement, so the
 // whole filter is the linear Kalman filter the thesis' title promises: no linearisation
 // point, and it converges from lambda0 = 10 as fast as the data allow. The EKF on
-// h(x) = lambda p with the Jacobian (4.39) linearises at the wrong scale and, started at
-// lambda0 = 10, settles overconfident on a wrong scale (docs/fusion.md).
+// h(x) = lambda p with the Jacobian (4.39) linearises at the wrong scale, far from the truth
+// when started at lambda0 = 10 (docs/fusion.md compares the two).
 #pragma once
 
 #include <Eigen/Core>
@@ -71,20 +71,19 @@ class ScaleKf {
   ScaleKf() = default;
   explicit ScaleKf(const KfNoise& noise) : noise_(noise) {}
 
-  void setNoise(const KfNoise& noise) { noise_ = noise; }
   const KfNoise& noise() const { return noise_; }
 
+  // Sets the state and covariance (P symmetrised).
   void reset(const StateVec& x0, const StateCov& P0);
   const StateVec& x() const { return x_; }
   const StateCov& P() const { return P_; }
-  void setState(const StateVec& x, const StateCov& P) { reset(x, P); }
 
   // Time update over dt [s], thesis (4.28)-(4.35): constant acceleration between samples,
   // random walks on a, b and s; Q discretised exactly for the white-jerk model.
   void predict(double dt);
 
   // Accelerometer update, thesis (4.38), (4.40)-(4.42): z_as = a_ES + R_ES b_S (the output of
-  // dynamicAccelerationE), R_as = sigma_as^2 I (or `R_as` when given).
+  // dynamicAccelerationE), R_as = sigma_as^2 I.
   UpdateResult updateAccel(const Eigen::Vector3d& z_as, const Eigen::Matrix3d& R_ES);
 
   // Vision update, thesis (4.39)-(4.42): z_vs = pbar_ES (VO units, in E, covariance R_vs).

@@ -1,0 +1,35 @@
+// What the position fuser is fed: IMU samples (from the attitude filter), unscaled VO poses and
+// the VO's per-frame stage.
+#pragma once
+
+#include <cstdint>
+
+#include <Eigen/Core>
+
+#include "monoquad/common/rotation.h"
+
+namespace monoquad {
+namespace fusion {
+
+// Values of monoquad/VoStatus stage (the node asserts that they agree).
+enum class VoStage : std::uint8_t { Paused = 0, Initializing = 1, Tracking = 2, Relocalizing = 3, Lost = 4 };
+// The VoStatus constant's name (PAUSED, INITIALIZING, ...), for logs.
+const char* stageName(VoStage stage);
+
+struct ImuSample {
+  double t = 0.0;                                       // stamp [s]
+  common::Quat q_ES = common::quatIdentity();           // orientation from the attitude filter
+  Eigen::Vector3d gyro_S = Eigen::Vector3d::Zero();     // bias-corrected rate [rad/s]
+  Eigen::Vector3d accel_S = Eigen::Vector3d::Zero();    // raw specific force [m/s^2]
+};
+
+struct VoSample {
+  double t = 0.0;                                       // image stamp [s]
+  Eigen::Vector3d pbar_VS = Eigen::Vector3d::Zero();    // [VO units]
+  common::Quat q_VS = common::quatIdentity();
+  bool has_cov = false;                                 // use cov_VS instead of sigma_vs
+  Eigen::Matrix3d cov_VS = Eigen::Matrix3d::Zero();     // position covariance [VO units^2]
+};
+
+}  // namespace fusion
+}  // namespace monoquad

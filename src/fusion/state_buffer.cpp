@@ -1,0 +1,68 @@
+#include "monoquad/fusion/state_buffer.h"
+
+namespace monoquad {
+namespace fusion {
+
+ImuSample ImuInterpolation::interpolate(const ImuSample& a, const ImuSample& b, double s) {
+  ImuSample out;
+  out.t = a.t + s * (b.t - a.t);
+  out.q_ES = common::quatSlerp(a.q_ES, b.q_ES, s);
+  out.gyro_S = a.gyro_S + s * (b.gyro_S - a.gyro_S);
+  out.accel_S = a.accel_S + s * (b.accel_S - a.accel_S);
+  return out;
+}
+
+StateBuffer::StateBuffer(const KfNoise& noise, double history) : history_(history), kf_(noise), imu_(history) {}
+
+void StateBuffer::addImu(const ImuSample& imu) { imu_.insert(imu.t, imu); }
+
+std::optional<common::Quat> StateBuffer::orientationAt(double t) const {
+  const std::optional<ImuSample> imu = imu_.interpolate(t);
+  if (!imu) return std::nullopt;
+  return imu->q_ES;
+}
+
+ImuSample StateBuffer::imuAtOrBefore(double t) const {
+  const auto sample = imu_.latestAtOrBefore(t);
+  return sample ? sample->value : imu_.oldest().value;
+}
+
+void StateBuffer::start(const StateVec& x0, const StateCov& P0, double t) {
+  kf_.reset(x0, P0);
+  filter_t_ = t;
+  snapshots_.clear();
+}
+
+void StateBuffer::step(const ImuSample& imu) {
+  kf_.predict(imu.t - filter_t_);
+  filter_t_ = imu.t;
+  kf_.updateAccel(dynamicAccelerationE(imu.q_ES, imu.accel_S), common::quatToRotation(imu.q_ES));
+  snapshots_.push_back(Snapshot{filter_t_, kf_.x(), kf_.P()});
+  while (snapshots_.front().t < imu.t - history_) snapshots_.pop_front();
+}
+
+bool StateBuffer::rollBackTo(double t) {
+  if (snapshots_.empty() || t < snapshots_.front().t) {
+    if (!(snapshots_.empty() && t >= filter_t_)) return false;
+    kf_.predict(t - filter_t_);
+    filter_t_ = t;
+    return true;
+  }
+  std::size_t i = snapshots_.size() - 1;
+  while (snapshots_[i].t > t) --i;  // stops: snapshots_.front().t <= t
+  const Snapshot& s = snapshots_[i];
+  kf_.reset(s.x, s.P);
+  filter_t_ = s.t;
+  snapshots_.resize(i + 1);
+  kf_.predict(t - filter_t_);
+  filter_t_ = t;
+  return true;
+}
+
+void StateBuffer::repropagate() {
+  if (imu_.empty()) return;
+  for (const auto& s : imu_.between(filter_t_, imu_.newest().t)) step(s.value);
+}
+
+}  // namespace fusion
+}  // namespace monoquad
