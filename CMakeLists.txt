@@ -27,6 +27,8 @@ find_package(Bullet REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(yaml-cpp REQUIRED)
 
+catkin_python_setup()  # python/monoquad_eval (setup.py)
+
 file(GLOB MONOQUAD_MSG_FILES RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/msg ${CMAKE_CURRENT_SOURCE_DIR}/msg/*.msg)
 add_message_files(FILES ${MONOQUAD_MSG_FILES})
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)

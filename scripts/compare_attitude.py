@@ -33,8 +33,7 @@ import subprocess
 import sys
 import tempfile
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from monoquad_eval import quat_to_rpy, wrap  # noqa: E402
+from monoquad_eval import quat_to_rpy, wrap
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 VENV = os.path.join(ROOT, "build", "venv_attitude")

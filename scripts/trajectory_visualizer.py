@@ -12,8 +12,6 @@ differ by a scale. It is republished metric in `world` as /viz/map_points: p_E =
 (thesis 4.26 and pbar = lambda p, mu = 1 / FusionState.scale), with R_EV = R_ES R_VS^T from the
 orientations of /odom and /vo/pose at the same stamp."""
 import math
-import os
-import sys
 
 import numpy as np
 import rospy
@@ -24,8 +22,7 @@ from sensor_msgs import point_cloud2
 from sensor_msgs.msg import PointCloud2
 from visualization_msgs.msg import Marker
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from monoquad_eval import quat_to_matrix  # noqa: E402
+from monoquad_eval import quat_to_matrix
 
 
 def remember(cache, stamp_ns, value, limit=2000):

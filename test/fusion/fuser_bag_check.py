@@ -17,14 +17,12 @@ import unittest
 
 import numpy as np
 import rosgraph
-import rospkg
 import rospy
 import rostest
 from monoquad.msg import FusionState
 from nav_msgs.msg import Odometry
 
-sys.path.insert(0, os.path.join(rospkg.RosPack().get_path("monoquad"), "scripts"))
-from monoquad_eval import align_by_heading, quat_to_matrix, quat_to_rpy, rms  # noqa: E402
+from monoquad_eval import align_by_heading, quat_to_matrix, quat_to_rpy, rms
 
 
 class PositionFuserBagTest(unittest.TestCase):
