@@ -12,16 +12,16 @@ namespace vo {
 
 namespace {
 
-constexpr int kPatch = 8;
-constexpr int kBordered = kPatch + 2;
+constexpr int kPatch = kAlignPatch;
+constexpr int kBordered = kAlignBordered;
 constexpr float kHalfBordered = 0.5f * kBordered;
 // Offset [reference px] at which the warp is measured by finite differences.
 constexpr double kWarpStep = 5.0;
 // Largest warp determinant kept on a level before moving a level up (SVO's choice: 3).
 constexpr double kMaxDeterminant = 3.0;
 
-// The bordered reference patch as seen on current level `level`: each current pixel offset
-// mapped back through the warp into the reference image at level_ref.
+}  // namespace
+
 bool warpPatch(const cv::Mat& ref_img, const Eigen::Matrix2d& A_cur_ref, const Eigen::Vector2d& px_ref,
                int level_ref, int level, float* patch) {
   const Eigen::Matrix2d A_ref_cur = A_cur_ref.inverse();
@@ -39,8 +39,6 @@ bool warpPatch(const cv::Mat& ref_img, const Eigen::Matrix2d& A_cur_ref, const E
   }
   return true;
 }
-
-}  // namespace
 
 Eigen::Matrix2d affineWarp(const Camera& camera, const Eigen::Isometry3d& T_cur_ref, const Eigen::Vector2d& px_ref,
                            const Eigen::Vector3d& f_ref, double distance, int level_ref,

@@ -38,6 +38,13 @@ Eigen::Matrix2d affineWarp(const Camera& camera, const Eigen::Isometry3d& T_cur_
 // The current pyramid level where the warped patch keeps about its reference size.
 int searchLevel(const Eigen::Matrix2d& A_cur_ref, int max_level);
 
+constexpr int kAlignPatch = 8;                     // aligned patch side [px]
+constexpr int kAlignBordered = kAlignPatch + 2;    // with the one-pixel border for gradients
+// The bordered reference patch (row-major) as seen on current level `level`: each current pixel
+// offset mapped back through the warp into ref_img (the reference pyramid at level_ref).
+bool warpPatch(const cv::Mat& ref_img, const Eigen::Matrix2d& A_cur_ref, const Eigen::Vector2d& px_ref,
+               int level_ref, int level, float* patch_with_border);
+
 class FeatureAligner {
  public:
   explicit FeatureAligner(const FeatureAlignSettings& settings) : settings_(settings) {}

@@ -1,0 +1,314 @@
+#include "monoquad/vo/depth_filter.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "monoquad/vo/geometry.h"
+#include "monoquad/vo/image_util.h"
+
+namespace monoquad {
+namespace vo {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+// Initial sigma: the uniform range [0, rho_max] spans 6 sigma (SVO's choice).
+constexpr double kInitialSigmaFraction = 1.0 / 6.0;
+// The epipolar search covers mu -/+ this many sigma.
+constexpr double kSearchSigmas = 2.0;
+constexpr double kMinInverseDepth = 1e-6;
+
+double normalPdf(double x, double mu, double sigma) {
+  const double d = (x - mu) / sigma;
+  return std::exp(-0.5 * d * d) / (sigma * std::sqrt(2 * kPi));
+}
+
+}  // namespace
+
+SeedPosterior initialSeed(double depth_mean, double depth_min) {
+  SeedPosterior s;
+  s.mu = 1.0 / depth_mean;
+  s.rho_max = 1.0 / depth_min;
+  s.sigma2 = std::pow(s.rho_max * kInitialSigmaFraction, 2);
+  return s;
+}
+
+void updateSeed(SeedPosterior& s, double x, double tau2) {
+  const double norm_sigma = std::sqrt(s.sigma2 + tau2);
+  if (!std::isfinite(norm_sigma)) return;
+  const double s2 = 1.0 / (1.0 / s.sigma2 + 1.0 / tau2);
+  const double m = s2 * (s.mu / s.sigma2 + x / tau2);
+  double c1 = s.a / (s.a + s.b) * normalPdf(x, s.mu, norm_sigma);
+  double c2 = s.b / (s.a + s.b) / s.rho_max;
+  const double norm = c1 + c2;
+  if (!(norm > 0)) return;
+  c1 /= norm;
+  c2 /= norm;
+  const double ab1 = s.a + s.b + 1, ab2 = s.a + s.b + 2;
+  const double f = c1 * (s.a + 1) / ab1 + c2 * s.a / ab1;
+  const double e = c1 * (s.a + 1) * (s.a + 2) / (ab1 * ab2) + c2 * s.a * (s.a + 1) / (ab1 * ab2);
+  const double mu_new = c1 * m + c2 * s.mu;
+  s.sigma2 = c1 * (s2 + m * m) + c2 * (s.sigma2 + s.mu * s.mu) - mu_new * mu_new;
+  s.mu = mu_new;
+  s.a = (e - f) / (f - e / f);
+  s.b = s.a * (1 - f) / f;
+}
+
+double inverseDepthSigma(const Eigen::Vector3d& t_ref_cur, const Eigen::Vector3d& f, double z, double angle_error) {
+  // Triangle camera_ref - point - camera_cur: the depth that a bearing error of angle_error at
+  // the current camera gives (SVO's computeTau), mapped to inverse depth.
+  const double t_norm = t_ref_cur.norm();
+  if (t_norm < 1e-12) return std::numeric_limits<double>::infinity();
+  const Eigen::Vector3d a = f * z - t_ref_cur;
+  const double alpha = std::acos(std::clamp(f.dot(t_ref_cur) / t_norm, -1.0, 1.0));
+  const double beta = std::acos(std::clamp(a.dot(-t_ref_cur) / (a.norm() * t_norm), -1.0, 1.0));
+  const double beta_plus = beta + angle_error;
+  const double gamma = kPi - alpha - beta_plus;
+  if (!(gamma > 0)) return std::numeric_limits<double>::infinity();
+  const double z_plus = t_norm * std::sin(beta_plus) / std::sin(gamma);
+  const double tau = z_plus - z;
+  return 0.5 * (1.0 / std::max(z - tau, kMinInverseDepth) - 1.0 / (z + tau));
+}
+
+DepthFilter::DepthFilter(const DepthFilterSettings& settings) : settings_(settings), aligner_(FeatureAlignSettings{}) {}
+
+DepthFilter::~DepthFilter() { stop(); }
+
+void DepthFilter::start() {
+  std::lock_guard<std::mutex> lock(queue_mutex_);
+  if (running_) return;
+  running_ = true;
+  stop_requested_ = false;
+  thread_ = std::thread(&DepthFilter::run, this);
+}
+
+void DepthFilter::stop() {
+  {
+    std::lock_guard<std::mutex> lock(queue_mutex_);
+    if (!running_) return;
+    stop_requested_ = true;
+  }
+  queue_cv_.notify_all();
+  thread_.join();
+  std::lock_guard<std::mutex> lock(queue_mutex_);
+  running_ = false;
+}
+
+void DepthFilter::addKeyframe(const std::shared_ptr<Frame>& keyframe, double depth_mean, double depth_min) {
+  {
+    std::lock_guard<std::mutex> lock(queue_mutex_);
+    if (running_) {
+      queue_.push_back({keyframe, true, depth_mean, depth_min});
+      queue_cv_.notify_one();
+      return;
+    }
+  }
+  processKeyframe(keyframe, depth_mean, depth_min);
+}
+
+void DepthFilter::addFrame(const std::shared_ptr<Frame>& frame) {
+  {
+    std::lock_guard<std::mutex> lock(queue_mutex_);
+    if (running_) {
+      std::size_t plain = 0;
+      for (const Job& j : queue_) plain += !j.keyframe;
+      if (plain >= settings_.max_queued) {
+        const auto oldest = std::find_if(queue_.begin(), queue_.end(), [](const Job& j) { return !j.keyframe; });
+        queue_.erase(oldest);
+        ++dropped_frames_;
+      }
+      queue_.push_back({frame, false, 0, 0});
+      queue_cv_.notify_one();
+      return;
+    }
+  }
+  processFrame(*frame);
+}
+
+void DepthFilter::reset() {
+  {
+    std::lock_guard<std::mutex> lock(queue_mutex_);
+    queue_.clear();
+  }
+  std::lock_guard<std::mutex> lock(seeds_mutex_);
+  seeds_.clear();
+  converged_.clear();
+  ++epoch_;
+}
+
+void DepthFilter::run() {
+  for (;;) {
+    Job job;
+    {
+      std::unique_lock<std::mutex> lock(queue_mutex_);
+      queue_cv_.wait(lock, [&] { return stop_requested_ || !queue_.empty(); });
+      if (stop_requested_) return;
+      job = std::move(queue_.front());
+      queue_.pop_front();
+    }
+    handle(job);
+  }
+}
+
+void DepthFilter::handle(const Job& job) {
+  if (job.keyframe) {
+    processKeyframe(job.frame, job.depth_mean, job.depth_min);
+  } else {
+    processFrame(*job.frame);
+  }
+}
+
+void DepthFilter::processKeyframe(const std::shared_ptr<Frame>& keyframe, double depth_mean, double depth_min) {
+  // Older seeds first see the keyframe as a measurement.
+  processFrame(*keyframe);
+  std::lock_guard<std::mutex> lock(seeds_mutex_);
+  for (std::size_t i = 0; i < keyframe->features.size(); ++i) {
+    if (keyframe->features[i].point) continue;
+    Seed seed;
+    seed.keyframe = keyframe;
+    seed.feature = i;
+    seed.ref = keyframe->features[i];
+    seed.ref.point.reset();
+    seed.posterior = initialSeed(depth_mean, depth_min);
+    seeds_.push_back(std::move(seed));
+  }
+}
+
+void DepthFilter::processFrame(const Frame& frame) {
+  // The update runs on a copy so the tracker's takeConverged() never waits for it.
+  std::vector<Seed> seeds;
+  std::uint64_t epoch;
+  {
+    std::lock_guard<std::mutex> lock(seeds_mutex_);
+    seeds.swap(seeds_);
+    epoch = epoch_;
+  }
+  std::vector<Seed> kept;
+  std::vector<ConvergedPoint> converged;
+  kept.reserve(seeds.size());
+  for (Seed& seed : seeds) {
+    if (seed.keyframe.get() == &frame) {
+      kept.push_back(std::move(seed));
+      continue;
+    }
+    SeedPosterior& s = seed.posterior;
+    const Eigen::Vector3d p_V = seed.keyframe->T_VC() * (seed.ref.f / s.mu);
+    if (!frame.visible(p_V, kAlignBordered)) {
+      kept.push_back(std::move(seed));
+      continue;
+    }
+    ++seed.frames;
+    double tau = 0;
+    const std::optional<double> x = measure(seed, frame, tau);
+    if (x) {
+      updateSeed(s, *x, tau * tau);
+    } else {
+      s.b += 1;  // no match: more likely an outlier
+    }
+    if (s.a / (s.a + s.b) < settings_.min_inlier_ratio || seed.frames > settings_.max_seed_frames) continue;
+    if (std::sqrt(s.sigma2) < s.rho_max / settings_.convergence_ratio && s.mu > 0) {
+      const double z = 1.0 / s.mu;
+      const double sigma_z = std::sqrt(s.sigma2) / (s.mu * s.mu);
+      const double sigma_perp = z * frame.camera().pixelAngle() * settings_.pixel_error;
+      const Eigen::Vector3d& f = seed.ref.f;
+      const Eigen::Matrix3d cov_C = sigma_perp * sigma_perp * (Eigen::Matrix3d::Identity() - f * f.transpose()) +
+                                    sigma_z * sigma_z * f * f.transpose();
+      const Eigen::Matrix3d R_VC = seed.keyframe->T_VC().linear();
+      auto point = std::make_shared<Point>(seed.keyframe->T_VC() * (f * z));
+      point->cov = R_VC * cov_C * R_VC.transpose();
+      converged.push_back({seed.keyframe, seed.feature, point});
+      continue;
+    }
+    kept.push_back(std::move(seed));
+  }
+  std::lock_guard<std::mutex> lock(seeds_mutex_);
+  if (epoch != epoch_) return;
+  seeds_.insert(seeds_.end(), std::make_move_iterator(kept.begin()), std::make_move_iterator(kept.end()));
+  converged_.insert(converged_.end(), converged.begin(), converged.end());
+}
+
+std::optional<double> DepthFilter::measure(const Seed& seed, const Frame& frame, double& tau) const {
+  const SeedPosterior& s = seed.posterior;
+  const Frame& kf = *seed.keyframe;
+  const Eigen::Isometry3d T_cur_ref = frame.T_CV * kf.T_VC();
+  const Feature& ref = seed.ref;
+  const double sigma = std::sqrt(s.sigma2);
+  const double rho_near = s.mu + kSearchSigmas * sigma;
+  const double rho_far = std::max(s.mu - kSearchSigmas * sigma, kMinInverseDepth);
+  const auto px_near = frame.camera().project(T_cur_ref * (ref.f / rho_near));
+  const auto px_far = frame.camera().project(T_cur_ref * (ref.f / rho_far));
+  if (!px_near || !px_far) return std::nullopt;
+
+  const Eigen::Matrix2d A =
+      affineWarp(frame.camera(), T_cur_ref, ref.px, ref.f, 1.0 / s.mu, ref.level, kf.T_CV.linear().col(2));
+  if (!A.allFinite()) return std::nullopt;
+  const int level = searchLevel(A, static_cast<int>(frame.pyramid().size()) - 1);
+  float patch[kAlignBordered * kAlignBordered];
+  if (!warpPatch(kf.pyramid()[ref.level], A, ref.px, ref.level, level, patch)) return std::nullopt;
+  // Zero-mean template (inner 8 x 8).
+  float tmpl[kAlignPatch * kAlignPatch];
+  float tmpl_mean = 0;
+  for (int r = 0; r < kAlignPatch; ++r) {
+    for (int c = 0; c < kAlignPatch; ++c) tmpl_mean += tmpl[r * kAlignPatch + c] = patch[(r + 1) * kAlignBordered + c + 1];
+  }
+  tmpl_mean /= kAlignPatch * kAlignPatch;
+  for (float& t : tmpl) t -= tmpl_mean;
+
+  const cv::Mat& img = frame.pyramid()[level];
+  const double scale = std::ldexp(1.0, -level);
+  const double length = (*px_near - *px_far).norm() * scale;
+  const int n = std::clamp(static_cast<int>(std::ceil(length / settings_.search_step)), 1, settings_.max_search_steps);
+  double best_score = std::numeric_limits<double>::infinity();
+  Eigen::Vector2d best_px = Eigen::Vector2d::Zero();
+  constexpr float kHalf = 0.5f * kAlignPatch;
+  for (int i = 0; i <= n; ++i) {
+    const double rho = rho_far + (rho_near - rho_far) * i / n;
+    const auto px = frame.camera().project(T_cur_ref * (ref.f / rho));
+    if (!px) continue;
+    const float u = static_cast<float>(px->x() * scale), v = static_cast<float>(px->y() * scale);
+    if (!patchInside(img, u, v, kHalf + 1)) continue;
+    float vals[kAlignPatch * kAlignPatch];
+    float mean = 0;
+    for (int r = 0; r < kAlignPatch; ++r) {
+      for (int c = 0; c < kAlignPatch; ++c) {
+        mean += vals[r * kAlignPatch + c] = interpolate(img, u + c - kHalf + 0.5f, v + r - kHalf + 0.5f);
+      }
+    }
+    mean /= kAlignPatch * kAlignPatch;
+    double ssd = 0;
+    for (int k = 0; k < kAlignPatch * kAlignPatch; ++k) {
+      const double d = vals[k] - mean - tmpl[k];
+      ssd += d * d;
+    }
+    if (ssd < best_score) {
+      best_score = ssd;
+      best_px = Eigen::Vector2d(u, v);
+    }
+  }
+  if (!(best_score < settings_.max_zmssd * kAlignPatch * kAlignPatch)) return std::nullopt;
+  const Eigen::Vector2d dir = (*px_near - *px_far).normalized();
+  Eigen::Vector2d px_level = best_px;
+  if (!aligner_.align(img, patch, px_level, dir)) return std::nullopt;
+  const Eigen::Vector3d f_cur = frame.camera().unproject(px_level / scale);
+  const double z = triangulateDepth(T_cur_ref, ref.f, f_cur);
+  if (!(z > 0)) return std::nullopt;
+  tau = inverseDepthSigma(T_cur_ref.inverse().translation(), ref.f, z,
+                          frame.camera().pixelAngle() * settings_.pixel_error * std::ldexp(1.0, level));
+  if (!std::isfinite(tau)) return std::nullopt;
+  return 1.0 / z;
+}
+
+std::vector<ConvergedPoint> DepthFilter::takeConverged() {
+  std::lock_guard<std::mutex> lock(seeds_mutex_);
+  std::vector<ConvergedPoint> out;
+  out.swap(converged_);
+  return out;
+}
+
+std::size_t DepthFilter::seedCount() const {
+  std::lock_guard<std::mutex> lock(seeds_mutex_);
+  return seeds_.size();
+}
+
+}  // namespace vo
+}  // namespace monoquad
