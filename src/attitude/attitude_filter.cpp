@@ -5,6 +5,7 @@
 
 #include "monoquad/attitude/field_objectives.h"
 #include "monoquad/common/constants.h"
+#include "monoquad/common/low_pass.h"
 
 namespace monoquad {
 namespace attitude {
@@ -13,6 +14,12 @@ using common::kDegToRad;
 using common::quatMultiply;
 using common::quatNormalized;
 using common::Range;
+
+namespace {
+// Power-on rest: the first samples only build the gyro/accelerometer mean (one noisy sample is
+// no reference for the motion test, nor a bias estimate).
+constexpr int kMinRestSamples = 10;
+}  // namespace
 
 AttitudeParams loadAttitudeParams(common::ParamReader& r) {
   AttitudeParams p;
@@ -202,8 +209,7 @@ AttitudeFilter::ImuResult AttitudeFilter::addImu(double t, const Eigen::Vector3d
 void AttitudeFilter::updateRestBias(double dt, const Eigen::Vector3d& gyro_S,
                                     const Eigen::Vector3d& accel_S) {
   if (!resting_since_init_) return;
-  // The first samples only build the mean: one noisy sample is no reference.
-  if (rest_samples_ >= 10) {
+  if (rest_samples_ >= kMinRestSamples) {
     const double n = static_cast<double>(rest_samples_);
     if ((gyro_S - rest_gyro_sum_ / n).norm() > params_.rest_gyro ||
         (accel_S - rest_accel_sum_ / n).norm() > params_.rest_accel) {
@@ -220,7 +226,7 @@ void AttitudeFilter::updateRestBias(double dt, const Eigen::Vector3d& gyro_S,
   // The mean so far is the best estimate of a constant bias. It is used from the first samples
   // on, not only after rest_time: integrating the raw gyro until then would carry bias x
   // rest_time into the heading (0.2 deg at 0.8 deg/s), which the VO alignment then keeps.
-  if (rest_samples_ >= 10) bias_S_ = rest_gyro_sum_ / static_cast<double>(rest_samples_);
+  if (rest_samples_ >= kMinRestSamples) bias_S_ = rest_gyro_sum_ / static_cast<double>(rest_samples_);
 }
 
 void AttitudeFilter::step(double dt, const Eigen::Vector3d& gyro_S, const Eigen::Vector3d& accel_S,
@@ -239,7 +245,7 @@ void AttitudeFilter::step(double dt, const Eigen::Vector3d& gyro_S, const Eigen:
     if (!startingUp() && !resting_since_init_) {
       bias_S_ += currentZeta() * angularError_S(q_ES_, qdot_eps) * dt;  // thesis (4.21), (4.22)
     }
-    gravity_error_lp_ += std::min(1.0, dt / params_.converge_tau) * (f - gravity_error_lp_);
+    gravity_error_lp_ += common::lowPassGain(dt, params_.converge_tau) * (f - gravity_error_lp_);
   } else {
     ++accel_rejected_;
   }
