@@ -12,7 +12,6 @@ flight_volume:
 passive:
   speed: 0.3              # [m/s] cruise speed of the minimum-jerk passthrough
   min_duration: 1.0       # [s]
-map_timeout: 2.0          # [s] older /vo/map: planned as an empty map (straight-line step)
 max_position_std: 0.5     # [m] /odom covariance above this (or zero, or NaN): "no covariance"
 markers: true             # planner/markers (off saves the message on a loaded CPU)
 planner:

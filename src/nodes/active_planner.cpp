@@ -85,7 +85,6 @@ class ActivePlannerNode {
     }
     passive_speed_ = reader.getDouble("passive/speed", 0.3, common::Range::positive());
     passive_min_duration_ = reader.getDouble("passive/min_duration", 1.0, common::Range::positive());
-    map_timeout_ = reader.getDouble("map_timeout", 2.0, common::Range::positive());
     max_position_std_ = reader.getDouble("max_position_std", 0.5, common::Range::positive());
     markers_ = reader.getBool("markers", true);
     common::ParamReader planner_reader(source, "planner");
@@ -216,7 +215,6 @@ class ActivePlannerNode {
       return;
     }
     map_vision_ = msg.points;
-    map_stamp_ = msg.header.stamp.toSec();
     map_dirty_ = true;
     // First views: the camera centre when an id is first seen (the VO map carries none).
     if (have_odom_) {
@@ -277,7 +275,8 @@ class ActivePlannerNode {
   void cycle(const ros::Time& stamp) {
     const double t = stamp.toSec();
     if (map_dirty_) rebuildMap();
-    const bool map_fresh = t - map_stamp_ <= map_timeout_ && vo_stage_ == VoStatus::STAGE_TRACKING;
+    // The VO's map stands while it tracks (a hover makes no new keyframes, so no new map).
+    const bool map_fresh = vo_stage_ == VoStatus::STAGE_TRACKING;
     static const std::vector<planning::MapPoint> kNoMap;
     const std::vector<planning::MapPoint>& map = map_fresh ? map_E_ : kNoMap;
 
@@ -429,7 +428,7 @@ class ActivePlannerNode {
   std::string world_frame_, vision_frame_;
   Eigen::Vector3d volume_min_, volume_max_;
   double passive_speed_ = 0.3, passive_min_duration_ = 1.0;
-  double map_timeout_ = 2.0, max_position_std_ = 0.5;
+  double max_position_std_ = 0.5;
   bool markers_ = true;
   std::unique_ptr<planning::LensCamera> camera_;
   std::unique_ptr<planning::Planner> planner_;
@@ -443,7 +442,6 @@ class ActivePlannerNode {
   std::uint32_t origin_count_ = 0;
   std::uint8_t vo_stage_ = VoStatus::STAGE_PAUSED;
   std::vector<MapPoint> map_vision_;
-  double map_stamp_ = -std::numeric_limits<double>::infinity();
   bool map_dirty_ = false;
   std::vector<planning::MapPoint> map_E_;
   std::unordered_map<std::uint64_t, Eigen::Vector3d> first_views_;
