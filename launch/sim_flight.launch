@@ -3,7 +3,7 @@
 <launch>
   <arg name="scenario" default="hover" doc="hover, square, circle, figure8, disturbance, vo_dropout, low_contrast"/>
   <arg name="world" default="" doc="world YAML; empty: the scenario's own"/>
-  <arg name="active" default="false" doc="active-SLAM planner between mission and controller (planner issue)"/>
+  <arg name="active" default="false" doc="active-SLAM planner (docs/planning.md) between mission (goals) and controller"/>
   <arg name="seed" default="1"/>
   <arg name="duration" default="0" doc="[s] sim time; 0: the scenario's own"/>
   <arg name="gui" default="false" doc="rviz"/>
@@ -28,7 +28,7 @@
     <arg name="render" value="$(eval vo == 'real')"/>
     <arg name="expect_vo" value="true"/>
     <arg name="expect_command" value="true"/>
-    <arg name="expect_nodes" value="$(eval 'controller mission flight_monitor robot_state_publisher ' + ('attitude_filter position_fuser' if estimator == 'full' else 'ground_truth_estimator') + ('' if bag == '' else ' recorder'))"/>
+    <arg name="expect_nodes" value="$(eval 'controller mission flight_monitor robot_state_publisher ' + ('attitude_filter position_fuser' if estimator == 'full' else 'ground_truth_estimator') + ('' if bag == '' else ' recorder') + (' active_planner' if str(active).lower() == 'true' else ''))"/>
   </include>
 
   <include if="$(eval vo == 'emulated')" file="$(find monoquad)/launch/include/vo_emulator.launch">
@@ -48,6 +48,8 @@
   <include file="$(find monoquad)/launch/include/mission.launch">
     <arg name="mission_file" value="$(find monoquad)/config/missions/$(arg scenario).yaml"/>
   </include>
+  <param name="mission/goal_output" value="$(arg active)"/>
+  <include if="$(arg active)" file="$(find monoquad)/launch/include/planner.launch"/>
 
   <node pkg="monoquad" type="flight_monitor.py" name="flight_monitor" output="screen">
     <rosparam command="load" file="$(find monoquad)/config/sim_scenarios/$(arg scenario).yaml" ns="scenario"/>
