@@ -167,13 +167,12 @@ std::vector<std::string> PositionFuser::takeLogMessages() {
 }
 
 bool PositionFuser::addImu(const ImuSample& in) {
-  if (!std::isfinite(in.t) || !in.q_ES.allFinite() || !in.accel_S.allFinite() ||
+  if (!std::isfinite(in.t) || !in.q_ES.coeffs().allFinite() || !in.accel_S.allFinite() ||
       !in.gyro_S.allFinite()) {
     reject("imu_not_finite", "IMU sample with NaN/Inf");
     return false;
   }
-  const double qn = in.q_ES.norm();
-  if (std::abs(qn - 1.0) > 0.1) {
+  if (!common::isUnitQuaternion(in.q_ES)) {
     reject("imu_bad_quaternion", "IMU orientation is not a unit quaternion");
     return false;
   }
@@ -182,7 +181,7 @@ bool PositionFuser::addImu(const ImuSample& in) {
     return false;
   }
   ImuSample imu = in;
-  imu.q_ES /= qn;
+  imu.q_ES.normalize();
   if (states_.hasImu() && imu.t - now() > params_.max_imu_gap) {
     reject("imu_gap", "IMU stream interrupted");
     if (running_) {
@@ -202,13 +201,12 @@ bool PositionFuser::addImu(const ImuSample& in) {
 }
 
 bool PositionFuser::addVo(const VoSample& in) {
-  if (!std::isfinite(in.t) || !in.pbar_VS.allFinite() || !in.q_VS.allFinite() ||
+  if (!std::isfinite(in.t) || !in.pbar_VS.allFinite() || !in.q_VS.coeffs().allFinite() ||
       (in.has_cov && !in.cov_VS.allFinite())) {
     reject("vo_not_finite", "VO pose with NaN/Inf");
     return false;
   }
-  const double qn = in.q_VS.norm();
-  if (std::abs(qn - 1.0) > 0.1) {
+  if (!common::isUnitQuaternion(in.q_VS)) {
     reject("vo_bad_quaternion", "VO orientation is not a unit quaternion");
     return false;
   }
@@ -225,7 +223,7 @@ bool PositionFuser::addVo(const VoSample& in) {
     return false;
   }
   VoSample vo = in;
-  vo.q_VS /= qn;
+  vo.q_VS.normalize();
   last_vo_t_ = vo.t;
   if (states_.hasImu()) {
     // Latency from the stamps: the IMU clock at arrival minus the image stamp.
@@ -277,7 +275,7 @@ void PositionFuser::processVo(const VoSample& vo) {
     initialiser_.clear();
     return;
   }
-  const std::optional<common::Quat> q_ES = states_.orientationAt(vo.t);
+  const std::optional<Eigen::Quaterniond> q_ES = states_.orientationAt(vo.t);
   if (!q_ES) {
     reject("vo_too_old", "VO stamp older than the IMU history (latency above 'history')");
     return;
@@ -327,7 +325,7 @@ void PositionFuser::processVo(const VoSample& vo) {
   }
 }
 
-void PositionFuser::initialiseAt(const VoSample& vo, const common::Quat& q_ES) {
+void PositionFuser::initialiseAt(const VoSample& vo, const Eigen::Quaterniond& q_ES) {
   const Eigen::Vector3d pbar_E = visionPositionE(q_ES, vo.q_VS, vo.pbar_VS);
   const Eigen::Vector3d vbar_E = initialiser_.velocity();
   // Nearest IMU sample at or before the image for the initial acceleration.

@@ -25,14 +25,14 @@ std::optional<double> ScaleHandover::sceneDepthAt(double t) const {
   return depth;
 }
 
-double ScaleHandover::cameraHeight(double depth, const common::Quat& q_ES, double mu) const {
+double ScaleHandover::cameraHeight(double depth, const Eigen::Quaterniond& q_ES, double mu) const {
   // The depth is along the optical axis: a camera tilted by theta over a plane sees the floor
   // at depth h / cos(theta) in the image centre.
-  const double cos_tilt = -(common::quatToRotation(q_ES) * params_.camera_axis_S).z();
+  const double cos_tilt = -(q_ES * params_.camera_axis_S).z();
   return depth * mu * cos_tilt;
 }
 
-void ScaleHandover::updateFloor(double t, const common::Quat& q_ES, double p_z, double mu) {
+void ScaleHandover::updateFloor(double t, const Eigen::Quaterniond& q_ES, double p_z, double mu) {
   if (!params_.enabled) return;
   const std::optional<double> depth = sceneDepthAt(t);
   if (!depth) return;
@@ -41,7 +41,7 @@ void ScaleHandover::updateFloor(double t, const common::Quat& q_ES, double p_z, 
   floor_z_E_.update(p_z - h, params_.floor_gain);
 }
 
-std::optional<ScaleHandover::Start> ScaleHandover::handOver(double t, const common::Quat& q_ES, double p_z,
+std::optional<ScaleHandover::Start> ScaleHandover::handOver(double t, const Eigen::Quaterniond& q_ES, double p_z,
                                                             double var_pz, double bridge_age) {
   if (!params_.enabled || !floor_z_E_.hasValue() || bridge_age > params_.max_bridge) return std::nullopt;
   const double height = p_z - floor_z_E_.value();

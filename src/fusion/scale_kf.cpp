@@ -11,19 +11,18 @@ namespace fusion {
 
 // thesis (4.25), sign and magnitude corrected (see docs/fusion.md): R_ES ra_S is the specific
 // force in E, gravity g_E = [0, 0, -g] is added back.
-Eigen::Vector3d dynamicAccelerationE(const common::Quat& q_ES, const Eigen::Vector3d& ra_S) {
-  return common::quatRotate(q_ES, ra_S) - Eigen::Vector3d(0.0, 0.0, common::kGravity);
+Eigen::Vector3d dynamicAccelerationE(const Eigen::Quaterniond& q_ES, const Eigen::Vector3d& ra_S) {
+  return q_ES * ra_S - Eigen::Vector3d(0.0, 0.0, common::kGravity);
 }
 
 // thesis (4.26)
-Eigen::Vector3d visionPositionE(const common::Quat& q_ES, const common::Quat& q_VS,
+Eigen::Vector3d visionPositionE(const Eigen::Quaterniond& q_ES, const Eigen::Quaterniond& q_VS,
                                 const Eigen::Vector3d& pbar_VS) {
-  const Eigen::Vector3d pbar_S = common::quatRotate(common::quatConjugate(q_VS), pbar_VS);
-  return common::quatRotate(q_ES, pbar_S);
+  return q_ES * (q_VS.conjugate() * pbar_VS);
 }
 
-Eigen::Matrix3d visionToEarth(const common::Quat& q_ES, const common::Quat& q_VS) {
-  return common::quatToRotation(q_ES) * common::quatToRotation(q_VS).transpose();
+Eigen::Matrix3d visionToEarth(const Eigen::Quaterniond& q_ES, const Eigen::Quaterniond& q_VS) {
+  return q_ES.toRotationMatrix() * q_VS.toRotationMatrix().transpose();
 }
 
 void ScaleKf::reset(const StateVec& x0, const StateCov& P0) {

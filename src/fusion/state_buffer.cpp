@@ -6,7 +6,7 @@ namespace fusion {
 ImuSample ImuInterpolation::interpolate(const ImuSample& a, const ImuSample& b, double s) {
   ImuSample out;
   out.t = a.t + s * (b.t - a.t);
-  out.q_ES = common::quatSlerp(a.q_ES, b.q_ES, s);
+  out.q_ES = a.q_ES.slerp(s, b.q_ES);  // along the shorter arc
   out.gyro_S = a.gyro_S + s * (b.gyro_S - a.gyro_S);
   out.accel_S = a.accel_S + s * (b.accel_S - a.accel_S);
   return out;
@@ -16,7 +16,7 @@ StateBuffer::StateBuffer(const KfNoise& noise, double history) : history_(histor
 
 void StateBuffer::addImu(const ImuSample& imu) { imu_.insert(imu.t, imu); }
 
-std::optional<common::Quat> StateBuffer::orientationAt(double t) const {
+std::optional<Eigen::Quaterniond> StateBuffer::orientationAt(double t) const {
   const std::optional<ImuSample> imu = imu_.interpolate(t);
   if (!imu) return std::nullopt;
   return imu->q_ES;
@@ -36,7 +36,7 @@ void StateBuffer::start(const StateVec& x0, const StateCov& P0, double t) {
 void StateBuffer::step(const ImuSample& imu) {
   kf_.predict(imu.t - filter_t_);
   filter_t_ = imu.t;
-  kf_.updateAccel(dynamicAccelerationE(imu.q_ES, imu.accel_S), common::quatToRotation(imu.q_ES));
+  kf_.updateAccel(dynamicAccelerationE(imu.q_ES, imu.accel_S), imu.q_ES.toRotationMatrix());
   snapshots_.push_back(Snapshot{filter_t_, kf_.x(), kf_.P()});
   while (snapshots_.front().t < imu.t - history_) snapshots_.pop_front();
 }

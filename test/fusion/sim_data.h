@@ -153,7 +153,7 @@ inline SimData generate(const SimConfig& c) {
       R_err = common::expSO3(c.attitude_error *
                              Eigen::Vector3d(std::sin(0.7 * t), std::cos(0.5 * t), 0.3 * std::sin(0.3 * t)));
     }
-    e.imu.q_ES = common::rotationToQuat(s.R_ES * R_err);
+    e.imu.q_ES = Eigen::Quaterniond(s.R_ES * R_err);
     const Truth s2 = truthAt(c, t + 1e-5);
     e.imu.gyro_S = common::logSO3(s.R_ES.transpose() * s2.R_ES) / 1e-5;
     e.imu.accel_S = s.R_ES.transpose() * (s.a - g_E) + c.accel_bias +
@@ -204,7 +204,7 @@ inline SimData generate(const SimConfig& c) {
     Event e{Event::kVo, t + c.vo_latency, {}, {}};
     e.vo.t = t;
     e.vo.pbar_VS = lambda * (s.p - origin) + c.vo_sigma * Eigen::Vector3d(n01(rng), n01(rng), n01(rng));
-    e.vo.q_VS = common::rotationToQuat(s.R_ES);
+    e.vo.q_VS = Eigen::Quaterniond(s.R_ES);
     data.events.push_back(e);
   }
   // Arrival order; at equal arrival the IMU sample first (it carries the clock).

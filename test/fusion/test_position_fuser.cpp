@@ -345,7 +345,7 @@ TEST(PositionFuser, BadInputDroppedAndCounted) {
       EXPECT_FALSE(fuser.addImu(old));    // out of order
       ImuSample unnorm = e.imu;
       unnorm.t += 1e-6;
-      unnorm.q_ES *= 3.0;
+      unnorm.q_ES.coeffs() *= 3.0;
       EXPECT_FALSE(fuser.addImu(unnorm));
     }
     if (e.kind == Event::kVo && k % 13 == 0) {

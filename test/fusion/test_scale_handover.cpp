@@ -4,13 +4,14 @@
 
 #include <cmath>
 
+#include "monoquad/common/rotation.h"
 #include "monoquad/fusion/scale_handover.h"
 
 using namespace monoquad;
 using namespace monoquad::fusion;
 
 namespace {
-const common::Quat kLevel = common::quatIdentity();
+const Eigen::Quaterniond kLevel = Eigen::Quaterniond::Identity();
 }
 
 TEST(ScaleHandover, SceneDepthMatchedToTheNearestFrame) {
@@ -31,7 +32,7 @@ TEST(ScaleHandover, CameraHeightCorrectsTheTilt) {
   ScaleHandover h(ScaleHandoverParams(), 0.5);
   EXPECT_NEAR(h.cameraHeight(2.0, kLevel, 0.5), 1.0, 1e-12);
   const double tilt = 0.3;
-  const common::Quat q = common::rotationToQuat(common::fromRollPitchYaw(tilt, 0.0, 0.0));
+  const Eigen::Quaterniond q(common::fromRollPitchYaw(tilt, 0.0, 0.0));
   EXPECT_NEAR(h.cameraHeight(2.0 / std::cos(tilt), q, 0.5), 1.0, 1e-12);
 }
 

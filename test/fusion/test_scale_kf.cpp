@@ -8,6 +8,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "monoquad/common/constants.h"
+#include "monoquad/common/rotation.h"
 #include "monoquad/fusion/scale_kf.h"
 
 using namespace monoquad;
@@ -43,7 +44,7 @@ TEST(FrameManagement, RestGivesZeroDynamicAcceleration) {
     for (double pitch : {0.0, 0.3, -0.7}) {
       const Eigen::Matrix3d R_ES = common::fromRollPitchYaw(roll, pitch, 0.9);
       const Eigen::Vector3d ra_S = R_ES.transpose() * Eigen::Vector3d(0, 0, kGravity);
-      const Eigen::Vector3d a = dynamicAccelerationE(common::rotationToQuat(R_ES), ra_S);
+      const Eigen::Vector3d a = dynamicAccelerationE(Eigen::Quaterniond(R_ES), ra_S);
       EXPECT_LT(a.norm(), 1e-9) << roll << " " << pitch;
     }
   }
@@ -54,7 +55,7 @@ TEST(FrameManagement, RestGivesZeroDynamicAcceleration) {
 // form recovers any dynamic acceleration exactly.
 TEST(FrameManagement, ThesisFormSlipAndCorrection) {
   const Eigen::Matrix3d R_ES = common::fromRollPitchYaw(0.2, -0.3, 0.5);
-  const common::Quat q = common::rotationToQuat(R_ES);
+  const Eigen::Quaterniond q(R_ES);
   const Eigen::Vector3d a_true(0.7, -1.2, 1.5);
   const Eigen::Vector3d ra_S = R_ES.transpose() * (a_true + Eigen::Vector3d(0, 0, kGravity));
   EXPECT_LT((dynamicAccelerationE(q, ra_S) - a_true).norm(), 1e-9);
@@ -71,11 +72,11 @@ TEST(FrameManagement, ThesisFormSlipAndCorrection) {
 TEST(FrameManagement, VisionPositionIntoEarth) {
   const Eigen::Matrix3d R_ES = common::fromRollPitchYaw(0.1, 0.2, 0.3);
   const Eigen::Vector3d pbar_E(0.5, -0.2, 0.9);
-  const common::Quat q_ES = common::rotationToQuat(R_ES);
+  const Eigen::Quaterniond q_ES(R_ES);
   EXPECT_LT((visionPositionE(q_ES, q_ES, pbar_E) - pbar_E).norm(), 1e-12);
   const Eigen::Matrix3d R_VE = common::fromRollPitchYaw(0.0, 0.0, 0.4);  // VO heading offset
   const Eigen::Vector3d pbar_V = R_VE * pbar_E;
-  const common::Quat q_VS = common::rotationToQuat(R_VE * R_ES);
+  const Eigen::Quaterniond q_VS(R_VE * R_ES);
   EXPECT_LT((visionPositionE(q_ES, q_VS, pbar_V) - pbar_E).norm(), 1e-12);
 }
 

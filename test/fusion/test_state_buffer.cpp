@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "monoquad/common/constants.h"
+#include "monoquad/common/rotation.h"
 #include "monoquad/fusion/state_buffer.h"
 
 using namespace monoquad;
@@ -15,7 +16,7 @@ namespace {
 ImuSample imuAt(double t, double yaw = 0.0) {
   ImuSample s;
   s.t = t;
-  s.q_ES = common::rotationToQuat(common::fromRollPitchYaw(0.0, 0.0, yaw));
+  s.q_ES = Eigen::Quaterniond(common::fromRollPitchYaw(0.0, 0.0, yaw));
   s.accel_S = Eigen::Vector3d(0.5, 0.0, common::kGravity);  // 0.5 m/s^2 forward, level
   return s;
 }
@@ -37,7 +38,7 @@ TEST(StateBuffer, OrientationSlerpedInsideTheHistoryOnly) {
   buf.addImu(imuAt(1.1, 0.2));
   const auto q = buf.orientationAt(1.05);
   ASSERT_TRUE(q.has_value());
-  EXPECT_NEAR(common::yawOf(common::quatToRotation(*q)), 0.1, 1e-9);
+  EXPECT_NEAR(common::yawOf(q->toRotationMatrix()), 0.1, 1e-9);
   EXPECT_FALSE(buf.orientationAt(0.99).has_value());
   EXPECT_FALSE(buf.orientationAt(1.11).has_value());
   EXPECT_EQ(buf.imuAtOrBefore(1.09).t, 1.0);

@@ -5,8 +5,7 @@
 #include <cstdint>
 
 #include <Eigen/Core>
-
-#include "monoquad/common/rotation.h"
+#include <Eigen/Geometry>
 
 namespace monoquad {
 namespace fusion {
@@ -18,7 +17,7 @@ const char* stageName(VoStage stage);
 
 struct ImuSample {
   double t = 0.0;                                       // stamp [s]
-  common::Quat q_ES = common::quatIdentity();           // orientation from the attitude filter
+  Eigen::Quaterniond q_ES = Eigen::Quaterniond::Identity();  // orientation from the attitude filter
   Eigen::Vector3d gyro_S = Eigen::Vector3d::Zero();     // bias-corrected rate [rad/s]
   Eigen::Vector3d accel_S = Eigen::Vector3d::Zero();    // raw specific force [m/s^2]
 };
@@ -26,7 +25,7 @@ struct ImuSample {
 struct VoSample {
   double t = 0.0;                                       // image stamp [s]
   Eigen::Vector3d pbar_VS = Eigen::Vector3d::Zero();    // [VO units]
-  common::Quat q_VS = common::quatIdentity();
+  Eigen::Quaterniond q_VS = Eigen::Quaterniond::Identity();
   bool has_cov = false;                                 // use cov_VS instead of sigma_vs
   Eigen::Matrix3d cov_VS = Eigen::Matrix3d::Zero();     // position covariance [VO units^2]
 };

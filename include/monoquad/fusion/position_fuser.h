@@ -118,7 +118,7 @@ struct FuserOutput {
   Eigen::Vector3d a_ES = Eigen::Vector3d::Zero();
   Eigen::Matrix3d cov_p = Eigen::Matrix3d::Zero();
   Eigen::Matrix3d cov_v = Eigen::Matrix3d::Zero();
-  common::Quat q_ES = common::quatIdentity();
+  Eigen::Quaterniond q_ES = Eigen::Quaterniond::Identity();
   Eigen::Vector3d gyro_S = Eigen::Vector3d::Zero();
 };
 
@@ -171,7 +171,7 @@ class PositionFuser {
   void enterLost(const std::string& reason, bool request_vo_reset, bool keep_inertial);
   void processPendingVo();
   void processVo(const VoSample& vo);
-  void initialiseAt(const VoSample& vo, const common::Quat& q_ES);
+  void initialiseAt(const VoSample& vo, const Eigen::Quaterniond& q_ES);
   void checkHealth();
   void checkConvergence(double t, bool certain);
   // The std(lambda)/lambda the HEALTHY criterion needs now.

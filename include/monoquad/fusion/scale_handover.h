@@ -10,9 +10,9 @@
 #include <optional>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "monoquad/common/low_pass.h"
-#include "monoquad/common/rotation.h"
 #include "monoquad/common/time_buffer.h"
 
 namespace monoquad {
@@ -48,16 +48,17 @@ class ScaleHandover {
   std::optional<double> sceneDepthAt(double t) const;
   // Metric camera height above the floor for a frame of scene depth `depth` [VO units] at
   // orientation q_ES and inverse scale mu: depth mu cos(tilt of the optical axis).
-  double cameraHeight(double depth, const common::Quat& q_ES, double mu) const;
+  double cameraHeight(double depth, const Eigen::Quaterniond& q_ES, double mu) const;
 
   // While HEALTHY: the floor height in E from the frame stamped t, with the filter's camera
   // height p_z [m] and inverse scale mu at that stamp.
-  void updateFloor(double t, const common::Quat& q_ES, double p_z, double mu);
+  void updateFloor(double t, const Eigen::Quaterniond& q_ES, double p_z, double mu);
   // At a re-initialisation after an IMU-only bridge of bridge_age [s] that ends at height p_z
   // (variance var_pz) with the frame stamped t: the new map's inverse scale, or empty when the
   // hand-over does not apply (disabled, no floor or depth, bridge too long, camera too low).
   // Counts the hand-overs given.
-  std::optional<Start> handOver(double t, const common::Quat& q_ES, double p_z, double var_pz, double bridge_age);
+  std::optional<Start> handOver(double t, const Eigen::Quaterniond& q_ES, double p_z, double var_pz,
+                                double bridge_age);
   // The filter restarted with a new origin: the floor height in its frame, or unknown.
   void restartFloor(std::optional<double> floor_z_E);
 

@@ -11,8 +11,7 @@
 #pragma once
 
 #include <Eigen/Core>
-
-#include "monoquad/common/rotation.h"
+#include <Eigen/Geometry>
 
 namespace monoquad {
 namespace fusion {
@@ -57,14 +56,14 @@ struct UpdateResult {
 // accelerometer ra_S [m/s^2] (specific force, +g up at rest) and the orientation q_ES.
 // a_ES = R_ES ra_S + g_E with g_E = [0, 0, -g]; zero for a vehicle at rest in any attitude.
 // The thesis' |ra| (q a q^* - g_E) subtracts |ra| instead of g and flips the sign of g_E.
-Eigen::Vector3d dynamicAccelerationE(const common::Quat& q_ES, const Eigen::Vector3d& ra_S);
+Eigen::Vector3d dynamicAccelerationE(const Eigen::Quaterniond& q_ES, const Eigen::Vector3d& ra_S);
 
 // Frame management, thesis (4.26): the unscaled VO position of S rotated into E,
 // pbar_ES = R_ES R_VS^T pbar_VS, i.e. through the vision-to-earth alignment R_EV = R_ES R_SV.
-Eigen::Vector3d visionPositionE(const common::Quat& q_ES, const common::Quat& q_VS,
+Eigen::Vector3d visionPositionE(const Eigen::Quaterniond& q_ES, const Eigen::Quaterniond& q_VS,
                                 const Eigen::Vector3d& pbar_VS);
 // The rotation R_EV = R_ES R_VS^T used by visionPositionE (for rotating covariances).
-Eigen::Matrix3d visionToEarth(const common::Quat& q_ES, const common::Quat& q_VS);
+Eigen::Matrix3d visionToEarth(const Eigen::Quaterniond& q_ES, const Eigen::Quaterniond& q_VS);
 
 class ScaleKf {
  public:

@@ -29,7 +29,7 @@ class StateBuffer {
   bool hasImu() const { return !imu_.empty(); }
   const ImuSample& newestImu() const { return imu_.newest().value; }  // only with hasImu()
   // The orientation at t, slerped between the IMU samples around it; empty outside the history.
-  std::optional<common::Quat> orientationAt(double t) const;
+  std::optional<Eigen::Quaterniond> orientationAt(double t) const;
   // The newest IMU sample at or before t, the oldest one if all are newer (only with hasImu()).
   ImuSample imuAtOrBefore(double t) const;
 
