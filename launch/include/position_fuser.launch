@@ -1,13 +1,14 @@
-<!-- Position fuser (docs/fusion.md): /imu/data + /vo/pose + /vo/status in; /odom, /fusion/state,
-     TF world -> base_link out; /fusion/reset; calls /vo/reset. -->
+<!-- Position fuser (docs/fusion.md): imu/data + vo/pose + vo/status in; odom, fusion/state,
+     TF world -> base_link out; fusion/reset; calls vo/reset. config/position_fuser.yaml owns every
+     parameter: an argument overrides it only when given (empty: the YAML's). -->
 <launch>
   <arg name="config" default="$(find monoquad)/config/position_fuser.yaml"/>
   <arg name="output" default="screen"/>
-  <arg name="publish_tf" default="true"/>
-  <arg name="initial_scale" default="10.0"/>
+  <arg name="publish_tf" default="" doc="true/false; empty: the YAML's"/>
+  <arg name="initial_scale" default="" doc="lambda0 [VO units/m]; empty: the YAML's"/>
   <node pkg="monoquad" type="position_fuser" name="position_fuser" output="$(arg output)">
     <rosparam command="load" file="$(arg config)"/>
-    <param name="publish_tf" value="$(arg publish_tf)"/>
-    <param name="initial_scale" value="$(arg initial_scale)"/>
+    <param if="$(eval publish_tf != '')" name="publish_tf" value="$(arg publish_tf)"/>
+    <param if="$(eval initial_scale != '')" name="initial_scale" value="$(arg initial_scale)"/>
   </node>
 </launch>
