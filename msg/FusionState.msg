@@ -14,3 +14,17 @@ uint32 origin_reset_count    # incremented at every (re)initialisation: the orig
 uint32 vo_rejected_count     # VO measurements rejected by the innovation gate
 uint32 bad_input_count       # inputs dropped as malformed (NaN, out of order, duplicate)
 float64 position_std         # [m] sqrt(trace(P_pp))
+# Why the phase is what it is (docs/fusion.md "Robust integration"):
+string phase_reason          # the reason given at the last phase change
+float64 scale_rel_std        # std(lambda)/lambda of the running filter
+float64 scale_rel_std_needed # INITIALISING -> HEALTHY needs scale_rel_std below this ...
+float64 mean_vision_nis      # ... and the running mean of the vision NIS (3 expected) ...
+float64 max_mean_nis         # ... below this ...
+float64 converged_for        # [s] ... held this long (converged_hold) with a steady scale
+float64 last_vision_nis      # NIS of the last VO measurement
+uint32 vo_softened_count     # VO applied with inflated noise by the soft innovation gate
+uint32 consecutive_good_vo   # good VO in a row before the filter starts ...
+uint32 init_good_count       # ... needed to start (thesis 5.2.2)
+uint8 vo_stage               # the VO's last VoStatus.stage (VoStatus.STAGE_*)
+bool scale_handed_over       # the running filter's scale came from the camera-height hand-over
+uint32 handover_count        # scale hand-overs since start

@@ -1,7 +1,8 @@
 // position_fuser: ROS wrapper of monoquad::fusion::PositionFuser (thesis 4.4 and 5.2).
-// In: /imu/data (attitude filter: q_ES, corrected gyro, raw accel), /vo/pose (unscaled, frame
-// vision), /vo/status. Out: /odom (world -> base_link, twist in base_link), /fusion/state,
-// TF world -> base_link at IMU rate; service /fusion/reset; calls /vo/reset when lost.
+// In: imu/data (attitude filter: q_ES, corrected gyro, raw accel), vo/pose (unscaled, frame
+// frames/vision), vo/status. Out: odom (frames/world -> frames/body, twist in frames/body),
+// fusion/state, TF world -> base_link at IMU rate; service fusion/reset; calls vo/reset when
+// lost. Relative names, so that a launch can push the node into a namespace.
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -29,6 +30,22 @@ using fusion::FuserOutput;
 using fusion::FuserStatus;
 using namespace ros_conv;
 
+// The core's enums carry the message constants' values.
+static_assert(static_cast<std::uint8_t>(fusion::Phase::Waiting) == monoquad::FusionState::PHASE_WAITING, "phase");
+static_assert(static_cast<std::uint8_t>(fusion::Phase::Initialising) == monoquad::FusionState::PHASE_INITIALISING,
+              "phase");
+static_assert(static_cast<std::uint8_t>(fusion::Phase::Healthy) == monoquad::FusionState::PHASE_HEALTHY, "phase");
+static_assert(static_cast<std::uint8_t>(fusion::Phase::Lost) == monoquad::FusionState::PHASE_LOST, "phase");
+static_assert(static_cast<std::uint8_t>(fusion::VoStage::Paused) == monoquad::VoStatus::STAGE_PAUSED, "stage");
+static_assert(static_cast<std::uint8_t>(fusion::VoStage::Initializing) == monoquad::VoStatus::STAGE_INITIALIZING,
+              "stage");
+static_assert(static_cast<std::uint8_t>(fusion::VoStage::Tracking) == monoquad::VoStatus::STAGE_TRACKING, "stage");
+static_assert(static_cast<std::uint8_t>(fusion::VoStage::Relocalizing) == monoquad::VoStatus::STAGE_RELOCALIZING,
+              "stage");
+static_assert(static_cast<std::uint8_t>(fusion::VoStage::Lost) == monoquad::VoStatus::STAGE_LOST, "stage");
+
+Eigen::Quaterniond toQuaterniond(const geometry_msgs::Quaternion& m) { return Eigen::Quaterniond(m.w, m.x, m.y, m.z); }
+
 class PositionFuserNode {
  public:
   PositionFuserNode() : pnh_("~") {
@@ -38,19 +55,20 @@ class PositionFuserNode {
     use_vo_covariance_ = reader.getBool("use_vo_covariance", false);
     imu_timeout_ = reader.getDouble("imu_timeout", 0.2, common::Range::closed(0.01, 10.0));
     publish_tf_ = reader.getBool("publish_tf", true);
-    world_frame_ = reader.getString("world_frame", "world");
-    base_frame_ = reader.getString("base_frame", "base_link");
+    world_frame_ = reader.requireString("frames/world");
+    base_frame_ = reader.requireString("frames/body");
+    vision_frame_ = reader.requireString("frames/vision");
     orientation_std_ = reader.getDouble("orientation_std", 0.01, common::Range::positive());
     angular_velocity_std_ = reader.getDouble("angular_velocity_std", 0.005, common::Range::positive());
     printParams(reader);
 
-    odom_pub_ = nh_.advertise<nav_msgs::Odometry>("/odom", 50);
-    state_pub_ = nh_.advertise<monoquad::FusionState>("/fusion/state", 50);
-    imu_sub_ = nh_.subscribe("/imu/data", 400, &PositionFuserNode::onImu, this, ros::TransportHints().tcpNoDelay());
-    vo_sub_ = nh_.subscribe("/vo/pose", 20, &PositionFuserNode::onVo, this, ros::TransportHints().tcpNoDelay());
-    status_sub_ = nh_.subscribe("/vo/status", 20, &PositionFuserNode::onVoStatus, this);
-    reset_srv_ = nh_.advertiseService("/fusion/reset", &PositionFuserNode::onReset, this);
-    vo_reset_client_ = nh_.serviceClient<std_srvs::Trigger>("/vo/reset");
+    odom_pub_ = nh_.advertise<nav_msgs::Odometry>("odom", 50);
+    state_pub_ = nh_.advertise<monoquad::FusionState>("fusion/state", 50);
+    imu_sub_ = nh_.subscribe("imu/data", 400, &PositionFuserNode::onImu, this, ros::TransportHints().tcpNoDelay());
+    vo_sub_ = nh_.subscribe("vo/pose", 20, &PositionFuserNode::onVo, this, ros::TransportHints().tcpNoDelay());
+    status_sub_ = nh_.subscribe("vo/status", 20, &PositionFuserNode::onVoStatus, this);
+    reset_srv_ = nh_.advertiseService("fusion/reset", &PositionFuserNode::onReset, this);
+    vo_reset_client_ = nh_.serviceClient<std_srvs::Trigger>("vo/reset");
     timer_ = nh_.createTimer(ros::Duration(0.05), &PositionFuserNode::onTimer, this);
   }
 
@@ -63,7 +81,7 @@ class PositionFuserNode {
     imu_silent_reported_ = false;
     fusion::ImuSample imu;
     imu.t = msg->header.stamp.toSec();
-    imu.q_ES = toQuat(msg->orientation);
+    imu.q_ES = toQuaterniond(msg->orientation);
     imu.gyro_S = toEigen(msg->angular_velocity);
     imu.accel_S = toEigen(msg->linear_acceleration);
     const bool accepted = fuser_.addImu(imu);
@@ -77,10 +95,15 @@ class PositionFuserNode {
 
   void onVo(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& msg) {
     std::lock_guard<std::mutex> lock(mutex_);
+    if (!msg->header.frame_id.empty() && msg->header.frame_id != vision_frame_) {
+      reject("vo_pose_wrong_frame", "vo/pose in frame '" + msg->header.frame_id + "', not frames/vision '" +
+                                        vision_frame_ + "'");
+      return;
+    }
     fusion::VoSample vo;
     vo.t = msg->header.stamp.toSec();
     vo.pbar_VS = toEigen(msg->pose.pose.position);
-    vo.q_VS = toQuat(msg->pose.pose.orientation);
+    vo.q_VS = toQuaterniond(msg->pose.pose.orientation);
     if (use_vo_covariance_) {
       const Eigen::Matrix3d cov = covarianceBlock(msg->pose.covariance);  // position block
       vo.has_cov = true;
@@ -93,10 +116,7 @@ class PositionFuserNode {
   void onVoStatus(const monoquad::VoStatus::ConstPtr& msg) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (msg->stage > monoquad::VoStatus::STAGE_LOST) {
-      if (node_rejects_.reject("vo_status_bad_stage")) {
-        ROS_WARN("position_fuser: /vo/status with unknown stage %u dropped; further ones only counted",
-                 static_cast<unsigned>(msg->stage));
-      }
+      reject("vo_status_bad_stage", "vo/status with unknown stage " + std::to_string(msg->stage));
       return;
     }
     fuser_.addVoStatus(msg->header.stamp.toSec(), static_cast<fusion::VoStage>(msg->stage), msg->reset_count,
@@ -127,7 +147,7 @@ class PositionFuserNode {
       if (!last_imu_arrival_.isZero() && silence > imu_timeout_ && !imu_silent_reported_) {
         imu_silent_reported_ = true;
         fuser_.reportImuTimeout(silence);
-        ROS_WARN("position_fuser: no /imu/data for %.2f s", silence);
+        ROS_WARN("position_fuser: no imu/data for %.2f s", silence);
         // Stamped with the last IMU sample, not now: /fusion/state is the lockstep
         // simulator's acknowledgement, and a later stamp would let it run ahead unprocessed.
         publishState(last_arrival_stamp_);
@@ -138,9 +158,9 @@ class PositionFuserNode {
     if (!call_reset) return;
     std_srvs::Trigger srv;
     if (vo_reset_client_.exists() && vo_reset_client_.call(srv) && srv.response.success) {
-      ROS_INFO("position_fuser: /vo/reset called");
+      ROS_INFO("position_fuser: vo/reset called");
     } else {
-      ROS_WARN_THROTTLE(5.0, "position_fuser: /vo/reset unavailable or failed; waiting for the VO");
+      ROS_WARN_THROTTLE(5.0, "position_fuser: vo/reset unavailable or failed; waiting for the VO");
     }
   }
 
@@ -148,11 +168,19 @@ class PositionFuserNode {
     for (const auto& m : fuser_.takeLogMessages()) ROS_WARN_STREAM("position_fuser: " << m);
   }
 
+  // The node's own rejects, as the core's: logged the first time of a kind, then counted
+  // (FusionState.bad_input_count).
+  void reject(const std::string& kind, const std::string& detail) {
+    if (node_rejects_.reject(kind)) {
+      ROS_WARN_STREAM("position_fuser: dropped input (" << kind << "): " << detail << "; further ones are only counted");
+    }
+  }
+
   void publishOdom() {
     const FuserOutput out = fuser_.output();
     if (!out.valid) return;
     if (!out.p_ES.allFinite() || !out.v_ES.allFinite() || !out.cov_p.allFinite() || !out.cov_v.allFinite()) {
-      if (node_rejects_.reject("non_finite_output")) ROS_ERROR("position_fuser: non-finite estimate not published");
+      reject("non_finite_output", "non-finite estimate not published");
       return;
     }
     nav_msgs::Odometry odom;
@@ -168,7 +196,7 @@ class PositionFuserNode {
                                                : diagonalCovariance(orientation_std_),
                        3);
     // REP-105: the twist is expressed in child_frame_id (base_link).
-    const Eigen::Matrix3d R_ES = common::quatToRotation(out.q_ES);
+    const Eigen::Matrix3d R_ES = out.q_ES.toRotationMatrix();
     const Eigen::Vector3d v_S = R_ES.transpose() * out.v_ES;
     const Eigen::Matrix3d cov_v_S = R_ES.transpose() * out.cov_v * R_ES;
     odom.twist.twist.linear = toVector3Msg(v_S);
@@ -206,6 +234,19 @@ class PositionFuserNode {
     msg.origin_reset_count = s.origin_reset_count;
     msg.vo_rejected_count = s.vo_rejected_count;
     msg.bad_input_count = s.bad_input_count + static_cast<std::uint32_t>(node_rejects_.total());
+    msg.phase_reason = s.phase_reason;
+    msg.scale_rel_std = finite && std::isfinite(s.scale_rel_std) ? s.scale_rel_std : 0.0;
+    msg.scale_rel_std_needed = s.scale_rel_std_needed;
+    msg.mean_vision_nis = s.mean_vision_nis;
+    msg.max_mean_nis = s.max_mean_nis;
+    msg.converged_for = s.converged_for;
+    msg.last_vision_nis = s.last_vision_nis;
+    msg.vo_softened_count = s.vo_softened_count;
+    msg.consecutive_good_vo = static_cast<std::uint32_t>(s.consecutive_good_vo);
+    msg.init_good_count = static_cast<std::uint32_t>(s.init_good_count);
+    msg.vo_stage = static_cast<std::uint8_t>(s.vo_stage);
+    msg.scale_handed_over = s.scale_handed_over;
+    msg.handover_count = s.handover_count;
     state_pub_.publish(msg);
   }
 
@@ -217,7 +258,7 @@ class PositionFuserNode {
   double imu_timeout_ = 0.2;
   ros::Time last_arrival_stamp_;  // stamp of the newest /imu/data received
   bool publish_tf_ = true;
-  std::string world_frame_, base_frame_;
+  std::string world_frame_, base_frame_, vision_frame_;
   double orientation_std_ = 0.01, angular_velocity_std_ = 0.005;
   ros::WallTime last_imu_arrival_;
   ros::Time last_imu_arrival_clock_;
