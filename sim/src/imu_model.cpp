@@ -67,7 +67,7 @@ void ImuModel::init(Axis3& a, const ImuAxisParams& p) {
   a.p = p;
   Eigen::Matrix3d misalignment = Eigen::Matrix3d::Identity();
   for (int i = 0; i < 3; ++i) {
-    a.bias(i) = p.turn_on_bias_sigma * normal_(rng_);
+    a.bias(i) = p.turn_on_bias_mean(i) + p.turn_on_bias_sigma * normal_(rng_);
     for (int j = 0; j < 3; ++j) {
       if (i != j) misalignment(i, j) = p.misalignment_sigma * normal_(rng_);
     }

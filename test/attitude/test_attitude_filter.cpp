@@ -1,5 +1,5 @@
-// The attitude filter on analytic trajectories (imu_simulation.h): accuracy targets of
-// issue 4, the vision heading field, delayed VO, VO resets and bad input.
+// The attitude filter on the simulator's trajectories, IMU and VO models (imu_simulation.h):
+// accuracy targets of issue 4, the vision heading field, delayed VO, VO resets and bad input.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -41,7 +41,7 @@ TEST(AttitudeFilter, LevelAtRestConvergesToIdentity) {
   // The sign of (4.5)-(4.7) decided: from 20 deg off, a level vehicle at rest ends level.
   AttitudeFilter f(AttitudeParams{});
   f.reset(common::rotationToQuat(common::fromRollPitchYaw(20 * kDegToRad, -15 * kDegToRad, 0.0)));
-  const auto imu = simulateImu(rest(), 5.0, ImuModel{});
+  const auto imu = simulateImu(*rest(), 5.0);
   run(f, imu);
   EXPECT_LT(tiltError(f.q_ES(), common::quatIdentity()), 0.2 * kDegToRad);
   EXPECT_TRUE(f.converged());
@@ -49,7 +49,7 @@ TEST(AttitudeFilter, LevelAtRestConvergesToIdentity) {
 
 TEST(AttitudeFilter, ConvergesFrom90DegreesWithin3SecondsAtRest) {
   const Eigen::Vector3d truth_rpy(10 * kDegToRad, -5 * kDegToRad, 0.0);
-  const auto imu = simulateImu(rest(truth_rpy[0], truth_rpy[1], truth_rpy[2]), 3.0, ImuModel{});
+  const auto imu = simulateImu(*rest(truth_rpy[0], truth_rpy[1], truth_rpy[2]), 3.0);
   const Quat q_true = imu.back().q_ES_true;
   const Eigen::Vector3d diag = Eigen::Vector3d(1, 1, 0).normalized(), anti = Eigen::Vector3d(1, -1, 0).normalized();
   for (const Eigen::Vector3d& err : {Eigen::Vector3d(90, 0, 0), Eigen::Vector3d(0, -90, 0), Eigen::Vector3d(90 * diag),
@@ -68,7 +68,7 @@ TEST(AttitudeFilter, StartUpRampsTheGainAndReportsConvergence) {
   AttitudeParams p;
   p.rest_time = 1e6;  // no early end: the ramp runs its full startup_time
   AttitudeFilter f(p);
-  const auto imu = simulateImu(rest(), 3.0, ImuModel{});
+  const auto imu = simulateImu(*rest(), 3.0);
   f.addImu(imu[0].t, imu[0].gyro_S, imu[0].accel_S);
   EXPECT_TRUE(f.startingUp());
   EXPECT_FALSE(f.converged());
@@ -84,15 +84,15 @@ TEST(AttitudeFilter, StartUpRampsTheGainAndReportsConvergence) {
 
 class Trajectories : public ::testing::TestWithParam<std::string> {
  protected:
-  Trajectory trajectory() const { return GetParam() == "figure8" ? figure8() : handheld(7); }
+  TrajectoryPtr trajectory() const { return GetParam() == "figure8" ? figure8() : handheld(7); }
 };
 
 TEST_P(Trajectories, RollPitchWithin05DegAndHeadingHeldByVision) {
   // Issue 4: 120 s, default noise, constant gyro bias; roll/pitch RMS <= 0.5 deg, heading with
   // the vision field within 1 deg at the end.
-  const Trajectory tr = trajectory();
-  const auto imu = simulateImu(tr, 120.0, ImuModel{});
-  const auto vo = simulateVo(tr, 120.0, VoModel{});
+  const TrajectoryPtr tr = trajectory();
+  const auto imu = simulateImu(*tr, 120.0);
+  const auto vo = simulateVo(*tr, 120.0);
   AttitudeFilter f(AttitudeParams{});
   const RunResult r = run(f, imu, vo);
   EXPECT_LE(r.rms(0) * kRadToDeg, 0.5);
@@ -105,11 +105,9 @@ TEST_P(Trajectories, RollPitchWithin05DegAndHeadingHeldByVision) {
 TEST_P(Trajectories, HeadingDriftsWithGyroBiasWithoutVision) {
   // Without the power-on bias measurement nothing observes the heading-axis bias: without
   // vision the heading error grows with it; with vision it stays where the VO was aligned.
-  const Trajectory tr = trajectory();
-  ImuModel m;
-  m.gyro_bias = Eigen::Vector3d(0.3, -0.3, 0.5) * kDegToRad;
-  const auto imu = simulateImu(tr, 120.0, m);
-  const auto vo = simulateVo(tr, 120.0, VoModel{});
+  const TrajectoryPtr tr = trajectory();
+  const auto imu = simulateImu(*tr, 120.0, imuWithGyroBias(Eigen::Vector3d(0.3, -0.3, 0.5) * kDegToRad));
+  const auto vo = simulateVo(*tr, 120.0);
   AttitudeFilter blind(noRestParams()), seeing(noRestParams());
   const RunResult r_blind = run(blind, imu);
   const RunResult r_seeing = run(seeing, imu, vo);
@@ -121,47 +119,42 @@ TEST_P(Trajectories, HeadingDriftsWithGyroBiasWithoutVision) {
 
 TEST_P(Trajectories, GyroBiasWithin0005RadPerSecondAfter60s) {
   // Bias found in motion (no power-on rest measurement), 0.8 deg/s on every axis.
-  const Trajectory tr = trajectory();
-  ImuModel m;
-  m.gyro_bias = Eigen::Vector3d::Constant(0.8 * kDegToRad);
-  const auto imu = simulateImu(tr, 60.0, m);
-  const auto vo = simulateVo(tr, 60.0, VoModel{});
+  const TrajectoryPtr tr = trajectory();
+  const Eigen::Vector3d bias = Eigen::Vector3d::Constant(0.8 * kDegToRad);
+  const auto imu = simulateImu(*tr, 60.0, imuWithGyroBias(bias));
+  const auto vo = simulateVo(*tr, 60.0);
   AttitudeFilter f(noRestParams());
   run(f, imu, vo);
-  EXPECT_LT((f.gyroBias_S() - m.gyro_bias).norm(), 0.005) << f.gyroBias_S().transpose();
+  EXPECT_LT((f.gyroBias_S() - bias).norm(), 0.005) << f.gyroBias_S().transpose();
 }
 
 INSTANTIATE_TEST_SUITE_P(Issue4, Trajectories, ::testing::Values("figure8", "handheld"));
 
 TEST(AttitudeFilter, PowerOnRestMeasuresTheBias) {
-  ImuModel m;
-  m.gyro_bias = Eigen::Vector3d(0.8, -0.8, 0.8) * kDegToRad;
+  const Eigen::Vector3d bias = Eigen::Vector3d(0.8, -0.8, 0.8) * kDegToRad;
   AttitudeFilter f(AttitudeParams{});
-  run(f, simulateImu(rest(0.1, 0.2, 0.0), 2.0, m));
+  run(f, simulateImu(*rest(0.1, 0.2, 0.0), 2.0, imuWithGyroBias(bias)));
   EXPECT_TRUE(f.restingSinceInit());
-  EXPECT_LT((f.gyroBias_S() - m.gyro_bias).norm(), 0.2 * kDegToRad);
+  EXPECT_LT((f.gyroBias_S() - bias).norm(), 0.2 * kDegToRad);
 }
 
 TEST(AttitudeFilter, RestMeanIsUsedFromTheFirstSamples) {
   // Integrating the raw gyro until rest_time (0.25 s) would turn the heading by 0.2 deg at
   // 0.8 deg/s, and the VO alignment would keep that offset.
-  ImuModel m;
-  m.gyro_bias = Eigen::Vector3d(0.0, 0.0, 0.8) * kDegToRad;
   AttitudeFilter f(AttitudeParams{});
-  const RunResult r = run(f, simulateImu(rest(), 2.0, m));
+  const RunResult r = run(f, simulateImu(*rest(), 2.0, imuWithGyroBias(Eigen::Vector3d(0.0, 0.0, 0.8) * kDegToRad)));
   EXPECT_LT(std::abs(r.err.back()[2]) * kRadToDeg, 0.05);
 }
 
 TEST(AttitudeFilter, RestShorterThanRestTimeIsNoBiasMeasurement) {
   // Motion 0.1 s after power-on: the running mean of those samples, used while resting, is
   // dropped once the motion is detected; the in-flight acquisition starts from zero.
-  Trajectory tr = figure8();
-  tr.rest_time = 0.1;
-  ImuModel m;
-  m.gyro_bias = Eigen::Vector3d::Constant(0.8 * kDegToRad);
+  sim::TrajectorySpec spec = figure8Spec();
+  spec.rest = 0.1;
   AttitudeFilter f(AttitudeParams{});
   bool was_resting = false;
-  for (const ImuSample& s : simulateImu(tr, 1.0, m)) {
+  for (const ImuSample& s : simulateImu(*trajectoryFrom(spec), 1.0,
+                                        imuWithGyroBias(Eigen::Vector3d::Constant(0.8 * kDegToRad)))) {
     f.addImu(s.t, s.gyro_S, s.accel_S);
     if (s.t < 0.05 && f.restingSinceInit() && f.gyroBias_S().norm() > 0.0) was_resting = true;
     if (!f.restingSinceInit()) break;
@@ -174,8 +167,8 @@ TEST(AttitudeFilter, RestShorterThanRestTimeIsNoBiasMeasurement) {
 TEST(AttitudeFilter, TiltedVisionNeverMovesRollOrPitch) {
   // One vision update with a VO orientation 15 deg tilted and 0.1 rad off in heading: two
   // filters fed the same IMU, one with the VO samples, differ in heading only right after it.
-  const Trajectory tr = figure8();
-  const auto imu = simulateImu(tr, 12.0, ImuModel{});
+  const TrajectoryPtr tr = figure8();
+  const auto imu = simulateImu(*tr, 12.0);
   AttitudeParams p;
   p.vision_settle = 0;
   p.vision_align = 1;
@@ -186,8 +179,9 @@ TEST(AttitudeFilter, TiltedVisionNeverMovesRollOrPitch) {
   bool sent = false;
   for (const ImuSample& s : imu) {
     if (!sent && s.t >= t_vo - 0.01) {
-      a.addVision(t_vo - 0.025, common::quatMultiply(tilt, tr.at(t_vo - 0.025).q_ES));
-      a.addVision(t_vo, common::quatMultiply(tilt, common::quatMultiply(headingRotation(0.1), tr.at(t_vo).q_ES)));
+      a.addVision(t_vo - 0.025, common::quatMultiply(tilt, common::fromEigen(tr->at(t_vo - 0.025).q_ES)));
+      a.addVision(t_vo, common::quatMultiply(tilt, common::quatMultiply(headingRotation(0.1),
+                                                                       common::fromEigen(tr->at(t_vo).q_ES))));
       sent = true;
     }
     a.addImu(s.t, s.gyro_S, s.accel_S);
@@ -209,27 +203,30 @@ TEST(AttitudeFilter, TiltedVisionNeverMovesRollOrPitch) {
 TEST(AttitudeFilter, TiltedVisionFrameLeavesTiltAccuracyUnchanged) {
   // A VO frame tilted 10 deg from E for the whole run: roll/pitch exactly as good as with a
   // level VO frame (the VO's tilt never enters; only its relative rotations calibrate the gyro).
-  const Trajectory tr = handheld(7);
-  const auto imu = simulateImu(tr, 60.0, ImuModel{});
+  const TrajectoryPtr tr = handheld(7);
+  const auto imu = simulateImu(*tr, 60.0);
   VoModel tilted;
-  tilted.q_VE = common::rotationToQuat(common::fromRollPitchYaw(10 * kDegToRad, 4 * kDegToRad, 30 * kDegToRad));
+  tilted.emulator.offset_rpy = Eigen::Vector3d(10, 4, 30) * kDegToRad;
   AttitudeFilter with_tilted(AttitudeParams{}), with_level(AttitudeParams{});
-  const RunResult r_tilted = run(with_tilted, imu, simulateVo(tr, 60.0, tilted));
-  const RunResult r_level = run(with_level, imu, simulateVo(tr, 60.0, VoModel{}));
+  const RunResult r_tilted = run(with_tilted, imu, simulateVo(*tr, 60.0, tilted));
+  const RunResult r_level = run(with_level, imu, simulateVo(*tr, 60.0));
   EXPECT_NEAR(r_tilted.rms(0), r_level.rms(0), 0.01 * kDegToRad);
   EXPECT_NEAR(r_tilted.rms(1), r_level.rms(1), 0.01 * kDegToRad);
   EXPECT_LE(r_tilted.rms(0) * kRadToDeg, 0.5);
 }
 
 TEST_P(Trajectories, VoRotationFollowsADriftingGyroBias) {
-  // The gyro bias drifts by 0.03 deg/s per minute on every axis (the simulator's random walk
-  // at its worst). The gravity integral alone follows it with a lag that the slow gravity step
+  // The gyro bias follows the simulator's random walk at 2.5 times its default density, so
+  // that it drifts by about 0.03 deg/s per minute on each axis (one sigma; the default walk at
+  // its worst). The gravity integral alone follows it with a lag that the slow gravity step
   // turns into tilt (lag x knee / (2 beta)); the VO's relative rotation finds it on all axes.
-  const Trajectory tr = trajectory();
-  ImuModel m;
-  m.gyro_bias_rate = Eigen::Vector3d(1, -1, 1) * (0.03 * kDegToRad / 60.0);
-  const auto imu = simulateImu(tr, 120.0, m);
-  const auto vo = simulateVo(tr, 120.0, VoModel{});
+  const TrajectoryPtr tr = trajectory();
+  sim::ImuParams m = imuWithGyroBias();
+  m.gyro.bias_random_walk = 1e-4;  // [rad/s^2/sqrt(Hz)]
+  const auto imu = simulateImu(*tr, 120.0, m);
+  // A walk that hardly moved would test nothing (seed 1: -0.05, 0.06, 0.02 deg/s).
+  ASSERT_GT((imu.back().gyro_bias_S - imu.front().gyro_bias_S).norm(), 0.05 * kDegToRad);
+  const auto vo = simulateVo(*tr, 120.0);
   AttitudeParams no_rate;
   no_rate.vision_rate_gain = 0.0;
   AttitudeFilter with_rate(AttitudeParams{}), gravity_only(no_rate);
@@ -237,8 +234,8 @@ TEST_P(Trajectories, VoRotationFollowsADriftingGyroBias) {
   const RunResult r_gravity = run(gravity_only, imu, vo);
   // Averaged over 80 s: the VO noise jitters the estimate by about 1e-3 rad/s (time constant
   // 1 / gain), the mean is the lag.
-  const double lag_rate = r_rate.meanBiasError(imu, m, 40.0).norm();
-  const double lag_gravity = r_gravity.meanBiasError(imu, m, 40.0).norm();
+  const double lag_rate = r_rate.meanBiasError(imu, 40.0).norm();
+  const double lag_gravity = r_gravity.meanBiasError(imu, 40.0).norm();
   EXPECT_LT(lag_rate, 0.5 * lag_gravity) << lag_rate << " " << lag_gravity;
   EXPECT_GT(with_rate.visionRateUpdates(), 4000u);
   for (int axis : {0, 1}) {
@@ -250,9 +247,9 @@ TEST_P(Trajectories, VoRotationFollowsADriftingGyroBias) {
 TEST(AttitudeFilter, VoRotationGlitchIsCountedAndLeavesTheBias) {
   // One VO orientation 5 deg off (a bad frame): beyond vision/rate_outlier_deg, counted, the
   // gyro bias untouched by it; across a VO gap longer than rate_baseline nothing is compared.
-  const Trajectory tr = handheld(7);
-  const auto imu = simulateImu(tr, 6.0, ImuModel{});
-  auto vo = simulateVo(tr, 6.0, VoModel{});
+  const TrajectoryPtr tr = handheld(7);
+  const auto imu = simulateImu(*tr, 6.0);
+  auto vo = simulateVo(*tr, 6.0);
   std::vector<VoSample> glitched, gapped;
   for (VoSample s : vo) {
     gapped.push_back(s);
@@ -278,12 +275,13 @@ TEST(AttitudeFilter, VoRotationGlitchIsCountedAndLeavesTheBias) {
 TEST(AttitudeFilter, DelayedVisionIsComparedAtItsOwnStamp) {
   // Fast heading sweep (up to ~90 deg/s): VO 60 ms late. Compared at its stamp the heading
   // error stays small; taken as current it would lag by rate x latency.
-  Trajectory tr = figure8();
-  tr.rpy[2] = {{60.0 * kDegToRad, 1.5, 0.0}};
-  const auto imu = simulateImu(tr, 40.0, ImuModel{});
+  sim::TrajectorySpec spec = figure8Spec();
+  spec.yaw_amplitude = 60.0 * kDegToRad;  // up to 106 deg/s
+  const TrajectoryPtr tr = trajectoryFrom(spec);
+  const auto imu = simulateImu(*tr, 40.0);
   VoModel vm;
-  vm.latency = 0.06;
-  const auto vo = simulateVo(tr, 40.0, vm);
+  vm.emulator.latency = 0.06;
+  const auto vo = simulateVo(*tr, 40.0, vm);
   std::vector<VoSample> as_current = vo;
   for (VoSample& s : as_current) s.t_stamp = s.t_arrival;
   AttitudeFilter good(AttitudeParams{}), naive(AttitudeParams{});
@@ -296,21 +294,21 @@ TEST(AttitudeFilter, DelayedVisionIsComparedAtItsOwnStamp) {
 TEST(AttitudeFilter, VoResetRelearnsHeadingWithoutJump) {
   // At 30 s the VO re-initialises in a frame turned by 40 deg: announced by a reset, the
   // heading relation is re-learnt and the estimate does not move.
-  const Trajectory tr = handheld(7);
-  const auto imu = simulateImu(tr, 60.0, ImuModel{});
+  const TrajectoryPtr tr = handheld(7);
+  const auto imu = simulateImu(*tr, 60.0);
   VoModel before, after;
-  after.q_VE = headingRotation(40 * kDegToRad);
-  auto vo = simulateVo(tr, 30.0, before);
+  after.given_heading_offset = 40 * kDegToRad;  // the new map's `vision`
+  auto vo = simulateVo(*tr, 30.0, before);
   after.start = 30.0;
-  const auto vo_after = simulateVo(tr, 60.0, after);
+  const auto vo_after = simulateVo(*tr, 60.0, after);
   AttitudeFilter f(AttitudeParams{});
   std::size_t j = 0;
   bool reset_sent = false;
   double max_step = 0.0, yaw_prev = 0.0;
   for (std::size_t k = 0; k < imu.size(); ++k) {
     const ImuSample& s = imu[k];
-    const auto& source = s.t < 30.0 + after.latency ? vo : vo_after;
-    if (s.t >= 30.0 + after.latency && !reset_sent) {
+    const auto& source = s.t < 30.0 + after.emulator.latency ? vo : vo_after;
+    if (s.t >= 30.0 + after.emulator.latency && !reset_sent) {
       f.notifyVisionReset();
       reset_sent = true;
       j = 0;
@@ -333,16 +331,19 @@ TEST(AttitudeFilter, VisionAlignmentAveragesTheVoNoise) {
   // At rest with a true heading of 0 the filter's heading is exact, so its heading error after
   // the VO pulled it is the error of the learnt V -> E: one VO orientation's noise (0.5 deg
   // per axis here) with a single sample, about 1/sqrt(20) of it with the mean of 20.
-  const auto imu = simulateImu(rest(0.1, -0.05, 0.0), 10.0, ImuModel{});
+  const TrajectoryPtr still = rest(0.1, -0.05, 0.0);
+  const auto imu = simulateImu(*still, 10.0);
   VoModel vm;
-  vm.noise = 0.5 * kDegToRad;
+  vm.emulator.orientation_sigma = 0.5 * kDegToRad;
+  vm.emulator.init_translation = 0.0;  // at rest: the VO is told it has parallax
   auto rmsHeadingError = [&](int align_samples) {
     double sum = 0.0;
     for (unsigned seed = 1; seed <= 10; ++seed) {
       AttitudeParams p;
       p.vision_align = align_samples;
       AttitudeFilter f(p);
-      const RunResult r = run(f, imu, simulateVo(rest(0.1, -0.05, 0.0), 10.0, vm, seed));
+      vm.emulator.seed = seed;
+      const RunResult r = run(f, imu, simulateVo(*still, 10.0, vm));
       EXPECT_TRUE(f.visionAligned());
       sum += std::pow(r.rms(2, 8.0), 2);
     }
@@ -355,7 +356,7 @@ TEST(AttitudeFilter, VisionAlignmentAveragesTheVoNoise) {
 
 TEST(AttitudeFilter, VisionUsedOnlyWhenNewer) {
   AttitudeFilter f(AttitudeParams{});
-  const auto imu = simulateImu(rest(), 2.0, ImuModel{});
+  const auto imu = simulateImu(*rest(), 2.0);
   run(f, imu);
   ASSERT_TRUE(f.converged());
   EXPECT_TRUE(f.addVision(1.9, common::quatIdentity()));  // accepted (settling, then aligning)
@@ -372,7 +373,7 @@ TEST(AttitudeFilter, VisionUsedOnlyWhenNewer) {
 
 TEST(AttitudeFilter, BadImuSamplesAreDroppedAndCounted) {
   AttitudeFilter f(AttitudeParams{});
-  const auto imu = simulateImu(rest(0.2, 0.1, 0.0), 1.0, ImuModel{});
+  const auto imu = simulateImu(*rest(0.2, 0.1, 0.0), 1.0);
   run(f, imu);
   const Quat q = f.q_ES();
   const Eigen::Vector3d bias = f.gyroBias_S();
@@ -394,7 +395,7 @@ TEST(AttitudeFilter, BadImuSamplesAreDroppedAndCounted) {
 
 TEST(AttitudeFilter, GapsAndSmallBackwardJumpsRestartTheStep) {
   AttitudeFilter f(AttitudeParams{});
-  const auto imu = simulateImu(rest(), 1.0, ImuModel{});
+  const auto imu = simulateImu(*rest(), 1.0);
   run(f, imu);
   const Quat q = f.q_ES();
   const Eigen::Vector3d spin(2.0, 0.0, 0.0);  // 2 rad/s: 10 rad if integrated over the gap
@@ -412,9 +413,7 @@ TEST(AttitudeFilter, GapsAndSmallBackwardJumpsRestartTheStep) {
 }
 
 TEST(AttitudeFilter, BagLoopReinitialisesCleanly) {
-  ImuModel m;
-  m.gyro_bias = Eigen::Vector3d::Constant(0.5 * kDegToRad);
-  const auto imu = simulateImu(rest(0.3, 0.0, 0.0), 3.0, m);
+  const auto imu = simulateImu(*rest(0.3, 0.0, 0.0), 3.0, imuWithGyroBias(Eigen::Vector3d::Constant(0.5 * kDegToRad)));
   AttitudeFilter f(AttitudeParams{});
   run(f, imu);
   ASSERT_TRUE(f.converged());
@@ -432,7 +431,7 @@ TEST(AttitudeFilter, BagLoopReinitialisesCleanly) {
 TEST(AttitudeFilter, AccelerationFarFromOneGIsNotUsed) {
   // Hard manoeuvre: 2 g along a tilted axis for 0.5 s at rest attitude. The estimate holds.
   AttitudeFilter f(AttitudeParams{});
-  const auto imu = simulateImu(rest(), 3.0, ImuModel{});
+  const auto imu = simulateImu(*rest(), 3.0);
   run(f, imu);
   const Quat q = f.q_ES();
   const std::uint64_t before = f.accelRejected();
@@ -445,7 +444,7 @@ TEST(AttitudeFilter, AccelerationFarFromOneGIsNotUsed) {
 
 TEST(AttitudeFilter, HeadingCovarianceGrowsWithoutVision) {
   AttitudeFilter f(AttitudeParams{});
-  const auto imu = simulateImu(rest(), 20.0, ImuModel{});
+  const auto imu = simulateImu(*rest(), 20.0);
   AttitudeFilter g(AttitudeParams{});
   EXPECT_GT(g.orientationCovariance()(0, 0), std::pow(10 * kDegToRad, 2));  // not converged
   run(f, std::vector<ImuSample>(imu.begin(), imu.begin() + 2000));

@@ -179,16 +179,18 @@ int main(int argc, char** argv) {
     common::ParamReader reader(src);
     p = loadAttitudeParams(reader);
   }
-  ImuModel imu_model;
-  if (bias_deg >= 0.0) imu_model.gyro_bias = Eigen::Vector3d::Constant(bias_deg * common::kDegToRad);
+  const Eigen::Vector3d gyro_bias =
+      bias_deg >= 0.0 ? Eigen::Vector3d::Constant(bias_deg * common::kDegToRad) : kGyroBias;
   auto make = [&](const std::string& name) {
-    const Trajectory tr = name == "handheld" ? handheld(seed + 6) : figure8();
-    return merge(simulateImu(tr, duration, imu_model, seed), simulateVo(tr, duration, VoModel{}, seed + 1));
+    const TrajectoryPtr tr = name == "handheld" ? handheld(seed + 6) : figure8();
+    VoModel vo;
+    vo.emulator.seed = seed + 1;
+    return merge(simulateImu(*tr, duration, imuWithGyroBias(gyro_bias), seed), simulateVo(*tr, duration, vo));
   };
   if (!write_path.empty()) {
     writeDataset(write_path, make(trajectory));
     std::printf("wrote %s (%s, %.0f s, gyro bias %.3f deg/s per axis)\n", write_path.c_str(),
-                trajectory.c_str(), duration, imu_model.gyro_bias[0] * kRadToDeg);
+                trajectory.c_str(), duration, gyro_bias[0] * kRadToDeg);
     return 0;
   }
   if (!csv_in.empty()) {
@@ -200,7 +202,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   for (const std::string name : {"figure8", "handheld"}) {
-    report(name, make(name), p, &imu_model.gyro_bias, skip);
+    report(name, make(name), p, &gyro_bias, skip);
   }
   return 0;
 }

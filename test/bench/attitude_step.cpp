@@ -33,9 +33,9 @@ double medianNsPerStep(const std::vector<ImuSample>& imu, Step step) {
 }  // namespace
 
 int main() {
-  const Trajectory tr = handheld(7);
-  const auto imu = simulateImu(tr, 120.0, ImuModel{});
-  const auto vo = simulateVo(tr, 120.0, VoModel{});
+  const TrajectoryPtr tr = handheld(7);
+  const auto imu = simulateImu(*tr, 120.0);
+  const auto vo = simulateVo(*tr, 120.0);
 
   Quat q = imu.front().q_ES_true;
   const double baseline = medianNsPerStep(imu, [&](std::size_t i) {

@@ -77,6 +77,20 @@ TEST(ImuModel, TurnOnBiasIsConstantAndHasItsSigma) {
   EXPECT_NEAR(std::sqrt(sum2 / seeds), p.gyro.turn_on_bias_sigma, 0.1 * p.gyro.turn_on_bias_sigma);
 }
 
+TEST(ImuModel, KnownTurnOnBiasIsTheMeanOfTheDraw) {
+  ImuParams p = ImuParams::defaults();
+  p.gyro.bias_random_walk = p.accel.bias_random_walk = 0.0;
+  ImuModel drawn(p, 5);
+  p.gyro.turn_on_bias_mean = Eigen::Vector3d(0.01, -0.02, 0.03);
+  p.accel.turn_on_bias_mean = Eigen::Vector3d(0.1, 0.0, -0.1);
+  ImuModel shifted(p, 5);
+  // The same draw (same seed) moved by the mean: existing seeds keep their noise streams.
+  EXPECT_TRUE(shifted.gyroBias().isApprox(drawn.gyroBias() + p.gyro.turn_on_bias_mean, 1e-12));
+  EXPECT_TRUE(shifted.accelBias().isApprox(drawn.accelBias() + p.accel.turn_on_bias_mean, 1e-12));
+  p.gyro.turn_on_bias_sigma = 0.0;
+  EXPECT_EQ(ImuModel(p, 5).gyroBias(), p.gyro.turn_on_bias_mean);
+}
+
 TEST(ImuModel, SaturatesAndQuantises) {
   ImuParams p = ImuParams::defaults();
   p.gyro = ImuAxisParams{};

@@ -17,6 +17,9 @@ struct ImuAxisParams {
   double noise_density = 0.0;      // white noise [unit/sqrt(Hz)]: rad/s/sqrt(Hz), m/s^2/sqrt(Hz)
   double bias_random_walk = 0.0;   // bias rate random walk [unit/s/sqrt(Hz)]
   double turn_on_bias_sigma = 0.0; // constant bias drawn once per axis [unit]
+  // Mean of that draw [unit]: a known bias (with sigma 0, exactly this), as a test or a run
+  // with a measured sensor needs. Set in code; not a node parameter.
+  Eigen::Vector3d turn_on_bias_mean = Eigen::Vector3d::Zero();
   double scale_factor_sigma = 0.0; // relative scale error drawn once per axis [-]
   double misalignment_sigma = 0.0; // axis misalignment drawn once per off-diagonal term [rad]
   double range = 0.0;              // saturation +-range [unit]
