@@ -1,6 +1,9 @@
 # Controller node (src/nodes/controller.cpp, core monoquad_control). Mass, inertia, rotor
 # geometry and propulsion come from config/airframe.urdf + config/propulsion.yaml.
 # Gains: thesis Table 3.4 rescaled for the 250 mm airframe, see docs/control.md "Gains".
+frames:
+  world: world                  # frame of /controller/status and /controller/debug
+  body: base_link               # frame of /motor_command
 attitude:
   # alpha* = -k_p e_R - k_d e_Omega (3.33) in rad/s^2; M* = J alpha* (3.34 corrected).
   k_p: [200.0, 200.0, 30.0]     # [1/s^2]
@@ -34,6 +37,8 @@ estimate:
   delay_compensation: true      # predict /odom to the IMU time with the IMU (thesis 5.2.4)
   max_prediction: 0.1           # [s]
   fault_holdoff: 0.5            # [s] estimate counted as lost after a NaN input
+imu:
+  timeout: 0.025                # [s] no valid /imu/data this long: IMU failsafe, motors off (docs/control.md)
 open_loop:
   leak_time: 2.0                # [s] leak of the IMU dead-reckoned velocity
   velocity_gain: 2.0            # [1/s] damping on it (thesis 5.2.3: minimise acceleration)

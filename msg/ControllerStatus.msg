@@ -22,3 +22,4 @@ geometry_msgs/Vector3 position_error   # p - p* [m], world
 uint32 rejected_input_count            # inputs dropped as malformed (NaN, stale)
 uint32 clamped_setpoint_count          # setpoints clamped to the flight volume / speed limits
 uint32 origin_reset_count              # fusion origin resets the controller has followed
+bool imu_failsafe                      # no valid /imu/data for imu/timeout: motors off (docs/control.md)

@@ -1,12 +1,13 @@
 <!-- Attitude filter (docs/attitude.md): /imu/data_raw + /vo/pose + /vo/status -> /imu/data. -->
 <launch>
   <arg name="params" default="$(find monoquad)/config/attitude_filter.yaml"/>
-  <arg name="publish_tf" default="false"/>
-  <arg name="vision" default="true"/>
+  <!-- config/attitude_filter.yaml owns every value; these override it only when given. -->
+  <arg name="publish_tf" default="" doc="true/false; empty: the YAML's"/>
+  <arg name="vision" default="" doc="true/false (vision/enabled); empty: the YAML's"/>
   <arg name="output" default="log"/>
   <node pkg="monoquad" type="attitude_filter" name="attitude_filter" output="$(arg output)" required="true">
     <rosparam command="load" file="$(arg params)"/>
-    <param name="publish_tf" value="$(arg publish_tf)"/>
-    <param name="vision/enabled" value="$(arg vision)"/>
+    <param if="$(eval publish_tf != '')" name="publish_tf" value="$(arg publish_tf)"/>
+    <param if="$(eval vision != '')" name="vision/enabled" value="$(arg vision)"/>
   </node>
 </launch>

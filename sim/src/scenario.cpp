@@ -54,6 +54,28 @@ std::vector<VectorEvent> readVectorEvents(const YAML::Node& root, const std::str
   return out;
 }
 
+std::vector<ImuFault> readImuFaults(const YAML::Node& root) {
+  std::vector<ImuFault> out;
+  const YAML::Node list = root["imu_faults"];
+  if (!list) return out;
+  if (!list.IsSequence()) throw ScenarioError("'imu_faults' must be a list");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string where = "imu_faults[" + std::to_string(i) + "]";
+    ImuFault f;
+    f.when = readInterval(list[i], where, "start");
+    const std::string kind = list[i]["kind"] ? list[i]["kind"].as<std::string>() : "";
+    if (kind == "nan") {
+      f.kind = ImuFault::Kind::kNan;
+    } else if (kind == "stall") {
+      f.kind = ImuFault::Kind::kStall;
+    } else {
+      throw ScenarioError(where + ": 'kind' must be nan or stall");
+    }
+    out.push_back(f);
+  }
+  return out;
+}
+
 template <typename Events>
 Eigen::Vector3d sumActive(const Events& events, double t) {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
@@ -90,6 +112,7 @@ Scenario Scenario::fromYaml(const std::string& text, std::uint64_t seed, const s
     s.pushes = readVectorEvents(root, "pushes", "force");
     s.wind = readVectorEvents(root, "wind", "velocity");
     s.camera_blackouts = readIntervals(root, "camera_blackouts", "start");
+    s.imu_faults = readImuFaults(root);
   } catch (const common::ParamError& e) {
     throw ScenarioError(name + ": " + e.what());
   } catch (const TrajectoryError& e) {
@@ -132,6 +155,13 @@ bool Scenario::cameraBlackout(double t) const {
     if (b.contains(t)) return true;
   }
   return false;
+}
+
+const ImuFault* Scenario::imuFault(double t) const {
+  for (const auto& f : imu_faults) {
+    if (f.when.contains(t)) return &f;
+  }
+  return nullptr;
 }
 
 }  // namespace sim

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "monoquad/common/constants.h"
@@ -137,6 +138,14 @@ const StepEvents& Simulation::step() {
     const Eigen::Vector3d f_imu_S = truth.f_S + w.cross(w.cross(r_S)) + alpha.cross(r_S);
     events_.imu = imu_.measure(t, R_IB * w, R_IB * f_imu_S);
     events_.imu_truth = truth;
+    if (const ImuFault* fault = scenario_.imuFault(t)) {  // measured anyway: the noise streams stay as without it
+      if (fault->kind == ImuFault::Kind::kNan) {
+        events_.imu->gyro.setConstant(std::numeric_limits<double>::quiet_NaN());
+        events_.imu->accel.setConstant(std::numeric_limits<double>::quiet_NaN());
+      } else {
+        events_.imu_stalled = true;
+      }
+    }
   }
   if (static_cast<double>(next_camera_) * rate <= static_cast<double>(n1) * params_.camera_rate) {
     const double t = static_cast<double>(next_camera_) / params_.camera_rate;

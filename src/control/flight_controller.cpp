@@ -14,6 +14,8 @@ namespace {
 
 Eigen::Vector3d vec3(const std::vector<double>& v) { return Eigen::Vector3d(v[0], v[1], v[2]); }
 
+constexpr double kStampTolerance = 1e-6;  // [s] stamps are exact to 1 ns; sums of periods are not
+
 bool finiteQuat(const common::Quat& q) { return q.allFinite() && q.norm() > 0.5; }
 
 double lowPassGain(double dt, double cutoff_hz) {
@@ -52,6 +54,7 @@ ControllerParams loadControllerParams(common::ParamReader& r) {
   p.delay_compensation = r.getBool("estimate/delay_compensation", p.delay_compensation);
   p.max_prediction = r.getDouble("estimate/max_prediction", p.max_prediction, Range::closed(0.0, 0.5));
   p.fault_holdoff = r.getDouble("estimate/fault_holdoff", p.fault_holdoff, Range::nonNegative());
+  p.imu_timeout = r.getDouble("imu/timeout", p.imu_timeout, Range::closed(0.005, 0.2));
   p.dead_reckoning_leak_time = r.getDouble("open_loop/leak_time", p.dead_reckoning_leak_time, Range::positive());
   p.open_loop_velocity_gain = r.getDouble("open_loop/velocity_gain", p.open_loop_velocity_gain, Range::closed(0.0, 10.0));
   p.open_loop_parallax_amplitude =
@@ -268,25 +271,53 @@ MotorOutput FlightController::idle(double t) {
   return out;
 }
 
+MotorOutput FlightController::withoutImu(double t) {
+  if (!imu_failsafe_ && t - t_imu_ >= params_.imu_timeout - kStampTolerance) {
+    // No attitude feedback: the open-loop attitude diverges within a fraction of the time a
+    // controlled descent needs, so motors off in every state (derivation: docs/control.md).
+    imu_failsafe_ = true;
+    ++status_.imu_failsafes;
+    machine_.disarm(t);
+    status_.state = machine_.state();
+    status_.led = ledPattern(status_.state, status_.estimate_healthy);
+    status_.attitude_loop = status_.acceleration_loop = status_.position_loop = false;
+    last_safe_ = idle(t);
+    thrust_cmd_prev_ = 0.0;
+  }
+  status_.imu_failsafe = imu_failsafe_;
+  status_.rejected_inputs = static_cast<std::uint32_t>(rejects_.total());
+  MotorOutput out = imu_failsafe_ ? idle(t) : last_safe_;
+  out.t = t;
+  return out;
+}
+
+MotorOutput FlightController::imuSilent(double t) {
+  new_reject_kind_.clear();
+  return withoutImu(t);
+}
+
 MotorOutput FlightController::step(const ImuSample& imu) {
   new_reject_kind_.clear();
   if (!std::isfinite(imu.t) || !finiteQuat(imu.q_ES) || !imu.omega_S.allFinite() || !imu.accel_S.allFinite()) {
     reject("imu_nonfinite");
     fault_t_ = t_imu_;
-    MotorOutput out = last_safe_;
-    out.t = imu.t;
-    return out;
+    return withoutImu(imu.t);
+  }
+  if (!imu.valid) {
+    reject("imu_marked_invalid");
+    fault_t_ = t_imu_;
+    return withoutImu(imu.t);
   }
   if (have_imu_ && imu.t <= t_imu_) {
     reject(imu.t == t_imu_ ? "imu_duplicate" : "imu_time_backwards");
-    MotorOutput out = last_safe_;
-    out.t = imu.t;
-    return out;
+    return withoutImu(imu.t);
   }
   const double t = imu.t;
   const double dt = have_imu_ ? std::min(t - t_imu_, 0.05) : 0.0;
   t_imu_ = t;
   have_imu_ = true;
+  imu_failsafe_ = false;
+  status_.imu_failsafe = false;
 
   const Eigen::Matrix3d R_ES = common::quatToRotation(common::quatNormalized(imu.q_ES));
   // World acceleration from the specific force: a = R (f - b_S) + g_E.

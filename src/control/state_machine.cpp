@@ -42,6 +42,12 @@ void FlightStateMachine::enter(FlightState s, double t) {
   entered_at_ = t;
 }
 
+bool FlightStateMachine::disarm(double t) {
+  if (state_ == FlightState::kDisarmed) return false;
+  enter(FlightState::kDisarmed, t);
+  return true;
+}
+
 bool FlightStateMachine::update(const StateInputs& in) {
   const FlightState before = state_;
   const double in_state = in.t - entered_at_;

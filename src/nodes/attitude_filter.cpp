@@ -1,7 +1,6 @@
 // attitude_filter node: /imu/data_raw (+ /vo/pose heading, /vo/status resets) in, /imu/data
 // out, one message per raw sample with the raw sample's stamp (the lockstep simulator relies
 // on it). The filter itself is monoquad::attitude::AttitudeFilter.
-#include <set>
 #include <string>
 
 #include <diagnostic_updater/diagnostic_updater.h>
@@ -13,6 +12,7 @@
 
 #include "monoquad/VoStatus.h"
 #include "monoquad/attitude/attitude_filter.h"
+#include "monoquad/common/input_guard.h"
 #include "monoquad/ros/ros_conversions.h"
 #include "monoquad/ros/ros_params.h"
 
@@ -45,11 +45,18 @@ class AttitudeFilterNode {
     const auto result = filter_.addImu(t, gyro, accel);
     logNewRejects();
     if (result == AttitudeFilter::ImuResult::kRejected) {
-      // Bad values: keep the lockstep going with the last good estimate under the new stamp,
-      // never with the bad sample. Duplicates and backwards stamps get no message.
-      if (have_output_ && t > last_output_.header.stamp.toSec()) {
-        last_output_.header.stamp = raw->header.stamp;
-        imu_pub_.publish(last_output_);
+      // Bad values: one message per raw sample keeps the lockstep going, but marked as no
+      // measurement (sensor_msgs/Imu: covariance[0] = -1, disregard the field), never the bad
+      // sample and never the last output passed off as fresh; the controller's IMU failsafe
+      // counts these. Duplicates and backwards stamps get no message.
+      if (have_output_ && raw->header.stamp > last_published_) {
+        sensor_msgs::Imu marked = last_output_;
+        marked.header.stamp = raw->header.stamp;
+        last_published_ = raw->header.stamp;
+        marked.orientation_covariance[0] = -1.0;
+        marked.angular_velocity_covariance[0] = -1.0;
+        marked.linear_acceleration_covariance[0] = -1.0;
+        imu_pub_.publish(marked);
       }
     } else {
       publish(*raw);
@@ -68,6 +75,7 @@ class AttitudeFilterNode {
     out.linear_acceleration_covariance = raw.linear_acceleration_covariance;
     imu_pub_.publish(out);
     last_output_ = out;
+    last_published_ = out.header.stamp;
     have_output_ = true;
     if (publish_tf_) {
       geometry_msgs::TransformStamped tf;
@@ -94,12 +102,13 @@ class AttitudeFilterNode {
     have_reset_count_ = true;
   }
 
-  // RejectCounter::reject's first-time flag is inside the filter: log each new kind once here.
+  // The filter counts its rejects; the node logs the first of each kind once, by the
+  // RejectCounter pattern on its own counter of the kinds seen.
   void logNewRejects() {
     if (filter_.rejects().total() == logged_total_) return;
     logged_total_ = filter_.rejects().total();
     for (const auto& kind : filter_.rejects().byKind()) {
-      if (logged_kinds_.insert(kind.first).second) {
+      if (logged_kinds_.count(kind.first) == 0 && logged_kinds_.reject(kind.first)) {
         ROS_WARN_STREAM(ros::this_node::getName() << ": dropping input (" << kind.first
                                                   << "), counted in /diagnostics");
       }
@@ -140,11 +149,12 @@ class AttitudeFilterNode {
   diagnostic_updater::Updater diagnostics_;
   tf2_ros::TransformBroadcaster tf_broadcaster_;
   sensor_msgs::Imu last_output_;
+  ros::Time last_published_;
   bool have_output_ = false;
   std::uint32_t reset_count_ = 0;
   bool have_reset_count_ = false;
   std::uint64_t logged_total_ = 0;
-  std::set<std::string> logged_kinds_;
+  common::RejectCounter logged_kinds_;
 };
 
 int body() {

@@ -1,6 +1,8 @@
 // controller: the cascaded SE(3) controller and flight state machine (core:
 // monoquad_control FlightController). One /motor_command per /imu/data sample, stamped with
-// it, also while disarmed (the lockstep simulator waits for it).
+// it, also while disarmed (the lockstep simulator waits for it). A watchdog sends the IMU
+// failsafe's motors-off command when /imu/data stops altogether.
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -26,6 +28,25 @@ namespace monoquad {
 namespace {
 
 using control::FlightController;
+using control::FlightState;
+using control::LedPattern;
+
+// The core's enums are sent as the message's numbers.
+constexpr bool sameState(FlightState s, unsigned msg_value) { return static_cast<unsigned>(s) == msg_value; }
+static_assert(sameState(FlightState::kDisarmed, ControllerStatus::STATE_DISARMED) &&
+                  sameState(FlightState::kArmed, ControllerStatus::STATE_ARMED) &&
+                  sameState(FlightState::kLaunch, ControllerStatus::STATE_LAUNCH) &&
+                  sameState(FlightState::kPositionHold, ControllerStatus::STATE_POSITION_HOLD) &&
+                  sameState(FlightState::kTracking, ControllerStatus::STATE_TRACKING) &&
+                  sameState(FlightState::kOpenLoopHover, ControllerStatus::STATE_OPEN_LOOP_HOVER) &&
+                  sameState(FlightState::kLanding, ControllerStatus::STATE_LANDING),
+              "control::FlightState must match monoquad/ControllerStatus STATE_*");
+constexpr bool sameLed(LedPattern l, unsigned msg_value) { return static_cast<unsigned>(l) == msg_value; }
+static_assert(sameLed(LedPattern::kOff, ControllerStatus::LED_OFF) && sameLed(LedPattern::kSolid, ControllerStatus::LED_SOLID) &&
+                  sameLed(LedPattern::kSlowBlink, ControllerStatus::LED_SLOW_BLINK) &&
+                  sameLed(LedPattern::kFastBlink, ControllerStatus::LED_FAST_BLINK) &&
+                  sameLed(LedPattern::kDoubleBlink, ControllerStatus::LED_DOUBLE_BLINK),
+              "control::LedPattern must match monoquad/ControllerStatus LED_*");
 
 using ros_conv::toEigen;
 using ros_conv::toQuat;
@@ -41,8 +62,11 @@ class ControllerNode {
     const common::Airframe airframe = ros_nodes::loadAirframeParams(reader);
     status_period_ = 1.0 / reader.getDouble("status_rate", 20.0, common::Range::closed(1.0, 400.0));
     debug_every_ = reader.getInt("debug_decimation", 4, common::Range::closed(0, 400));
+    world_frame_ = reader.getString("frames/world", "world");
+    body_frame_ = reader.getString("frames/body", "base_link");
     ros_nodes::printParams(reader);
     controller_ = std::make_unique<FlightController>(params, airframe);
+    imu_timeout_ = params.imu_timeout;
 
     motor_pub_ = nh_.advertise<MotorCommand>("motor_command", 10);
     status_pub_ = nh_.advertise<ControllerStatus>("controller/status", 10, true);
@@ -53,6 +77,9 @@ class ControllerNode {
     setpoint_sub_ = nh_.subscribe("setpoint", 10, &ControllerNode::onSetpoint, this, hints);
     fusion_sub_ = nh_.subscribe("fusion/state", 10, &ControllerNode::onFusion, this, hints);
     button_sub_ = nh_.subscribe("button", 10, &ControllerNode::onButton, this, hints);
+    // Wall timer: it must run when the ROS clock stops as well (a simulator or bag that stalls).
+    watchdog_ = nh_.createWallTimer(ros::WallDuration(imu_timeout_ / kWatchdogTicksPerTimeout),
+                                    &ControllerNode::onWatchdog, this);
 
     // dynamic_reconfigure starts from the YAML gains, not from the .cfg defaults.
     reconfigure_ = std::make_unique<dynamic_reconfigure::Server<ControllerConfig>>(reconfigure_mutex_, pnh_);
@@ -92,39 +119,75 @@ class ControllerNode {
              c.att_kp_xy, c.att_kp_z, c.att_kd_xy, c.att_kd_z, c.pos_ki_xy, c.pos_ki_z, c.pos_kp_xy, c.pos_kp_z);
   }
 
-  void logReject(const char* topic) {
+  // The core's RejectCounter flags the first reject of each kind: logged once, then counted.
+  void logReject(const ros::Subscriber& sub) {
     const std::string& kind = controller_->newRejectKind();
-    if (!kind.empty()) ROS_WARN("controller: dropped %s (%s); further ones are counted in /controller/status", topic, kind.c_str());
+    if (!kind.empty()) {
+      ROS_WARN("controller: dropped %s (%s); further ones are counted in %s", sub.getTopic().c_str(), kind.c_str(),
+               status_pub_.getTopic().c_str());
+    }
   }
 
   void onImu(const sensor_msgs::Imu::ConstPtr& msg) {
+    if (msg->header.stamp > last_imu_stamp_) {  // the IMU clock moved: not a stall
+      last_imu_stamp_ = msg->header.stamp;
+      last_imu_wall_ = ros::WallTime::now();
+      last_imu_clock_ = ros::Time::now();
+    }
     control::ImuSample s;
     s.t = msg->header.stamp.toSec();
     s.q_ES = toQuat(msg->orientation);
     s.omega_S = toEigen(msg->angular_velocity);
     s.accel_S = toEigen(msg->linear_acceleration);
+    s.valid = msg->orientation_covariance[0] >= 0.0;  // -1: the attitude filter had no new sample
     const control::MotorOutput out = controller_->step(s);
-    logReject("/imu/data");
+    logReject(imu_sub_);
+    publishCommand(out, msg->header.stamp);  // the lockstep acknowledgement
+    afterStep(msg->header.stamp);
+  }
 
+  // /imu/data silent on both clocks (as the fuser's watchdog: wall time alone would fire on a
+  // paused bag, ROS time alone on a burst of /clock under load): the controller decides, from
+  // the silence, whether the failsafe holds the motors off.
+  void onWatchdog(const ros::WallTimerEvent&) {
+    if (last_imu_stamp_.isZero()) return;  // no IMU yet: the motors never ran
+    const double silence = std::min((ros::WallTime::now() - last_imu_wall_).toSec(),
+                                    (ros::Time::now() - last_imu_clock_).toSec());
+    if (silence < imu_timeout_) return;
+    const control::MotorOutput out = controller_->imuSilent(last_imu_stamp_.toSec() + silence);
+    if (!controller_->status().imu_failsafe) return;
+    publishCommand(out, ros::Time(out.t));
+    afterStep(ros::Time(out.t));
+  }
+
+  void publishCommand(const control::MotorOutput& out, const ros::Time& stamp) {
     MotorCommand cmd;
-    cmd.header.stamp = msg->header.stamp;  // the lockstep acknowledgement
-    cmd.header.frame_id = "base_link";
+    cmd.header.stamp = stamp;
+    cmd.header.frame_id = body_frame_;
     for (int i = 0; i < 4; ++i) cmd.delta[i] = out.delta[i];
     cmd.armed = out.armed;
     motor_pub_.publish(cmd);
+  }
 
+  void afterStep(const ros::Time& stamp) {
     const auto& st = controller_->status();
+    if (st.imu_failsafes > failsafes_logged_) {
+      failsafes_logged_ = st.imu_failsafes;
+      ROS_ERROR("controller: IMU failsafe in %s: no valid %s for %.0f ms, motors off (docs/control.md)",
+                control::stateName(last_state_), imu_sub_.getTopic().c_str(), 1e3 * imu_timeout_);
+    }
     const bool changed = st.state != last_state_;
     if (changed) {
       ROS_INFO("controller: %s -> %s", control::stateName(last_state_), control::stateName(st.state));
       last_state_ = st.state;
     }
-    if (changed || s.t - last_status_ >= status_period_ || s.t < last_status_) {
-      publishStatus(msg->header.stamp);
-      last_status_ = s.t;
+    const double t = stamp.toSec();
+    if (changed || t - last_status_ >= status_period_ || t < last_status_) {
+      publishStatus(stamp);
+      last_status_ = t;
     }
     if (debug_every_ > 0 && ++debug_count_ % debug_every_ == 0 && control::motorsOn(st.state)) {
-      publishDebug(msg->header.stamp);
+      publishDebug(stamp);
     }
   }
 
@@ -135,7 +198,7 @@ class ControllerNode {
     o.q_ES = toQuat(msg->pose.pose.orientation);
     o.v_S = toEigen(msg->twist.twist.linear);  // child frame base_link
     controller_->setOdometry(o);
-    logReject("/odom");
+    logReject(odom_sub_);
   }
 
   void onSetpoint(const PositionTarget::ConstPtr& msg) {
@@ -147,10 +210,11 @@ class ControllerNode {
     in.setpoint.heading = msg->heading;
     const auto clamped = controller_->status().clamped_setpoints;
     controller_->setSetpoint(in);
-    logReject("/setpoint");
+    logReject(setpoint_sub_);
     if (controller_->status().clamped_setpoints > clamped && !clamp_logged_) {
       clamp_logged_ = true;
-      ROS_WARN("controller: /setpoint outside the flight volume or speed limits, clamped (counted in /controller/status)");
+      ROS_WARN("controller: %s outside the flight volume or speed limits, clamped (counted in %s)",
+               setpoint_sub_.getTopic().c_str(), status_pub_.getTopic().c_str());
     }
   }
 
@@ -160,7 +224,7 @@ class ControllerNode {
     f.origin_reset_count = msg->origin_reset_count;
     f.accel_bias_S = toEigen(msg->accel_bias);
     controller_->setFusion(f);
-    logReject("/fusion/state");
+    logReject(fusion_sub_);
   }
 
   void onButton(const std_msgs::Bool::ConstPtr& msg) { controller_->setButton(msg->data); }
@@ -169,7 +233,7 @@ class ControllerNode {
     const auto& st = controller_->status();
     ControllerStatus m;
     m.header.stamp = stamp;
-    m.header.frame_id = "world";
+    m.header.frame_id = world_frame_;
     m.state = static_cast<uint8_t>(st.state);
     m.state_name = control::stateName(st.state);
     m.led_pattern = static_cast<uint8_t>(st.led);
@@ -180,6 +244,7 @@ class ControllerNode {
     m.rejected_input_count = st.rejected_inputs;
     m.clamped_setpoint_count = st.clamped_setpoints;
     m.origin_reset_count = st.origin_resets;
+    m.imu_failsafe = st.imu_failsafe;
     status_pub_.publish(m);
   }
 
@@ -187,7 +252,7 @@ class ControllerNode {
     const auto& d = controller_->debug();
     ControllerDebug m;
     m.header.stamp = stamp;
-    m.header.frame_id = "world";
+    m.header.frame_id = world_frame_;
     m.accel_desired = toVector3Msg(d.accel_des_E);
     m.thrust_desired = d.thrust_des;
     m.attitude_desired = toQuatMsg(common::rotationToQuat(d.R_ES_des));
@@ -204,7 +269,15 @@ class ControllerNode {
   std::unique_ptr<dynamic_reconfigure::Server<ControllerConfig>> reconfigure_;
   ros::Publisher motor_pub_, status_pub_, debug_pub_;
   ros::Subscriber imu_sub_, odom_sub_, setpoint_sub_, fusion_sub_, button_sub_;
+  static constexpr double kWatchdogTicksPerTimeout = 5.0;  // detection within 1.2 timeouts
+  ros::WallTimer watchdog_;
+  double imu_timeout_ = 0.025;
+  ros::Time last_imu_stamp_;    // newest /imu/data stamp
+  ros::WallTime last_imu_wall_;  // its arrival on both clocks
+  ros::Time last_imu_clock_;
+  std::uint32_t failsafes_logged_ = 0;
   control::FlightState last_state_ = control::FlightState::kDisarmed;
+  std::string world_frame_, body_frame_;
   double status_period_ = 0.05;
   double last_status_ = -1e9;
   int debug_every_ = 4;

@@ -6,6 +6,7 @@
 
 #include <deque>
 #include <functional>
+#include <limits>
 #include <random>
 
 #include <Eigen/Core>
@@ -72,6 +73,8 @@ class ClosedLoop {
   void setExternalForce(const Eigen::Vector3d& f_E) { f_ext_ = f_E; }
   void setEstimateHealthy(bool healthy) { healthy_ = healthy; }
   void setOdomEnabled(bool on) { odom_on_ = on; }
+  // A dead IMU: NaN samples to the controller (the plant flies on with what it gets).
+  void setImuNan(bool on) { imu_nan_ = on; }
   void setButton(bool pressed) { ctrl_.setButton(pressed); }
   void setOriginResetCount(std::uint32_t c) { origin_count_ = c; }
   // Frame offset of the estimate: odom position = true position - origin_E (re-origin).
@@ -123,6 +126,7 @@ class ClosedLoop {
     imu.omega_S = x_.w + noise3(cfg_.gyro_noise);
     const Eigen::Matrix3d R = common::quatToRotation(x_.q);
     imu.accel_S = R.transpose() * (accel_ + Eigen::Vector3d(0, 0, common::kGravity)) + noise3(cfg_.accel_noise) + cfg_.accel_bias;
+    if (imu_nan_) imu.omega_S.setConstant(std::numeric_limits<double>::quiet_NaN());
     cmd_ = ctrl_.step(imu);
   }
 
@@ -206,6 +210,7 @@ class ClosedLoop {
   bool hand_ = false;
   bool healthy_ = true;
   bool odom_on_ = true;
+  bool imu_nan_ = false;
   std::uint32_t origin_count_ = 0;
   Eigen::Vector3d origin_E_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d f_ext_ = Eigen::Vector3d::Zero();

@@ -87,7 +87,7 @@ TEST(Scenario, ShippedScenariosLoad) {
     }
   }
   globfree(&g);
-  EXPECT_EQ(flights, 7);  // hover, square, circle, figure8, disturbance, vo_dropout, low_contrast
+  EXPECT_EQ(flights, 9);  // hover, square, circle, figure8, disturbance, vo_dropout, low_contrast, dead_imu_nan, dead_imu_stall
   EXPECT_EQ(estimations, 5);
 }
 

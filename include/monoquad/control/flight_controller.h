@@ -43,6 +43,10 @@ struct ControllerParams {
   bool delay_compensation = true; // predict /odom from its stamp to the IMU stamp
   double max_prediction = 0.1;    // [s] longest such prediction
   double fault_holdoff = 0.5;     // [s] the estimate counts as lost this long after a NaN input
+  // IMU failsafe (docs/control.md "IMU failsafe"): no valid IMU sample for this long (bad
+  // samples, samples the attitude filter marked, or none at all) switches the motors off in
+  // every state; shorter gaps repeat the last command.
+  double imu_timeout = 0.025;     // [s] 10 samples at 400 Hz
   // Open-loop hover (5.2.3) and landing: velocity dead-reckoned from the IMU, leaking.
   double dead_reckoning_leak_time = 2.0;  // [s]
   double open_loop_velocity_gain = 1.0;   // [1/s] damping on the dead-reckoned velocity
@@ -71,6 +75,9 @@ struct ImuSample {
   common::Quat q_ES = common::quatIdentity();        // attitude filter output
   Eigen::Vector3d omega_S = Eigen::Vector3d::Zero();  // bias-corrected gyro [rad/s]
   Eigen::Vector3d accel_S = Eigen::Vector3d::Zero();  // specific force [m/s^2]
+  // false: no new measurement (the attitude filter marks a rejected raw sample with
+  // orientation_covariance[0] = -1 and repeats its last values): counts as a bad sample.
+  bool valid = true;
 };
 
 struct Odometry {
@@ -117,6 +124,8 @@ struct ControllerStatusInfo {
   std::uint32_t rejected_inputs = 0;
   std::uint32_t clamped_setpoints = 0;
   std::uint32_t origin_resets = 0;  // origin resets followed
+  bool imu_failsafe = false;        // no valid IMU for imu_timeout: motors off
+  std::uint32_t imu_failsafes = 0;  // times the IMU failsafe engaged
 };
 
 class FlightController {
@@ -134,9 +143,13 @@ class FlightController {
   bool setFusion(const FusionInput& fusion);
   void setButton(bool pressed) { button_pressed_ = pressed; }
 
-  // The inner loop, once per IMU sample: always returns a command for sample.t (a rejected
-  // sample repeats the last safe command).
+  // The inner loop, once per IMU sample: always returns a command for sample.t. A rejected
+  // sample repeats the last safe command until no valid sample came for imu_timeout; then the
+  // IMU failsafe switches the motors off and disarms.
   MotorOutput step(const ImuSample& imu);
+  // The node's watchdog when no IMU sample arrives at all: t is the IMU time now (the latest
+  // stamp plus the silence). Returns the command to send (motors off once imu_timeout passed).
+  MotorOutput imuSilent(double t);
 
   const ControllerStatusInfo& status() const { return status_; }
   const ControllerDebugInfo& debug() const { return debug_; }
@@ -154,6 +167,7 @@ class FlightController {
   void onTransition(double t, const Eigen::Matrix3d& R_ES);
   void followOriginReset(double t);
   MotorOutput idle(double t);
+  MotorOutput withoutImu(double t);  // a rejected or missing sample at time t
   PositionSetpoint setpointAt(double t) const;  // the latest setpoint carried forward to t
 
   ControllerParams params_;
@@ -207,6 +221,7 @@ class FlightController {
   double thrust_cmd_prev_ = 0.0;
   Eigen::Vector3d z_b_prev_ = Eigen::Vector3d::UnitZ();
   MotorOutput last_safe_;
+  bool imu_failsafe_ = false;
 
   common::RejectCounter rejects_;
   std::string new_reject_kind_;

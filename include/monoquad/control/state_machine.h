@@ -11,6 +11,7 @@
 //   OPEN_LOOP_HOVER --estimate healthy--> POSITION_HOLD;  --open_loop_timeout--> LANDING
 //   LANDING --touchdown or landing_max_time--> DISARMED; --estimate healthy--> POSITION_HOLD
 //   any state --button held--> DISARMED
+//   any state --IMU failsafe (disarm())--> DISARMED
 #pragma once
 
 #include <cstdint>
@@ -64,6 +65,8 @@ class FlightStateMachine {
 
   // Advances the machine; returns true when the state changed in this call.
   bool update(const StateInputs& in);
+  // Motors off at once from any state (the controller's IMU failsafe); true when it changed.
+  bool disarm(double t);
   FlightState state() const { return state_; }
   double enteredAt() const { return entered_at_; }
   // Short presses not acted upon (e.g. ARMED without a healthy estimate).

@@ -26,6 +26,13 @@ struct Interval {
   bool contains(double t) const { return t >= start && t < start + duration; }
 };
 
+// A dead IMU (docs/sim.md): NaN samples, or no samples at all while the clock runs on.
+struct ImuFault {
+  enum class Kind { kNan, kStall };
+  Interval when;
+  Kind kind = Kind::kNan;
+};
+
 struct VectorEvent {
   Interval when;
   Eigen::Vector3d value = Eigen::Vector3d::Zero();  // world axes
@@ -49,6 +56,7 @@ struct Scenario {
   std::vector<VectorEvent> pushes;          // force [N] on the CoM
   std::vector<VectorEvent> wind;            // air velocity [m/s]
   std::vector<Interval> camera_blackouts;   // no image and no camera_info
+  std::vector<ImuFault> imu_faults;
 
   // Throws ScenarioError naming the file and the bad field.
   static Scenario load(const std::string& path, std::uint64_t seed);
@@ -60,6 +68,7 @@ struct Scenario {
   Eigen::Vector3d pushForce(double t) const;     // sum of active pushes [N]
   Eigen::Vector3d windVelocity(double t) const;  // sum of active winds [m/s]
   bool cameraBlackout(double t) const;
+  const ImuFault* imuFault(double t) const;  // the active one, nullptr when none
 };
 
 }  // namespace sim

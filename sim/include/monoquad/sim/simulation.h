@@ -41,7 +41,8 @@ struct TruthSample {
 
 // What happened during one physics step.
 struct StepEvents {
-  std::optional<ImuSample> imu;      // measurement, imu axes
+  std::optional<ImuSample> imu;      // measurement, imu axes (NaN during an imu_faults nan)
+  bool imu_stalled = false;          // imu_faults stall: the sample is not to be sent
   TruthSample imu_truth;             // truth at imu->t (valid with imu)
   std::optional<double> camera_time; // a camera frame is due at this time (not in a blackout)
   std::optional<bool> button;        // /button sample
