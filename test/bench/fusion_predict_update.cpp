@@ -9,7 +9,7 @@
 #include <random>
 #include <vector>
 
-#include "../fusion/sim_data.h"
+#include "../support/fusion_sim_data.h"
 
 using namespace monoquad;
 using namespace monoquad::fusion;

@@ -1,5 +1,5 @@
-// Consistency, not only accuracy (issue 5): 20 Monte Carlo runs on the hand-held Lissajous
-// trajectory (seed-dependent phases and noise). The average NEES of position, velocity and
+// Consistency, not only accuracy (issue 5): 20 Monte Carlo runs on the simulator's hand-held
+// trajectory (seed-dependent motion and noise). The average NEES of position, velocity and
 // scale and the average NIS of the vision update must lie in the two-sided 95 % chi-square
 // band. MONOQUAD_FUSION_CSV=<prefix> writes <prefix>_nees.csv (per-time averages) and
 // <prefix>_trace.csv (run 1 from lambda0 = 10) for scripts/fusion_consistency.py.
@@ -9,9 +9,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
-#include <random>
 
-#include "sim_data.h"
+#include "../support/fusion_sim_data.h"
 
 using namespace monoquad;
 using namespace monoquad::fusion;
@@ -39,9 +38,7 @@ Band band(int dof, int runs) {
 SimConfig monteCarloConfig(unsigned seed) {
   SimConfig c;
   c.seed = seed;
-  std::mt19937 rng(1000 + seed);
-  std::uniform_real_distribution<double> phase(0.0, 2.0 * common::kPi);
-  c.phase = Eigen::Vector3d(phase(rng), phase(rng), phase(rng));
+  c.trajectory.seed = 1000 + seed;
   return c;
 }
 
@@ -66,7 +63,7 @@ RunConsistency evaluate(const SimData& data, const FuserParams& params, std::ofs
     if (e.kind != Event::kImu) continue;
     ++imu_count;
     if (trace && fuser.running() && imu_count % 4 == 0) {
-      const Truth s = truthAt(data.config, e.imu.t);
+      const Truth s = data.truthAt(e.imu.t);
       const FuserOutput out = fuser.output();
       const FuserStatus st = fuser.status();
       *trace << e.imu.t << "," << st.scale << "," << std::sqrt(st.scale_variance) << ","
@@ -76,7 +73,7 @@ RunConsistency evaluate(const SimData& data, const FuserParams& params, std::ofs
     if (e.imu.t < kEvalFrom || imu_count % 10 != 0) continue;
     if (fuser.phase() != Phase::Healthy) rc.always_healthy = false;
     const double t = e.imu.t;
-    const Truth s = truthAt(data.config, t);
+    const Truth s = data.truthAt(t);
     const StateVec& x = fuser.filter().x();
     const StateCov& P = fuser.filter().P();
     const Eigen::Vector3d ep = x.segment<3>(kP) - (s.p - data.originAt(t));

@@ -8,7 +8,7 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "sim_data.h"
+#include "../support/fusion_sim_data.h"
 
 using namespace monoquad;
 using namespace monoquad::fusion;
@@ -105,7 +105,7 @@ TEST(PositionFuser, ConvergesFromLambda10AndIsAccurate) {
     EXPECT_NEAR(fuser.status().scale, 1.26, 0.02);
     // The accelerometer bias is observable under rotation; it also absorbs the tilt error
     // (g sin(0.3 deg) = 0.05 m/s^2), which is what keeps the position accurate.
-    EXPECT_LT((fuser.status().accel_bias - c.accel_bias).norm(), 0.03 + common::kGravity * c.attitude_error);
+    EXPECT_LT((fuser.status().accel_bias - data.accel_bias_end).norm(), 0.03 + common::kGravity * c.attitude_error);
   }
 }
 
@@ -275,7 +275,7 @@ TEST(PositionFuser, LatencyFromStamps) {
     const RunStats st = runAndMeasure(fuser, data, 6.0);
     rms[i] = st.rms_p;
     EXPECT_NEAR(fuser.status().vo_latency, latency[i], 0.003);
-    EXPECT_LT((fuser.status().accel_bias - c.accel_bias).norm(), 0.02);
+    EXPECT_LT((fuser.status().accel_bias - data.accel_bias_end).norm(), 0.02);
   }
   std::printf("position RMS: latency 0 ms %.4f m, 30 ms %.4f m\n", rms[0], rms[1]);
   EXPECT_LT(rms[1] - rms[0], 0.01);
@@ -482,7 +482,11 @@ TEST(PositionFuser, NoVoResetRetryWhileTheVoInitialises) {
   SimConfig c;
   c.duration = 20.0;
   c.dropouts = {{8.0, 17.0}};
-  const SimData relocalising = generate(c);
+  // A VO that keeps relocalising through the blackout, and one that builds a new map.
+  SimData relocalising = generate(c);
+  for (auto& e : relocalising.events) {
+    if (e.kind == Event::kStatus && inDropout(c, e.vo.t)) e.stage = VoStage::Relocalizing;
+  }
   SimData initialising = relocalising;
   for (auto& e : initialising.events) {
     if (e.kind == Event::kStatus && inDropout(c, e.vo.t)) e.stage = VoStage::Initializing;
