@@ -1,7 +1,5 @@
 #include "monoquad/control/attitude_controller.h"
 
-#include <algorithm>
-#include <cmath>
 
 #include "monoquad/common/rotation.h"
 
@@ -26,31 +24,37 @@ Eigen::Vector3d desiredMoment(const AttitudeGains& gains, const Eigen::Matrix3d&
   return J_S * alpha_des + omega_S.cross(J_S * omega_S);  // thesis (3.34), corrected: J alpha*
 }
 
+namespace {
+// [s] a longer step between two R* is a gap (the motors were off, the IMU stalled): no
+// derivative across it.
+constexpr double kMaxDerivativeStep = 0.1;
+}  // namespace
+
 void DesiredRateFilter::configure(double cutoff_hz, double max_rate) {
-  tau_ = 1.0 / (2.0 * M_PI * cutoff_hz);
+  cutoff_hz_ = cutoff_hz;
   max_rate_ = max_rate;
 }
 
 void DesiredRateFilter::reset() {
   has_prev_ = false;
-  omega_des_.setZero();
+  omega_des_.reset(Eigen::Vector3d::Zero());
 }
 
 Eigen::Vector3d DesiredRateFilter::update(double t, const Eigen::Matrix3d& R_ES_des) {
   const double dt = t - t_prev_;
-  if (has_prev_ && dt > 0.0 && dt < 0.1) {
+  if (has_prev_ && dt > 0.0 && dt < kMaxDerivativeStep) {
     // thesis (3.32): R*^T dR*/dt ~ (R*_prev^T R* - I) / dt; its skew part for small steps.
     const Eigen::Vector3d raw = common::vee(R_prev_.transpose() * R_ES_des) / dt;
-    omega_des_ += (1.0 - std::exp(-dt / tau_)) * (raw - omega_des_);
-    const double n = omega_des_.norm();
-    if (n > max_rate_) omega_des_ *= max_rate_ / n;
-  } else if (has_prev_ && dt >= 0.1) {
-    omega_des_.setZero();  // a gap: no derivative across it
+    const Eigen::Vector3d w = omega_des_.update(raw, common::lowPassGainHz(dt, cutoff_hz_));
+    const double n = w.norm();
+    if (n > max_rate_) omega_des_.reset(w * (max_rate_ / n));
+  } else if (has_prev_ && dt >= kMaxDerivativeStep) {
+    omega_des_.reset(Eigen::Vector3d::Zero());
   }
   has_prev_ = true;
   t_prev_ = t;
   R_prev_ = R_ES_des;
-  return omega_des_;
+  return omega_des_.value();
 }
 
 }  // namespace control

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "monoquad/common/constants.h"
+#include "monoquad/common/low_pass.h"
 
 namespace monoquad {
 namespace control {
@@ -15,12 +16,10 @@ namespace {
 Eigen::Vector3d vec3(const std::vector<double>& v) { return Eigen::Vector3d(v[0], v[1], v[2]); }
 
 constexpr double kStampTolerance = 1e-6;  // [s] stamps are exact to 1 ns; sums of periods are not
-
-bool finiteQuat(const common::Quat& q) { return q.allFinite() && q.norm() > 0.5; }
-
-double lowPassGain(double dt, double cutoff_hz) {
-  return 1.0 - std::exp(-dt * 2.0 * common::kPi * cutoff_hz);
-}
+// [s] longest IMU step integrated at once: after a gap in the stream the integrators and
+// filters must not jump by what the gap would integrate.
+constexpr double kMaxStep = 0.05;
+constexpr int kRotorCount = 4;
 
 }  // namespace
 
@@ -79,11 +78,16 @@ ControllerParams loadControllerParams(common::ParamReader& r) {
 }
 
 FlightController::FlightController(const ControllerParams& params, const common::Airframe& airframe)
-    : params_(params), airframe_(airframe), mixer_(airframe), g_(common::kGravity) {
+    : params_(params),
+      airframe_(airframe),
+      mixer_(airframe),
+      g_(common::kGravity),
+      predictor_(params.delay_compensation, params.max_prediction) {
+  accel_filter_.reset(Eigen::Vector3d::Zero());
   setGains(params.attitude, params.position);
   rate_filter_.configure(params.rate_filter_hz, params.max_rate_des);
   machine_.setParams(params.state_machine);
-  accel_limits_.thrust_limit = params.thrust_limit_fraction * 4.0 * mixer_.maxRotorThrust();
+  accel_limits_.thrust_limit = params.thrust_limit_fraction * kRotorCount * mixer_.maxRotorThrust();
   accel_limits_.max_tilt = params.max_tilt;
   accel_limits_.min_accel_z = params.min_accel_z;
 }
@@ -100,7 +104,7 @@ void FlightController::reject(const std::string& kind) {
 
 bool FlightController::setOdometry(const Odometry& odom) {
   new_reject_kind_.clear();
-  if (!odom.p_ES.allFinite() || !odom.v_S.allFinite() || !finiteQuat(odom.q_ES) || !std::isfinite(odom.t)) {
+  if (!odom.p_ES.allFinite() || !odom.v_S.allFinite() || !common::isUnitQuaternion(odom.q_ES) || !std::isfinite(odom.t)) {
     reject("odom_nonfinite");
     fault_t_ = t_imu_;
     return false;
@@ -112,7 +116,7 @@ bool FlightController::setOdometry(const Odometry& odom) {
   odom_ = odom;
   odom_.q_ES = common::quatNormalized(odom.q_ES);
   have_odom_ = true;
-  odom_new_ = true;
+  predictor_.setEstimate(odom_.t, odom_.p_ES, common::quatRotate(odom_.q_ES, odom_.v_S));
   return true;
 }
 
@@ -127,8 +131,8 @@ bool FlightController::setFusion(const FusionInput& fusion) {
     // Thesis 5.2.2: the estimator moved its origin. While the loop is closed the position
     // error is kept across the reset (the setpoint moves with the origin); otherwise the
     // vehicle holds where it is when the estimate comes back.
-    origin_continuous_ = positionLoopEngaged(machine_.state()) && estimateHealthy(t_imu_);
-    origin_error_E_ = p_pred_E_ - hold_.p_E;
+    origin_continuous_ = positionLoopEngaged(machine_.state()) && t_imu_ && estimateHealthy(*t_imu_);
+    origin_error_E_ = predictor_.p_E() - hold_.p_E;
     origin_pending_ = true;
   }
   origin_count_ = fusion.origin_reset_count;
@@ -140,7 +144,7 @@ bool FlightController::setFusion(const FusionInput& fusion) {
 PositionSetpoint FlightController::setpointAt(double t) const {
   // A setpoint is a sample of the mission's trajectory: carried forward to now with its own
   // v* and a*, so a late or sparse /setpoint stream (a loaded CPU) does not make the reference
-  // stall and jump (it did by up to 10 cm at 0.5 m/s in sim_flight).
+  // stall and jump (docs/control.md).
   PositionSetpoint s = setpoint_.setpoint;
   const double dt = std::clamp(t - setpoint_.t, 0.0, params_.setpoint_timeout);
   s.p_E += s.v_E * dt + 0.5 * s.a_E * dt * dt;
@@ -157,7 +161,7 @@ bool FlightController::setSetpoint(const SetpointInput& in) {
     return false;
   }
   SetpointInput sp = in;
-  if (in.t < origin_reset_t_) {
+  if (origin_reset_t_ && in.t < *origin_reset_t_) {
     // Computed in the frame before the latest origin reset.
     if (!origin_continuous_) {
       reject("setpoint_before_origin_reset");
@@ -187,37 +191,7 @@ bool FlightController::setSetpoint(const SetpointInput& in) {
 
 bool FlightController::estimateHealthy(double t) const {
   return have_fusion_ && fusion_.healthy && have_odom_ && !origin_pending_ &&
-         t - odom_.t <= params_.odom_timeout && t - fault_t_ > params_.fault_holdoff;
-}
-
-void FlightController::predictEstimate(double t, double dt, const Eigen::Vector3d& a_E) {
-  if (params_.delay_compensation) {
-    accel_history_.push_back({t, a_E});
-    while (accel_history_.size() > 1 && accel_history_.front().t < t - params_.max_prediction) {
-      accel_history_.pop_front();
-    }
-  }
-  if (odom_new_) {
-    // Thesis 5.2.4: the estimate is stamped when it was valid; bring it to the IMU time with
-    // the accelerations measured since (the autopilot's pre-integration buffer).
-    p_pred_E_ = odom_.p_ES;
-    v_pred_E_ = common::quatRotate(odom_.q_ES, odom_.v_S);
-    if (params_.delay_compensation) {
-      double t_prev = odom_.t;
-      for (const auto& s : accel_history_) {
-        if (s.t <= odom_.t) continue;
-        const double h = s.t - t_prev;
-        v_pred_E_ += s.a_E * h;
-        p_pred_E_ += v_pred_E_ * h - 0.5 * s.a_E * h * h;
-        t_prev = s.t;
-      }
-    }
-    odom_new_ = false;
-    if (origin_pending_) followOriginReset(odom_.t);
-  } else if (params_.delay_compensation && have_odom_ && t - odom_.t <= params_.max_prediction) {
-    v_pred_E_ += a_E * dt;
-    p_pred_E_ += v_pred_E_ * dt - 0.5 * a_E * dt * dt;
-  }
+         t - odom_.t <= params_.odom_timeout && (!fault_t_ || t - *fault_t_ > params_.fault_holdoff);
 }
 
 void FlightController::followOriginReset(double t_new_frame) {
@@ -225,7 +199,7 @@ void FlightController::followOriginReset(double t_new_frame) {
   origin_reset_t_ = t_new_frame;
   ++status_.origin_resets;
   if (origin_continuous_) {
-    const Eigen::Vector3d hold_new = p_pred_E_ - origin_error_E_;
+    const Eigen::Vector3d hold_new = predictor_.p_E() - origin_error_E_;
     origin_shift_E_ = hold_new - hold_.p_E;
     hold_.p_E = hold_new;
     if (have_setpoint_) setpoint_.setpoint.p_E += origin_shift_E_;
@@ -241,7 +215,7 @@ void FlightController::onTransition(double t, const Eigen::Matrix3d& R_ES) {
     case FlightState::kLaunch:
       // Hold the launch point where the hand holds the vehicle.
       hold_ = PositionSetpoint{};
-      hold_.p_E = p_pred_E_;
+      hold_.p_E = predictor_.p_E();
       hold_.heading = common::yawOf(R_ES);
       position_.reset();
       rate_filter_.reset();
@@ -252,13 +226,13 @@ void FlightController::onTransition(double t, const Eigen::Matrix3d& R_ES) {
       hold_.v_E.setZero();
       hold_.a_E.setZero();
       if (reanchor_) {
-        hold_.p_E = p_pred_E_;
+        hold_.p_E = predictor_.p_E();
         reanchor_ = false;
       }
       break;
     case FlightState::kLanding:
       landing_integral_ = 0.0;
-      touchdown_since_ = -1.0;
+      touchdown_since_.reset();
       break;
     default:
       break;
@@ -272,7 +246,8 @@ MotorOutput FlightController::idle(double t) {
 }
 
 MotorOutput FlightController::withoutImu(double t) {
-  if (!imu_failsafe_ && t - t_imu_ >= params_.imu_timeout - kStampTolerance) {
+  status_.attitude_loop = status_.acceleration_loop = false;  // nothing ran on this sample
+  if (!imu_failsafe_ && (!t_imu_ || t - *t_imu_ >= params_.imu_timeout - kStampTolerance)) {
     // No attitude feedback: the open-loop attitude diverges within a fraction of the time a
     // controlled descent needs, so motors off in every state (derivation: docs/control.md).
     imu_failsafe_ = true;
@@ -280,7 +255,7 @@ MotorOutput FlightController::withoutImu(double t) {
     machine_.disarm(t);
     status_.state = machine_.state();
     status_.led = ledPattern(status_.state, status_.estimate_healthy);
-    status_.attitude_loop = status_.acceleration_loop = status_.position_loop = false;
+    status_.position_loop = false;
     last_safe_ = idle(t);
     thrust_cmd_prev_ = 0.0;
   }
@@ -296,135 +271,128 @@ MotorOutput FlightController::imuSilent(double t) {
   return withoutImu(t);
 }
 
-MotorOutput FlightController::step(const ImuSample& imu) {
-  new_reject_kind_.clear();
-  if (!std::isfinite(imu.t) || !finiteQuat(imu.q_ES) || !imu.omega_S.allFinite() || !imu.accel_S.allFinite()) {
-    reject("imu_nonfinite");
-    fault_t_ = t_imu_;
-    return withoutImu(imu.t);
+std::optional<std::string> FlightController::imuValueFault(const ImuSample& imu) {
+  if (!std::isfinite(imu.t) || !common::isUnitQuaternion(imu.q_ES) || !imu.omega_S.allFinite() ||
+      !imu.accel_S.allFinite()) {
+    return std::string("imu_nonfinite");
   }
-  if (!imu.valid) {
-    reject("imu_marked_invalid");
-    fault_t_ = t_imu_;
-    return withoutImu(imu.t);
-  }
-  if (have_imu_ && imu.t <= t_imu_) {
-    reject(imu.t == t_imu_ ? "imu_duplicate" : "imu_time_backwards");
-    return withoutImu(imu.t);
-  }
-  const double t = imu.t;
-  const double dt = have_imu_ ? std::min(t - t_imu_, 0.05) : 0.0;
-  t_imu_ = t;
-  have_imu_ = true;
-  imu_failsafe_ = false;
-  status_.imu_failsafe = false;
+  if (!imu.valid) return std::string("imu_marked_invalid");
+  return std::nullopt;
+}
 
-  const Eigen::Matrix3d R_ES = common::quatToRotation(common::quatNormalized(imu.q_ES));
-  // World acceleration from the specific force: a = R (f - b_S) + g_E.
-  const Eigen::Vector3d a_E = R_ES * (imu.accel_S - fusion_.accel_bias_S) - Eigen::Vector3d(0.0, 0.0, g_);
-  a_filt_E_ += lowPassGain(dt, params_.accel_filter_hz) * (a_E - a_filt_E_);
-  predictEstimate(t, dt, a_E);
+Eigen::Vector3d FlightController::worldAcceleration(const Eigen::Matrix3d& R_ES, const Eigen::Vector3d& accel_S,
+                                                     double dt) {
+  // a = R (f - b_S) + g_E from the specific force.
+  const Eigen::Vector3d bias_S = have_fusion_ ? fusion_.accel_bias_S : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d a_E = R_ES * (accel_S - bias_S) - Eigen::Vector3d(0.0, 0.0, g_);
+  accel_filter_.update(a_E, common::lowPassGainHz(dt, params_.accel_filter_hz));
+  return a_E;
+}
 
-  const bool healthy = estimateHealthy(t);
+void FlightController::deadReckon(double dt, const Eigen::Vector3d& a_E, bool healthy) {
   if (healthy) {
-    v_dr_E_ = v_pred_E_;
-  } else {
-    // The leak bounds the drift of integrated accelerometer errors. While landing the
-    // vertical leak is slower (the descent rate stays roughly measured) but still there: on
-    // the ground the IMU often misses the impact, and only the leak then lets the descent
-    // loop see the stop and lower the thrust below the weight, which touchdown detects.
-    v_dr_E_ += a_E * dt;
-    const double leak = std::exp(-dt / params_.dead_reckoning_leak_time);
-    v_dr_E_.head<2>() *= leak;
-    v_dr_E_.z() *= machine_.state() == FlightState::kLanding ? std::exp(-dt / params_.landing_leak_time) : leak;
+    v_dr_E_ = predictor_.v_E();
+    return;
   }
+  // The leak bounds the drift of integrated accelerometer errors. While landing the vertical
+  // leak is slower (the descent rate stays roughly measured) but still there: on the ground
+  // the IMU often misses the impact, and only the leak then lets the descent loop see the
+  // stop and lower the thrust below the weight, which touchdown detects.
+  v_dr_E_ += a_E * dt;
+  const double leak = std::exp(-dt / params_.dead_reckoning_leak_time);
+  v_dr_E_.head<2>() *= leak;
+  v_dr_E_.z() *= machine_.state() == FlightState::kLanding ? std::exp(-dt / params_.landing_leak_time) : leak;
+}
 
-  const FlightState before = machine_.state();
-  bool touchdown = false;
-  if (before == FlightState::kLanding && t - machine_.enteredAt() > params_.landing_min_time) {
-    // On the ground the measured acceleration stays above what the commanded thrust would
-    // give (corrected by the learnt offset, which holds the thrust model's error) while the
-    // descent-rate integral keeps lowering the thrust.
-    const double predicted_z =
-        thrust_cmd_prev_ / airframe_.mass * z_b_prev_.z() - g_ - position_.accelOffset().z();
-    const bool supported = a_filt_E_.z() - predicted_z > params_.touchdown_accel_margin;
-    if (!supported) touchdown_since_ = -1.0;
-    else if (touchdown_since_ < 0.0) touchdown_since_ = t;
-    touchdown = supported && t - touchdown_since_ >= params_.touchdown_time;
+bool FlightController::touchdown(double t) {
+  if (machine_.state() != FlightState::kLanding || t - machine_.enteredAt() <= params_.landing_min_time) return false;
+  // On the ground the measured acceleration stays above what the commanded thrust would give
+  // (corrected by the learnt offset, which holds the thrust model's error) while the
+  // descent-rate integral keeps lowering the thrust.
+  const double predicted_z = thrust_cmd_prev_ / airframe_.mass * z_b_prev_.z() - g_ - position_.accelOffset().z();
+  const bool supported = accel_filter_.value().z() - predicted_z > params_.touchdown_accel_margin;
+  if (!supported) {
+    touchdown_since_.reset();
+    return false;
   }
-  StateInputs in;
-  in.t = t;
-  in.button_pressed = button_pressed_;
-  in.estimate_healthy = healthy;
-  in.setpoint_fresh = have_setpoint_ && t - setpoint_received_at_ <= params_.setpoint_timeout;
-  in.touchdown = touchdown;
-  if (machine_.update(in)) onTransition(t, R_ES);
-  const FlightState state = machine_.state();
+  if (!touchdown_since_) touchdown_since_ = t;
+  return t - *touchdown_since_ >= params_.touchdown_time;
+}
 
+void FlightController::updateStatus(FlightState state, bool healthy) {
   status_.state = state;
   status_.estimate_healthy = healthy;
   status_.led = ledPattern(state, healthy);
-  status_.attitude_loop = status_.acceleration_loop = motorsOn(state);
+  status_.attitude_loop = status_.acceleration_loop = motorsOn(state);  // the spin-up clears the latter
   status_.position_loop = positionLoopEngaged(state);
   status_.rejected_inputs = static_cast<std::uint32_t>(rejects_.total());
+}
 
-  if (!motorsOn(state)) {
-    rate_filter_.reset();
-    hold_.p_E = p_pred_E_;
-    status_.position_error_E.setZero();
-    status_.setpoint_E = hold_.p_E;
-    last_safe_ = idle(t);
-    thrust_cmd_prev_ = 0.0;
-    return last_safe_;
-  }
-
-  Eigen::Vector3d a_des;
-  double heading = hold_.heading;
-  if (positionLoopEngaged(state)) {
-    if (state == FlightState::kTracking) hold_ = setpointAt(t);
-    heading = hold_.heading;
-    const bool hold_integral = state == FlightState::kLaunch || limited_prev_;
-    a_des = position_.update(dt, p_pred_E_, v_pred_E_, a_filt_E_, hold_, hold_integral);
-    status_.position_error_E = p_pred_E_ - hold_.p_E;
-  } else {
-    // Thesis 5.2.3: no position: cancel the learnt acceleration offset and damp the
-    // dead-reckoned velocity; LANDING descends at landing_speed. The k'_a feedback stays on,
-    // as while the offset was learnt (it also holds k'_a times the accelerometer bias).
-    Eigen::Vector3d v_ref_E = Eigen::Vector3d::Zero(), a_ref_E = Eigen::Vector3d::Zero();
-    if (state == FlightState::kOpenLoopHover && params_.open_loop_parallax_amplitude > 0.0) {
-      const double w = 2.0 * common::kPi * params_.open_loop_parallax_frequency;
-      const double tau = t - machine_.enteredAt();
-      v_ref_E.x() = params_.open_loop_parallax_amplitude * w * std::sin(w * tau);
-      a_ref_E.x() = params_.open_loop_parallax_amplitude * w * w * std::cos(w * tau);
-    }
-    a_des = position_.accelOffset() + a_ref_E - params_.open_loop_velocity_gain * (v_dr_E_ - v_ref_E) -
-            params_.position.k_a.cwiseProduct(a_filt_E_);
-    if (state == FlightState::kLanding) {
-      const double rate_error = v_dr_E_.z() + params_.landing_speed;
-      landing_integral_ += rate_error * dt;
-      a_des.z() = position_.accelOffset().z() - params_.open_loop_velocity_gain * rate_error -
-                  params_.landing_rate_integral * landing_integral_ - params_.position.k_a.z() * a_filt_E_.z();
-    }
-    status_.position_error_E.setZero();
-  }
+MotorOutput FlightController::motorsOffOutput(double t) {
+  rate_filter_.reset();
+  hold_.p_E = predictor_.p_E();
+  status_.position_error_E.setZero();
   status_.setpoint_E = hold_.p_E;
+  last_safe_ = idle(t);
+  thrust_cmd_prev_ = 0.0;
+  return last_safe_;
+}
 
-  const AccelerationCommand cmd = accelerationToAttitude(a_des, heading, airframe_.mass, g_, accel_limits_);
+Eigen::Vector3d FlightController::closedLoopAcceleration(double t, double dt, FlightState state) {
+  if (state == FlightState::kTracking) hold_ = setpointAt(t);
+  const bool hold_integral = state == FlightState::kLaunch || limited_prev_;
+  const Eigen::Vector3d a_des =
+      position_.update(dt, predictor_.p_E(), predictor_.v_E(), accel_filter_.value(), hold_, hold_integral);
+  status_.position_error_E = predictor_.p_E() - hold_.p_E;
+  return a_des;
+}
+
+Eigen::Vector3d FlightController::openLoopAcceleration(double t, double dt, FlightState state) {
+  // Thesis 5.2.3: no position: cancel the learnt acceleration offset and damp the
+  // dead-reckoned velocity; LANDING descends at landing_speed. The k'_a feedback stays on,
+  // as while the offset was learnt (it also holds k'_a times the accelerometer bias).
+  const Eigen::Vector3d& a_filt_E = accel_filter_.value();
+  Eigen::Vector3d v_ref_E = Eigen::Vector3d::Zero(), a_ref_E = Eigen::Vector3d::Zero();
+  if (state == FlightState::kOpenLoopHover && params_.open_loop_parallax_amplitude > 0.0) {
+    const double w = 2.0 * common::kPi * params_.open_loop_parallax_frequency;
+    const double tau = t - machine_.enteredAt();
+    v_ref_E.x() = params_.open_loop_parallax_amplitude * w * std::sin(w * tau);
+    a_ref_E.x() = params_.open_loop_parallax_amplitude * w * w * std::cos(w * tau);
+  }
+  Eigen::Vector3d a_des = position_.accelOffset() + a_ref_E - params_.open_loop_velocity_gain * (v_dr_E_ - v_ref_E) -
+                          params_.position.k_a.cwiseProduct(a_filt_E);
+  if (state == FlightState::kLanding) {
+    const double rate_error = v_dr_E_.z() + params_.landing_speed;
+    landing_integral_ += rate_error * dt;
+    a_des.z() = position_.accelOffset().z() - params_.open_loop_velocity_gain * rate_error -
+                params_.landing_rate_integral * landing_integral_ - params_.position.k_a.z() * a_filt_E.z();
+  }
+  status_.position_error_E.setZero();
+  return a_des;
+}
+
+MotorOutput FlightController::innerLoop(double t, const Eigen::Matrix3d& R_ES, const Eigen::Vector3d& omega_S,
+                                        const Eigen::Vector3d& a_des, FlightState state) {
+  const AccelerationCommand cmd = accelerationToAttitude(a_des, hold_.heading, airframe_.mass, g_, accel_limits_);
   limited_prev_ = cmd.limited;
   double thrust = cmd.thrust_total;
   if (state == FlightState::kLaunch && params_.spin_up_time > 0.0) {
-    thrust *= std::min(1.0, (t - machine_.enteredAt()) / params_.spin_up_time);
+    const double ramp = (t - machine_.enteredAt()) / params_.spin_up_time;
+    if (ramp < 1.0) {
+      thrust *= ramp;
+      status_.acceleration_loop = false;  // the thrust is the ramp's, not the acceleration loop's
+    }
   }
   const Eigen::Vector3d omega_des = rate_filter_.update(t, cmd.R_ES_des);
   const Eigen::Vector3d e_R = attitudeError(R_ES, cmd.R_ES_des);
-  const Eigen::Vector3d e_Omega = rateError(R_ES, cmd.R_ES_des, imu.omega_S, omega_des);
-  const Eigen::Vector3d M = desiredMoment(params_.attitude, airframe_.J_S, e_R, e_Omega, imu.omega_S);
+  const Eigen::Vector3d e_Omega = rateError(R_ES, cmd.R_ES_des, omega_S, omega_des);
+  const Eigen::Vector3d M = desiredMoment(params_.attitude, airframe_.J_S, e_R, e_Omega, omega_S);
   const MixResult mix = mixer_.mix(M, thrust);
 
   MotorOutput out;
   out.t = t;
   out.armed = true;
-  for (int i = 0; i < 4; ++i) out.delta[i] = static_cast<float>(mix.delta[i]);
+  for (int i = 0; i < kRotorCount; ++i) out.delta[i] = static_cast<float>(mix.delta[i]);
   last_safe_ = out;
   thrust_cmd_prev_ = mix.thrust_N.sum();
   z_b_prev_ = R_ES.col(2);
@@ -437,6 +405,46 @@ MotorOutput FlightController::step(const ImuSample& imu) {
   debug_.moment_des = M;
   debug_.beta = cmd.beta;
   return out;
+}
+
+MotorOutput FlightController::step(const ImuSample& imu) {
+  new_reject_kind_.clear();
+  if (const auto kind = imuValueFault(imu)) {
+    reject(*kind);
+    fault_t_ = t_imu_;
+    return withoutImu(imu.t);
+  }
+  if (t_imu_ && imu.t <= *t_imu_) {
+    reject(imu.t == *t_imu_ ? "imu_duplicate" : "imu_time_backwards");
+    return withoutImu(imu.t);
+  }
+  const double t = imu.t;
+  const double dt = t_imu_ ? std::min(t - *t_imu_, kMaxStep) : 0.0;
+  t_imu_ = t;
+  imu_failsafe_ = false;
+  status_.imu_failsafe = false;
+
+  const Eigen::Matrix3d R_ES = common::quatToRotation(common::quatNormalized(imu.q_ES));
+  const Eigen::Vector3d a_E = worldAcceleration(R_ES, imu.accel_S, dt);
+  if (predictor_.step(t, dt, a_E) && origin_pending_) followOriginReset(odom_.t);
+  const bool healthy = estimateHealthy(t);
+  deadReckon(dt, a_E, healthy);
+
+  StateInputs in;
+  in.t = t;
+  in.button_pressed = button_pressed_;
+  in.estimate_healthy = healthy;
+  in.setpoint_fresh = have_setpoint_ && setpoint_received_at_ && t - *setpoint_received_at_ <= params_.setpoint_timeout;
+  in.touchdown = touchdown(t);
+  if (machine_.update(in)) onTransition(t, R_ES);
+  const FlightState state = machine_.state();
+  updateStatus(state, healthy);
+  if (!motorsOn(state)) return motorsOffOutput(t);
+
+  const Eigen::Vector3d a_des =
+      positionLoopEngaged(state) ? closedLoopAcceleration(t, dt, state) : openLoopAcceleration(t, dt, state);
+  status_.setpoint_E = hold_.p_E;
+  return innerLoop(t, R_ES, imu.omega_S, a_des, state);
 }
 
 }  // namespace control

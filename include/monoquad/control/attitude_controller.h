@@ -5,6 +5,8 @@
 
 #include <Eigen/Core>
 
+#include "monoquad/common/low_pass.h"
+
 namespace monoquad {
 namespace control {
 
@@ -32,19 +34,20 @@ Eigen::Vector3d desiredMoment(const AttitudeGains& gains, const Eigen::Matrix3d&
 // first-order low-pass (R* comes from the position loop and carries its estimate noise).
 class DesiredRateFilter {
  public:
+  DesiredRateFilter() { reset(); }
   // cutoff_hz > 0; max_rate [rad/s] bounds the output (a jump of R* must not kick the motors).
   void configure(double cutoff_hz, double max_rate);
   Eigen::Vector3d update(double t, const Eigen::Matrix3d& R_ES_des);
   void reset();
-  const Eigen::Vector3d& value() const { return omega_des_; }
+  const Eigen::Vector3d& value() const { return omega_des_.value(); }
 
  private:
-  double tau_ = 0.02;
+  double cutoff_hz_ = 8.0;
   double max_rate_ = 3.0;
   bool has_prev_ = false;
   double t_prev_ = 0.0;
   Eigen::Matrix3d R_prev_ = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d omega_des_ = Eigen::Vector3d::Zero();
+  common::LowPass<Eigen::Vector3d> omega_des_;
 };
 
 }  // namespace control

@@ -5,17 +5,19 @@
 
 #include <array>
 #include <cstdint>
-#include <deque>
+#include <optional>
 #include <string>
 
 #include <Eigen/Core>
 
 #include "monoquad/common/airframe.h"
 #include "monoquad/common/input_guard.h"
+#include "monoquad/common/low_pass.h"
 #include "monoquad/common/params.h"
 #include "monoquad/common/rotation.h"
 #include "monoquad/control/acceleration_controller.h"
 #include "monoquad/control/attitude_controller.h"
+#include "monoquad/control/estimate_predictor.h"
 #include "monoquad/control/mixer.h"
 #include "monoquad/control/position_controller.h"
 #include "monoquad/control/state_machine.h"
@@ -118,7 +120,9 @@ struct ControllerStatusInfo {
   FlightState state = FlightState::kDisarmed;
   LedPattern led = LedPattern::kOff;
   bool estimate_healthy = false;
-  bool attitude_loop = false, acceleration_loop = false, position_loop = false;
+  bool attitude_loop = false;      // the inner loop ran on this IMU sample (motors on, sample valid)
+  bool acceleration_loop = false;  // ... and the thrust is the acceleration loop's (not the spin-up ramp)
+  bool position_loop = false;      // the position loop is closed on the estimate
   Eigen::Vector3d position_error_E = Eigen::Vector3d::Zero();
   Eigen::Vector3d setpoint_E = Eigen::Vector3d::Zero();  // p* in use
   std::uint32_t rejected_inputs = 0;
@@ -163,12 +167,23 @@ class FlightController {
  private:
   void reject(const std::string& kind);
   bool estimateHealthy(double t) const;
-  void predictEstimate(double t, double dt, const Eigen::Vector3d& a_E);
   void onTransition(double t, const Eigen::Matrix3d& R_ES);
   void followOriginReset(double t);
   MotorOutput idle(double t);
   MotorOutput withoutImu(double t);  // a rejected or missing sample at time t
   PositionSetpoint setpointAt(double t) const;  // the latest setpoint carried forward to t
+
+  // The stages of step(), in order.
+  static std::optional<std::string> imuValueFault(const ImuSample& imu);  // the reject kind
+  Eigen::Vector3d worldAcceleration(const Eigen::Matrix3d& R_ES, const Eigen::Vector3d& accel_S, double dt);
+  void deadReckon(double dt, const Eigen::Vector3d& a_E, bool healthy);  // open-loop velocity
+  bool touchdown(double t);
+  void updateStatus(FlightState state, bool healthy);
+  MotorOutput motorsOffOutput(double t);
+  Eigen::Vector3d closedLoopAcceleration(double t, double dt, FlightState state);  // a* of the position loop
+  Eigen::Vector3d openLoopAcceleration(double t, double dt, FlightState state);    // a* without position (5.2.3)
+  MotorOutput innerLoop(double t, const Eigen::Matrix3d& R_ES, const Eigen::Vector3d& omega_S,
+                        const Eigen::Vector3d& a_des, FlightState state);
 
   ControllerParams params_;
   common::Airframe airframe_;
@@ -187,16 +202,13 @@ class FlightController {
   bool button_pressed_ = false;
   SetpointInput setpoint_;
   bool have_setpoint_ = false;
-  double setpoint_received_at_ = -1e9;  // IMU time of the last accepted setpoint
+  std::optional<double> setpoint_received_at_;  // IMU time of the last accepted setpoint
 
   // Estimate predicted to the IMU time (5.2.4) and dead-reckoned velocity for open loop.
-  double t_imu_ = -1e9;
-  bool have_imu_ = false;
-  Eigen::Vector3d p_pred_E_ = Eigen::Vector3d::Zero();
-  Eigen::Vector3d v_pred_E_ = Eigen::Vector3d::Zero();
-  bool odom_new_ = false;
+  EstimatePredictor predictor_;
+  std::optional<double> t_imu_;  // stamp of the latest valid IMU sample
   Eigen::Vector3d v_dr_E_ = Eigen::Vector3d::Zero();
-  Eigen::Vector3d a_filt_E_ = Eigen::Vector3d::Zero();
+  common::LowPass<Eigen::Vector3d> accel_filter_;  // measured a_E for the k'_a feedback
 
   // Re-origin (thesis 5.2.2).
   std::uint32_t origin_count_ = 0;
@@ -204,20 +216,15 @@ class FlightController {
   bool origin_continuous_ = false;   // the reset happened while the loop was closed
   Eigen::Vector3d origin_error_E_ = Eigen::Vector3d::Zero();  // p - p* kept across the reset
   Eigen::Vector3d origin_shift_E_ = Eigen::Vector3d::Zero();
-  double origin_reset_t_ = -1e9;     // IMU time of the latest reset
+  std::optional<double> origin_reset_t_;  // IMU time of the latest reset
   bool reanchor_ = false;            // hold the current position when the estimate returns
 
   // Setpoint of the position loop.
   PositionSetpoint hold_;
   bool limited_prev_ = false;
-  double touchdown_since_ = -1.0;
+  std::optional<double> touchdown_since_;  // the touchdown signature holds since
   double landing_integral_ = 0.0;
-  double fault_t_ = -1e9;            // time of the latest NaN input
-  struct AccelSample {
-    double t;
-    Eigen::Vector3d a_E;
-  };
-  std::deque<AccelSample> accel_history_;  // for the delay compensation
+  std::optional<double> fault_t_;  // time of the latest NaN input
   double thrust_cmd_prev_ = 0.0;
   Eigen::Vector3d z_b_prev_ = Eigen::Vector3d::UnitZ();
   MotorOutput last_safe_;
