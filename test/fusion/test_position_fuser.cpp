@@ -381,10 +381,8 @@ TEST(PositionFuser, VoJumpsGatedThenLost) {
   SimConfig c;
   c.duration = 14.0;
   SimData data = generate(c);
-  int vo_seen = 0;
   for (auto& e : data.events) {
     if (e.kind != Event::kVo) continue;
-    ++vo_seen;
     if (e.vo.t > 8.0 && e.vo.t < 8.01) e.vo.pbar_VS += Eigen::Vector3d(0.0, 0.5, 0.0);  // one jump
     if (e.vo.t > 11.0) e.vo.pbar_VS += Eigen::Vector3d(1.0, 0.0, 0.0);               // map corrupted
   }
