@@ -26,7 +26,8 @@ Frame::Frame(std::shared_ptr<const Camera> camera, const cv::Mat& image, double 
   if (image.type() != CV_8UC1 || image.cols != camera_->width() || image.rows != camera_->height()) {
     throw std::invalid_argument("Frame: the image must be mono8 of the camera's size");
   }
-  pyramid_ = buildPyramid(image, levels);
+  // Own copy: callers reuse their image buffers, and keyframes live on.
+  pyramid_ = buildPyramid(image.clone(), levels);
 }
 
 std::optional<Eigen::Vector2d> Frame::visible(const Eigen::Vector3d& p_V, double border) const {

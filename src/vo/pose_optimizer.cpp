@@ -116,7 +116,7 @@ void refinePoint(Point& point, int iterations, double pixel_sigma, const Frame* 
   }
   if (frame) obs.push_back({frame, &frame->features[index]});
   if (obs.size() < 2) return;
-  Eigen::Matrix3d H;
+  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
   for (int it = 0; it < iterations; ++it) {
     H.setZero();
     Eigen::Vector3d b = Eigen::Vector3d::Zero();

@@ -58,6 +58,10 @@ class Frame {
   std::optional<Eigen::Vector2d> visible(const Eigen::Vector3d& p_V, double border = 0.0) const;
 
   Eigen::Isometry3d T_CV = Eigen::Isometry3d::Identity();  // camera <- vision
+  // The IMU's camera orientation R_ES R_SC at this frame. `vision` takes the IMU orientation at
+  // every (re)initialisation (thesis 5.2.2), so this is also R_VC up to the VO's drift; the
+  // tracker uses it for rotation priors between frames.
+  Eigen::Matrix3d R_VC_imu = Eigen::Matrix3d::Identity();
   std::vector<Feature> features;
   bool is_keyframe = false;
 

@@ -1,0 +1,421 @@
+// Benchmark of the semi-direct VO (issue 13) on the simulator's rendered frames of a
+// trajectory, against a stock-OpenCV baseline in the same run (FAST + pyramidal KLT +
+// essential-matrix RANSAC initialisation + PnP RANSAC tracking, its own triangulation).
+// Prints per-stage timing (median, p99, thread CPU and wall) and accuracy against the truth:
+// ATE RMSE after a Sim(3) alignment per map (% of the distance travelled), rotation error RMS,
+// tracking ratio after initialisation, time to initialise.
+//   bench_vo_odometry [scenario.yaml] [duration s] [camera.yaml] [threaded 0/1]
+// Frames are rendered on the fly (not timed); the IMU orientation given is the truth.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/features2d.hpp>
+#include <opencv2/video/tracking.hpp>
+
+#include "monoquad/common/airframe.h"
+#include "monoquad/common/params.h"
+#include "monoquad/sim/camera_renderer.h"
+#include "monoquad/sim/scenario.h"
+#include "monoquad/sim/trajectory.h"
+#include "monoquad/vo/odometry.h"
+
+using namespace monoquad;
+
+namespace {
+
+double threadCpu() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+struct Stats {
+  std::vector<double> v;
+  void add(double x) { v.push_back(x); }
+  double quantile(double q) const {
+    if (v.empty()) return 0;
+    std::vector<double> s = v;
+    std::sort(s.begin(), s.end());
+    return s[std::min(s.size() - 1, static_cast<std::size_t>(q * s.size()))];
+  }
+};
+
+// A pose estimate per frame with its map id (each map has its own scale and origin).
+struct Track {
+  std::vector<double> t;
+  std::vector<int> map;
+  std::vector<Eigen::Vector3d> p_est, p_true;
+  std::vector<Eigen::Matrix3d> R_est, R_true;
+  int frames_after_init = 0, tracked_after_init = 0;
+  double first_track_time = -1;
+};
+
+// ATE after Sim(3) (Umeyama) per map, rotation error RMS after the alignment's rotation.
+struct Accuracy {
+  double ate_rmse = 0, path = 0, rot_rms_deg = 0;
+  int maps = 0;
+};
+
+Accuracy score(const Track& tr) {
+  Accuracy acc;
+  std::map<int, std::vector<std::size_t>> by_map;
+  for (std::size_t i = 0; i < tr.t.size(); ++i) by_map[tr.map[i]].push_back(i);
+  double sse = 0, rot2 = 0;
+  std::size_t n = 0;
+  for (const auto& [id, idx] : by_map) {
+    if (idx.size() < 3) continue;
+    ++acc.maps;
+    Eigen::Matrix3Xd src(3, idx.size()), dst(3, idx.size());
+    for (std::size_t k = 0; k < idx.size(); ++k) {
+      src.col(k) = tr.p_est[idx[k]];
+      dst.col(k) = tr.p_true[idx[k]];
+      if (k > 0) acc.path += (tr.p_true[idx[k]] - tr.p_true[idx[k - 1]]).norm();
+    }
+    const Eigen::Matrix4d S = Eigen::umeyama(src, dst, true);
+    const double s = S.block<3, 3>(0, 0).col(0).norm();
+    const Eigen::Matrix3d R = S.block<3, 3>(0, 0) / s;
+    for (std::size_t k = 0; k < idx.size(); ++k) {
+      const Eigen::Vector3d e = S.block<3, 3>(0, 0) * src.col(k) + S.block<3, 1>(0, 3) - dst.col(k);
+      sse += e.squaredNorm();
+      const Eigen::AngleAxisd d(tr.R_true[idx[k]].transpose() * R * tr.R_est[idx[k]]);
+      rot2 += d.angle() * d.angle();
+      ++n;
+    }
+  }
+  if (n) {
+    acc.ate_rmse = std::sqrt(sse / n);
+    acc.rot_rms_deg = std::sqrt(rot2 / n) * 180 / M_PI;
+  }
+  return acc;
+}
+
+void printTiming(const char* name, const Stats& s) {
+  std::printf("  %-34s median %7.3f ms   p99 %7.3f ms\n", name, 1e3 * s.quantile(0.5), 1e3 * s.quantile(0.99));
+}
+
+void printAccuracy(const char* name, const Track& tr, double duration) {
+  const Accuracy a = score(tr);
+  std::printf("  %-12s tracked %5.1f %% of %d frames after init (first pose at %.2f s), %d map(s)\n", name,
+              tr.frames_after_init ? 100.0 * tr.tracked_after_init / tr.frames_after_init : 0.0, tr.frames_after_init,
+              tr.first_track_time, a.maps);
+  std::printf("  %-12s ATE %.2f mm RMSE over %.2f m = %.4f %% of the path, rotation error RMS %.3f deg\n", "",
+              1e3 * a.ate_rmse, a.path, a.path > 0 ? 100 * a.ate_rmse / a.path : 0.0, a.rot_rms_deg);
+}
+
+// Stock-OpenCV monocular VO: FAST + pyramidal KLT frame to frame; initialisation by the
+// essential matrix (RANSAC) between the first frame and the first with 20 px median flow;
+// then PnP RANSAC on the tracked map points, and new points triangulated against the last
+// keyframe when fewer than half remain. Works on normalised bearings (the fisheye whole).
+class OpenCvBaseline {
+ public:
+  explicit OpenCvBaseline(const vo::Camera& cam) : cam_(cam) {}
+
+  // Returns T_CW-like pose (camera <- map) when tracking.
+  std::optional<Eigen::Isometry3d> process(const cv::Mat& img) {
+    std::optional<Eigen::Isometry3d> out;
+    if (!prev_.empty() && !pts_.empty()) {
+      std::vector<cv::Point2f> next;
+      std::vector<uchar> status;
+      std::vector<float> err;
+      cv::calcOpticalFlowPyrLK(prev_, img, pts_, next, status, err, cv::Size(21, 21), 3);
+      std::vector<cv::Point2f> kp, kf_kept;
+      std::vector<int> ids;
+      for (std::size_t i = 0; i < pts_.size(); ++i) {
+        if (!status[i] || next[i].x < 0 || next[i].y < 0 || next[i].x > img.cols - 1 || next[i].y > img.rows - 1) continue;
+        kp.push_back(next[i]);
+        kf_kept.push_back(kf_pts_[i]);
+        ids.push_back(ids_[i]);
+      }
+      pts_ = kp;
+      kf_pts_ = kf_kept;
+      ids_ = ids;
+    }
+    if (!initialised_) {
+      if (pts_.size() < 100) {
+        restart(img);
+      } else if (medianFlow() > 20.0) {
+        initialise();
+      }
+    } else {
+      std::vector<cv::Point3f> obj;
+      std::vector<cv::Point2f> im;
+      for (std::size_t i = 0; i < pts_.size(); ++i) {
+        if (ids_[i] < 0) continue;
+        obj.push_back(points_[ids_[i]]);
+        im.push_back(normalised(pts_[i]));
+      }
+      cv::Mat rvec, tvec;
+      std::vector<int> inliers;
+      if (obj.size() >= 12 &&
+          cv::solvePnPRansac(obj, im, cv::Mat::eye(3, 3, CV_64F), cv::noArray(), rvec, tvec, false, 100,
+                             2.0 * cam_.pixelAngle(), 0.99, inliers) &&
+          inliers.size() >= 12) {
+        T_cur_ = toIsometry(rvec, tvec);
+        out = T_cur_;
+        if (static_cast<int>(inliers.size()) < kf_inliers_ / 2) newKeyframe(img);
+      } else {
+        initialised_ = false;
+        restart(img);
+      }
+    }
+    prev_ = img;
+    return out;
+  }
+
+ private:
+  static Eigen::Isometry3d toIsometry(const cv::Mat& rvec, const cv::Mat& tvec) {
+    cv::Mat R;
+    cv::Rodrigues(rvec, R);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) T.linear()(r, c) = R.at<double>(r, c);
+      T.translation()[r] = tvec.at<double>(r);
+    }
+    return T;
+  }
+  cv::Point2f normalised(const cv::Point2f& px) const {
+    const Eigen::Vector3d f = cam_.unproject(Eigen::Vector2d(px.x, px.y));
+    return cv::Point2f(f.x() / f.z(), f.y() / f.z());
+  }
+  double medianFlow() const {
+    std::vector<double> d;
+    for (std::size_t i = 0; i < pts_.size(); ++i) d.push_back(cv::norm(pts_[i] - kf_pts_[i]));
+    std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+    return d[d.size() / 2];
+  }
+  void detect(const cv::Mat& img) {
+    std::vector<cv::KeyPoint> kps;
+    cv::FAST(img, kps, 20, true);
+    cv::KeyPointsFilter::retainBest(kps, 400);
+    pts_.clear();
+    for (const auto& k : kps) pts_.push_back(k.pt);
+    kf_pts_ = pts_;
+    ids_.assign(pts_.size(), -1);
+  }
+  void restart(const cv::Mat& img) {
+    detect(img);
+    T_kf_ = Eigen::Isometry3d::Identity();
+    points_.clear();
+  }
+  // Triangulates the tracks between the keyframe (pose T_kf_) and the current pose.
+  int triangulate(const Eigen::Isometry3d& T_kf, const Eigen::Isometry3d& T_cur) {
+    std::vector<cv::Point2f> a, b;
+    std::vector<std::size_t> idx;
+    for (std::size_t i = 0; i < pts_.size(); ++i) {
+      if (ids_[i] >= 0) continue;
+      a.push_back(normalised(kf_pts_[i]));
+      b.push_back(normalised(pts_[i]));
+      idx.push_back(i);
+    }
+    if (a.empty()) return 0;
+    cv::Mat P1(3, 4, CV_64F), P2(3, 4, CV_64F), X;
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 4; ++c) {
+        P1.at<double>(r, c) = T_kf.matrix()(r, c);
+        P2.at<double>(r, c) = T_cur.matrix()(r, c);
+      }
+    }
+    cv::triangulatePoints(P1, P2, a, b, X);
+    int added = 0;
+    for (int k = 0; k < X.cols; ++k) {
+      const double w = X.at<float>(3, k);
+      const Eigen::Vector3d p(X.at<float>(0, k) / w, X.at<float>(1, k) / w, X.at<float>(2, k) / w);
+      if (!p.allFinite() || (T_kf * p).z() <= 0 || (T_cur * p).z() <= 0) continue;
+      ids_[idx[k]] = static_cast<int>(points_.size());
+      points_.emplace_back(p.x(), p.y(), p.z());
+      ++added;
+    }
+    return added;
+  }
+  void initialise() {
+    std::vector<cv::Point2f> a, b;
+    for (std::size_t i = 0; i < pts_.size(); ++i) {
+      a.push_back(normalised(kf_pts_[i]));
+      b.push_back(normalised(pts_[i]));
+    }
+    cv::Mat mask, R, t;
+    const cv::Mat E = cv::findEssentialMat(a, b, 1.0, cv::Point2d(0, 0), cv::RANSAC, 0.999, cam_.pixelAngle(), mask);
+    if (E.rows != 3) return;
+    cv::recoverPose(E, a, b, R, t, 1.0, cv::Point2d(0, 0), mask);
+    cv::Mat rvec;
+    cv::Rodrigues(R, rvec);
+    const Eigen::Isometry3d T = toIsometry(rvec, t);
+    points_.clear();
+    if (triangulate(Eigen::Isometry3d::Identity(), T) < 50) return;
+    T_kf_ = Eigen::Isometry3d::Identity();
+    T_cur_ = T;
+    kf_inliers_ = static_cast<int>(points_.size());
+    initialised_ = true;
+  }
+  void newKeyframe(const cv::Mat& img) {
+    // Keep the mapped tracks, add fresh corners as new tracks from this keyframe.
+    std::vector<cv::Point2f> kept;
+    std::vector<int> kept_ids;
+    for (std::size_t i = 0; i < pts_.size(); ++i) {
+      if (ids_[i] >= 0) {
+        kept.push_back(pts_[i]);
+        kept_ids.push_back(ids_[i]);
+      }
+    }
+    triangulate(T_kf_, T_cur_);
+    for (std::size_t i = 0; i < pts_.size(); ++i) {
+      if (ids_[i] >= 0 && std::find(kept_ids.begin(), kept_ids.end(), ids_[i]) == kept_ids.end()) {
+        kept.push_back(pts_[i]);
+        kept_ids.push_back(ids_[i]);
+      }
+    }
+    std::vector<cv::KeyPoint> kps;
+    cv::FAST(img, kps, 20, true);
+    cv::KeyPointsFilter::retainBest(kps, 300);
+    pts_ = kept;
+    ids_ = kept_ids;
+    kf_inliers_ = static_cast<int>(kept.size());
+    for (const auto& k : kps) {
+      pts_.push_back(k.pt);
+      ids_.push_back(-1);
+    }
+    kf_pts_ = pts_;
+    T_kf_ = T_cur_;
+  }
+
+  const vo::Camera& cam_;
+  cv::Mat prev_;
+  std::vector<cv::Point2f> pts_, kf_pts_;
+  std::vector<int> ids_;
+  std::vector<cv::Point3f> points_;
+  Eigen::Isometry3d T_kf_ = Eigen::Isometry3d::Identity(), T_cur_ = Eigen::Isometry3d::Identity();
+  int kf_inliers_ = 0;
+  bool initialised_ = false;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  cv::setNumThreads(1);
+  std::string root = __FILE__;
+  root = root.substr(0, root.rfind("/test/bench/"));
+  const std::string scenario_path = argc > 1 ? argv[1] : root + "/config/sim_scenarios/estimation_figure8.yaml";
+  const sim::Scenario scenario = sim::Scenario::load(scenario_path, 1);
+  const double duration = argc > 2 ? std::stod(argv[2]) : std::min(30.0, scenario.duration);
+  const std::string camera_path = argc > 3 ? argv[3] : root + "/config/camera.yaml";
+  const bool threaded = argc > 4 ? std::stoi(argv[4]) != 0 : true;
+
+  const auto world = sim::World::load(scenario.world.front() == '/' ? scenario.world : root + "/" + scenario.world);
+  const auto cam_src = common::YamlParamSource::fromFile(camera_path);
+  common::ParamReader cam_reader(cam_src);
+  const sim::CameraModel sim_cam = sim::CameraModel::fromParams(cam_reader);
+  const sim::RenderSettings render_settings = sim::RenderSettings::fromParams(cam_reader);
+  sim::CameraRenderer renderer(sim_cam, world, render_settings, 1);
+  const common::Airframe airframe = common::loadAirframe(root + "/config/airframe.urdf", root + "/config/propulsion.yaml");
+  const auto trajectory = sim::makeTrajectory(scenario.motion);
+
+  vo::CameraInfo info;
+  info.width = sim_cam.width;
+  info.height = sim_cam.height;
+  info.K = {sim_cam.fx, 0, sim_cam.cx, 0, sim_cam.fy, sim_cam.cy, 0, 0, 1};
+  info.distortion_model = sim_cam.distortion_model;
+  info.D = sim_cam.D;
+  const vo::Camera camera = vo::Camera::fromInfo(info);
+  vo::OdometrySettings settings;
+  settings.T_SC = airframe.T_S_camera;
+  settings.mapping_thread = threaded;
+  vo::Odometry odometry(camera, settings);
+  OpenCvBaseline baseline(camera);
+
+  Stats pyramid, alignment, feature_alignment, refinement, mapping, total, total_cpu, init_time, base_cpu;
+  Track vo_track, base_track;
+  int lost = 0, keyframes = 0;
+  const double dt = 1.0 / render_settings.frame_rate;
+  const double motion_start = scenario.motion.rest;
+  cv::Mat image;
+  int frames = 0;
+  int base_map = 0;
+  bool base_tracking = false;
+  for (double t = 0; t < duration; t += dt, ++frames) {
+    const sim::KinematicState s = trajectory->at(t);
+    Eigen::Isometry3d T_ES = Eigen::Isometry3d::Identity();
+    T_ES.linear() = s.q_ES.toRotationMatrix();
+    T_ES.translation() = s.p_ES;
+    renderer.render({Eigen::Isometry3d(T_ES * airframe.T_S_camera)}, t, image);
+
+    const double c0 = threadCpu();
+    const vo::FrameResult r = odometry.process(image, t, s.q_ES);
+    total_cpu.add(threadCpu() - c0);
+    total.add(r.times.total);
+    pyramid.add(r.times.pyramid);
+    if (r.stage == vo::Stage::kInitializing) init_time.add(r.times.initialization);
+    if (r.stage == vo::Stage::kTracking && !r.keyframe) {
+      alignment.add(r.times.alignment);
+      feature_alignment.add(r.times.feature_alignment);
+      refinement.add(r.times.refinement);
+      mapping.add(r.times.mapping);
+    }
+    keyframes += r.keyframe;
+    if (vo_track.first_track_time >= 0) {
+      ++vo_track.frames_after_init;
+      vo_track.tracked_after_init += r.T_VS.has_value();
+    }
+    if (r.T_VS) {
+      if (vo_track.first_track_time < 0) vo_track.first_track_time = t;
+      vo_track.t.push_back(t);
+      vo_track.map.push_back(static_cast<int>(r.reset_count));
+      vo_track.p_est.push_back(r.T_VS->translation());
+      vo_track.R_est.push_back(r.T_VS->linear());
+      vo_track.p_true.push_back(s.p_ES);
+      vo_track.R_true.push_back(T_ES.linear());
+    }
+    if (r.stage == vo::Stage::kLost) {
+      ++lost;
+      odometry.reset();
+    }
+
+    const double b0 = threadCpu();
+    const auto T_CW = baseline.process(image);
+    base_cpu.add(threadCpu() - b0);
+    if (base_track.first_track_time >= 0) {
+      ++base_track.frames_after_init;
+      base_track.tracked_after_init += T_CW.has_value();
+    }
+    if (T_CW) {
+      if (!base_tracking) ++base_map;
+      if (base_track.first_track_time < 0) base_track.first_track_time = t;
+      const Eigen::Isometry3d T_M_S = T_CW->inverse() * airframe.T_S_camera.inverse();
+      base_track.t.push_back(t);
+      base_track.map.push_back(base_map);
+      base_track.p_est.push_back(T_M_S.translation());
+      base_track.R_est.push_back(T_M_S.linear());
+      base_track.p_true.push_back(s.p_ES);
+      base_track.R_true.push_back(T_ES.linear());
+    }
+    base_tracking = T_CW.has_value();
+  }
+
+  std::printf("bench_vo_odometry: %s, %.1f s, %d frames at %.0f Hz, %s mapping\n", scenario_path.c_str(), duration,
+              frames, render_settings.frame_rate, threaded ? "threaded" : "inline");
+  std::printf("semi-direct VO, tracking thread per frame (TRACKING, non-keyframe frames for the stages):\n");
+  printTiming("pyramid", pyramid);
+  printTiming("sparse image alignment", alignment);
+  printTiming("reprojection + feature alignment", feature_alignment);
+  printTiming("pose + structure refinement", refinement);
+  printTiming("keyframe check / depth filter hand-off", mapping);
+  printTiming("initialisation frames", init_time);
+  printTiming("total (wall, all frames)", total);
+  printTiming("total (thread CPU, all frames)", total_cpu);
+  std::printf("  onboard budget (x6, Odroid-class): median %.2f ms\n", 6e3 * total_cpu.quantile(0.5));
+  std::printf("  keyframes %d, LOST %d (auto reset)\n", keyframes, lost);
+  std::printf("OpenCV baseline (FAST + KLT + essential / PnP RANSAC):\n");
+  printTiming("total (thread CPU)", base_cpu);
+  std::printf("  ratio VO / baseline median CPU: %.2f\n", total_cpu.quantile(0.5) / std::max(1e-9, base_cpu.quantile(0.5)));
+  std::printf("accuracy against the truth (motion starts at %.1f s):\n", motion_start);
+  printAccuracy("semi-direct", vo_track, duration);
+  printAccuracy("baseline", base_track, duration);
+  return 0;
+}
