@@ -225,7 +225,7 @@ void AttitudeFilter::updateRestBias(double dt, const Eigen::Vector3d& gyro_S,
   rest_elapsed_ += dt;
   // The mean so far is the best estimate of a constant bias. It is used from the first samples
   // on, not only after rest_time: integrating the raw gyro until then would carry bias x
-  // rest_time into the heading (0.2 deg at 0.8 deg/s), which the VO alignment then keeps.
+  // rest_time into the heading, which the VO alignment then keeps.
   if (rest_samples_ >= kMinRestSamples) bias_S_ = rest_gyro_sum_ / static_cast<double>(rest_samples_);
 }
 

@@ -5,6 +5,11 @@
 // (roll and pitch come from the IMU alone) and a gyro-bias correction from the VO's relative
 // rotation (no absolute tilt in it). No ROS: the node src/nodes/attitude_filter.cpp only
 // translates messages.
+//
+// The state is a common::Quat, the additive 4-vector form, and not an Eigen::Quaterniond as
+// elsewhere: thesis (4.14) integrates qdot as a 4-vector (q += qdot dt, then normalised) and the
+// gradient step (4.15) subtracts beta times a direction in that 4-space (the Jacobians of
+// field_objectives.h are d f / d q by component). Figures: docs/attitude.md.
 #pragma once
 
 #include <cstdint>
@@ -48,7 +53,7 @@ struct AttitudeParams {
   double startup_time = 1.0;
   // Bias acquisition: when the power-on rest was too short to measure the bias, beta and
   // zeta start at acquire_beta / acquire_zeta after start-up and ramp down linearly to beta /
-  // zeta over acquire_time [s], so an unknown bias (0.8 deg/s) is found within a minute.
+  // zeta over acquire_time [s], so an unknown bias is found within about that time.
   double acquire_beta = 0.02;
   double acquire_zeta = 0.005;
   double acquire_time = 60.0;
@@ -74,7 +79,7 @@ struct AttitudeParams {
   // poses of a fresh map are the unreliable ones (thesis 5.2.2 waits for 20 before its EKF).
   int vision_settle = 10;
   // V -> E is the mean heading offset over this many VO orientations after the settle ones:
-  // a single one would keep its own noise (0.2 deg on the simulator's VO) as a heading offset.
+  // a single one would keep its own noise as a heading offset for good.
   int vision_align = 20;
   // A VO interval longer than this [s] (dropout) is clipped so one sample never turns heading
   // by more than 2 beta_vision vision_max_dt, and restarts the rotation comparison.
