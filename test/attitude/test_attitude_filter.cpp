@@ -273,10 +273,10 @@ TEST(AttitudeFilter, VoRotationGlitchIsCountedAndLeavesTheBias) {
 }
 
 TEST(AttitudeFilter, DelayedVisionIsComparedAtItsOwnStamp) {
-  // Fast heading sweep (up to ~90 deg/s): VO 60 ms late. Compared at its stamp the heading
+  // Fast heading sweep (up to ~105 deg/s): VO 60 ms late. Compared at its stamp the heading
   // error stays small; taken as current it would lag by rate x latency.
   sim::TrajectorySpec spec = figure8Spec();
-  spec.yaw_amplitude = 60.0 * kDegToRad;  // up to 106 deg/s
+  spec.yaw_amplitude = 60.0 * kDegToRad;
   const TrajectoryPtr tr = trajectoryFrom(spec);
   const auto imu = simulateImu(*tr, 40.0);
   VoModel vm;
