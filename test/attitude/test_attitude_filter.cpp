@@ -216,10 +216,11 @@ TEST(AttitudeFilter, TiltedVisionFrameLeavesTiltAccuracyUnchanged) {
 }
 
 TEST_P(Trajectories, VoRotationFollowsADriftingGyroBias) {
-  // The gyro bias follows the simulator's random walk at 2.5 times its default density, so
-  // that it drifts by about 0.03 deg/s per minute on each axis (one sigma; the default walk at
-  // its worst). The gravity integral alone follows it with a lag that the slow gravity step
-  // turns into tilt (lag x knee / (2 beta)); the VO's relative rotation finds it on all axes.
+  // The gyro bias follows the simulator's random walk at 2.5 times its default density: over
+  // the 120 s it moves by 0.06 deg/s per axis at one sigma, as far as 0.03 deg/s per minute
+  // (the default walk at 2.4 sigma). The gravity integral alone follows it with a lag that
+  // the slow gravity step turns into tilt (lag x knee / (2 beta)); the VO's relative rotation
+  // finds it on all axes.
   const TrajectoryPtr tr = trajectory();
   sim::ImuParams m = imuWithGyroBias();
   m.gyro.bias_random_walk = 1e-4;  // [rad/s^2/sqrt(Hz)]
