@@ -26,7 +26,7 @@ planner:
   max_points: 100         # map points per cycle at most (thinned evenly, weighted up)
   seed: 1
   hoo:
-    nu1: 0.1              # v1 of (6.22), reward units
+    nu1: 0.03             # v1 of (6.22), reward units
     rho: 0.0              # rho of (6.22); 0 = 2^(-1/D)
     exploration: 0.0      # factor on sqrt(2 ln i / v): the cost is deterministic
     sample_centre: true   # a node's action is its centre (false: uniform in it, thesis)

@@ -267,7 +267,7 @@ class ActivePlannerNode {
     const Eigen::Matrix3d P = ros_conv::covarianceBlock(msg.pose.covariance);
     have_covariance_ = P.allFinite() && P.trace() > 0 && std::sqrt(P.trace()) <= max_position_std_;
     have_odom_ = true;
-    if (!goal_ || t + kSameStamp < next_plan_) return;
+    if (t + kSameStamp < next_plan_) return;
     next_plan_ = t + planner_->params().dt;
     cycle(msg.header.stamp);
   }
@@ -280,6 +280,17 @@ class ActivePlannerNode {
     static const std::vector<planning::MapPoint> kNoMap;
     const std::vector<planning::MapPoint>& map = map_fresh ? map_E_ : kNoMap;
 
+    PlannerStatus status;
+    status.header.stamp = stamp;
+    status.header.frame_id = world_frame_;
+    status.active = active_;
+    status.current_trace_cov = planner_->qualityAt(R_ES_, p_E_, map).trace;
+    trail(p_E_, status.current_trace_cov);
+    if (!goal_) {  // nothing to fly to: the quality of the current pose only
+      status.fallback = "no_goal";
+      status_pub_.publish(status);
+      return;
+    }
     Eigen::Vector3d p_ref, v_ref, a_ref;
     if (reference_) referenceAt(t, p_ref, v_ref, a_ref);
     if (!reference_ || (p_ref - p_E_).norm() > kReanchor) {
@@ -288,12 +299,7 @@ class ActivePlannerNode {
       reference_ = Reference{t, p_ref, v_ref, Eigen::Vector3d::Zero()};
       if (!active_) startMinJerk(t);
     }
-    PlannerStatus status;
-    status.header.stamp = stamp;
-    status.header.frame_id = world_frame_;
-    status.active = active_;
     status.goal = ros_conv::toPointMsg(*goal_);
-    status.current_trace_cov = planner_->qualityAt(R_ES_, p_E_, map).trace;
     Eigen::Vector3d a_cmd, p_next;
     if (active_) {
       planning::VehicleState s;
@@ -340,7 +346,6 @@ class ActivePlannerNode {
     sp.heading_rate = 0.0;
     setpoint_pub_.publish(sp);
 
-    trail(p_E_, status.current_trace_cov);
     status.chosen_point = ros_conv::toPointMsg(p_next);
     status.deadline_count = deadline_count_;
     status.rejected_inputs = static_cast<std::uint32_t>(rejects_.total() + planner_->rejectedPoints());

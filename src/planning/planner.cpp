@@ -198,6 +198,7 @@ Plan Planner::plan(const VehicleState& state, const Eigen::Vector3d& goal_in, co
   o.cost_lo = plan.cost - spread;
   o.cost_scale = spread;
   o.seed = params_.seed;
+  o.centre_cost = plan.cost;  // the warped box's centre is the straight sequence
   o.deadline = start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                            std::chrono::duration<double>(params_.time_budget));
   plan.candidates.reserve(params_.budget);

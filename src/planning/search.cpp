@@ -58,7 +58,7 @@ HooParams HooParams::fromParams(common::ParamReader& reader, const std::string& 
 }
 
 Searcher::Searcher(const HooParams& hoo, int max_budget)
-    : hoo_(hoo), max_budget_(std::max(1, max_budget)), nodes_(2 * static_cast<std::size_t>(max_budget_) + 1) {}
+    : hoo_(hoo), max_budget_(std::max(1, max_budget)), nodes_(2 * static_cast<std::size_t>(max_budget_) + 3) {}
 
 SearchResult Searcher::search(SearchMethod method, const SearchOptions& o, const CostFunction& cost) {
   SearchResult r;
@@ -94,7 +94,7 @@ bool Searcher::record(const SearchOptions& o, const CostFunction& cost, const Se
 // B-value to a node never sampled, sample a point in it, back up the reward, split the node in
 // two along its longest side (the thesis picks the axis at random), recompute the B-values.
 void Searcher::runHoo(const SearchOptions& o, const CostFunction& cost, SearchResult& r) {
-  const int budget = std::min(o.budget, max_budget_);
+  int budget = std::min(o.budget, max_budget_);
   const double rho = hoo_.rho > 0 ? hoo_.rho : std::pow(2.0, -1.0 / o.dims);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   Node& root = nodes_[0];
@@ -117,7 +117,17 @@ void Searcher::runHoo(const SearchOptions& o, const CostFunction& cost, SearchRe
       u[d] = leaf.lo[d] + t * (leaf.hi[d] - leaf.lo[d]);
     }
     double c;
-    const bool go_on = record(o, cost, u, r, c);
+    bool go_on = true;
+    if (idx == 0 && hoo_.sample_centre && o.centre_cost) {
+      c = *o.centre_cost;
+      if (c < r.best_cost) {
+        r.best_cost = c;
+        r.best = u;
+      }
+      ++budget;  // not an evaluation
+    } else {
+      go_on = record(o, cost, u, r, c);
+    }
     const double reward = 1.0 / (1.0 + std::max(0.0, c - o.cost_lo) / o.cost_scale);
     for (int k = idx; k >= 0; k = nodes_[k].parent) {
       ++nodes_[k].visits;

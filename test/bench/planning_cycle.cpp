@@ -131,42 +131,49 @@ int main(int argc, char** argv) {
                 static_cast<double>(evals) / ms.size(), deadline_hits, ms.size(), 1e3 * full.time_budget);
   }
 
-  // 2. Evaluations to the grid's best cost (no deadline), for one step and the horizon.
-  for (int horizon : {1, params.horizon}) {
+  // 2. Evaluations HOO needs to reach the grid's best cost (no deadline). The grid is only
+  // meaningful over one step (3-D; over 3N dimensions it has 1 point per axis below 2^(3N)
+  // evaluations): one step with the default budget and with 5^3 and 6^3 grid points. Then HOO
+  // against random sampling with the default horizon and budget.
+  const int kGridBudgets[] = {params.budget, 126, 217};  // +1: the straight step
+  for (int budget : kGridBudgets) {
     PlannerParams p = params;
-    p.horizon = horizon;
+    p.horizon = 1;
+    p.budget = budget;
     p.time_budget = 60.0;
     Planner pl(p, camera, mountR_SC(), p_SC);
-    std::vector<double> ratio, ratio_improved, cost_ratio;
-    int reached = 0, improved = 0;
-    int grid_evals = 0;
+    std::vector<double> ratio;
+    int reached = 0, grid_evals = 0;
     for (const Problem& pr : problems) {
-      const Plan grid = pl.plan(pr.state, pr.goal, map, true, SearchMethod::kGrid, p.budget);
-      const Plan hoo = pl.plan(pr.state, pr.goal, map, true, SearchMethod::kHoo, p.budget);
-      const Plan rnd = pl.plan(pr.state, pr.goal, map, true, SearchMethod::kRandom, p.budget);
+      const Plan grid = pl.plan(pr.state, pr.goal, map, true, SearchMethod::kGrid, budget);
+      const Plan hoo = pl.plan(pr.state, pr.goal, map, true, SearchMethod::kHoo, budget);
       grid_evals = grid.evaluations;
       const double target = grid.cost + 1e-12 * std::abs(grid.cost);
       int n = 0;
       while (n < static_cast<int>(hoo.best_after.size()) && hoo.best_after[n] > target) ++n;
       const bool ok = n < static_cast<int>(hoo.best_after.size());
-      const double r = ok ? static_cast<double>(grid.evaluations) / (n + 1) : 0.0;
       reached += ok;
-      ratio.push_back(r);
-      const bool grid_improved = grid.best_after.back() < grid.best_after.front();
-      if (grid_improved) {
-        ++improved;
-        ratio_improved.push_back(r);
-      }
-      cost_ratio.push_back((hoo.cost - rnd.cost));
+      ratio.push_back(ok ? static_cast<double>(grid.evaluations) / (n + 1) : 0.0);
     }
-    std::printf("  horizon %d: grid %d evaluations; HOO reaches the grid's best in %d of %zu problems;"
-                " median grid/HOO evaluations %.1fx",
-                horizon, grid_evals, reached, problems.size(), percentile(ratio, 0.5));
-    if (!ratio_improved.empty()) {
-      std::printf(" (%.1fx over the %d problems where the grid beat the straight step)", percentile(ratio_improved, 0.5),
-                  improved);
+    std::printf("  one step, grid %3d evaluations: HOO reaches the grid's best in %d of %zu problems,"
+                " median grid/HOO evaluations %.1fx\n",
+                grid_evals, reached, problems.size(), percentile(ratio, 0.5));
+  }
+  {
+    PlannerParams p = params;
+    p.time_budget = 60.0;
+    Planner pl(p, camera, mountR_SC(), p_SC);
+    std::vector<double> diff;
+    int better = 0;
+    for (const Problem& pr : problems) {
+      const Plan hoo = pl.plan(pr.state, pr.goal, map, true, SearchMethod::kHoo, p.budget);
+      const Plan rnd = pl.plan(pr.state, pr.goal, map, true, SearchMethod::kRandom, p.budget);
+      diff.push_back(hoo.cost - rnd.cost);
+      better += hoo.cost <= rnd.cost;
     }
-    std::printf("; HOO minus random best cost, median %.2e m^2\n", percentile(cost_ratio, 0.5));
+    std::printf("  horizon %d, budget %d: HOO's best cost <= random's in %d of %zu problems,"
+                " median HOO - random %.2e m^2\n",
+                p.horizon, p.budget, better, problems.size(), percentile(diff, 0.5));
   }
   return 0;
 }

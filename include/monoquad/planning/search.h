@@ -42,7 +42,7 @@ std::optional<SearchMethod> searchMethodFromName(const std::string& name);
 const char* searchMethodName(SearchMethod method);
 
 struct HooParams {
-  double nu1 = 0.1;         // v1 of (6.22): smoothness at the root, in reward units
+  double nu1 = 0.03;        // v1 of (6.22): smoothness at the root, in reward units
   double rho = 0.0;         // rho of (6.22); 0: 2^(-1/D), the diameter halving of the split
   double exploration = 0.0; // factor on sqrt(2 ln i / v): 1 = Bubeck's bound for noisy rewards; the cost here is deterministic
   bool sample_centre = true;  // the action of a node: its centre, or a uniform point in it (thesis)
@@ -59,6 +59,9 @@ struct SearchOptions {
   std::optional<std::chrono::steady_clock::time_point> deadline;  // return the best so far
   std::uint32_t seed = 1;
   bool record_history = false;        // SearchResult::best_after
+  // Cost of the cube's centre, already known: HOO with sample_centre takes it as the root's
+  // action without evaluating it again (not counted).
+  std::optional<double> centre_cost;
 };
 
 struct SearchResult {

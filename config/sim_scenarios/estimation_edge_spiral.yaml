@@ -1,0 +1,17 @@
+# Estimation scenario "edge_spiral" (sim_estimation.launch trajectory:=edge_spiral; the
+# planner's quality-trend rostest, thesis 6.5 figures 6.4, 6.5): carried at 1 m over the
+# low_contrast world's carpet A (3 m square at the origin) along a horizontal spiral whose
+# radius swings from 0.2 m out to 2 m, past the carpet's edge, and back.
+duration: 60.0
+world: config/worlds/low_contrast.yaml
+motion:
+  type: spiral
+  origin: [0.2, 0.0, 1.0]
+  yaw0_deg: 0.0
+  size: 2.0                  # [m] largest radius
+  height: 0.05               # [m] vertical wiggle
+  period: 6.0                # [s] one turn
+  rest: 2.0
+  ramp: 2.0
+  tilt_amplitude_deg: 5.0
+  yaw_amplitude_deg: 10.0
