@@ -250,12 +250,15 @@ MotorOutput FlightController::withoutImu(double t) {
   if (!imu_failsafe_ && (!t_imu_ || t - *t_imu_ >= params_.imu_timeout - kStampTolerance)) {
     // No attitude feedback: the open-loop attitude diverges within a fraction of the time a
     // controlled descent needs, so motors off in every state (derivation: docs/control.md).
+    // DISARMED and ARMED keep their state: the motors are off already.
     imu_failsafe_ = true;
-    ++status_.imu_failsafes;
-    machine_.disarm(t);
-    status_.state = machine_.state();
-    status_.led = ledPattern(status_.state, status_.estimate_healthy);
-    status_.position_loop = false;
+    if (motorsOn(machine_.state())) {
+      ++status_.imu_failsafes;
+      machine_.disarm(t);
+      status_.state = machine_.state();
+      status_.led = ledPattern(status_.state, status_.estimate_healthy);
+      status_.position_loop = false;
+    }
     last_safe_ = idle(t);
     thrust_cmd_prev_ = 0.0;
   }

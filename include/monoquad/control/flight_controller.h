@@ -129,7 +129,7 @@ struct ControllerStatusInfo {
   std::uint32_t clamped_setpoints = 0;
   std::uint32_t origin_resets = 0;  // origin resets followed
   bool imu_failsafe = false;        // no valid IMU for imu_timeout: motors off
-  std::uint32_t imu_failsafes = 0;  // times the IMU failsafe engaged
+  std::uint32_t imu_failsafes = 0;  // times the IMU failsafe cut the motors
 };
 
 class FlightController {
