@@ -3,11 +3,17 @@
 # from config/camera.yaml (loaded under camera/). scenario_file, world, seed, realtime,
 # duration and render (false: publish camera_info only) come from the launch arguments.
 command_timeout: 0.1          # [s] sim time the last valid /motor_command stays in force
+frames:                       # frame ids of what the simulator publishes
+  world: world                # ground_truth/odom, sim/contact, TF parent
+  body_truth: base_link_gt    # ground_truth/odom child and TF child: the true body pose
+  imu: imu                    # imu/data_raw
+  camera: camera              # camera/image_raw, camera/camera_info (optical frame)
 lockstep:
-  timeout: 1.0                # [s] wall: longest wait for /motor_command or /vo/status (counted)
+  timeout: 1.0                # [s] wall: longest wait for any one answer below (counted)
   wait_command: true          # after each IMU sample, wait for the command answering it
   wait_vo: true               # before each frame, wait for the VO status of the previous one
   wait_fusion: true           # after each IMU sample, wait for the /fusion/state answering it
+  wait_ack: true              # after each IMU sample, wait for every lockstep/ack node (mission, VO emulator)
 startup:
   timeout: 60.0               # [s] wall: longest wait for the expected nodes/publishers
   settle: 1.0                 # [s] wall: then let the rest of the node graph connect

@@ -46,6 +46,8 @@ map:
   max_keyframes: 10
 seed: 1
 # Node only:
+frames:
+  vision: vision            # frame_id of vo/pose, vo/status, vo/map, vo/points (the VO's world V)
 world_path: ""              # world YAML for the feature quality; "" = the scenario's, else rich everywhere
 scenario_file: ""           # scenario YAML whose `world` is used when world_path is empty
 footprint_grid: 5           # grid x grid rays sample the view's feature quality

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Flight monitor: measures how well the vehicle flew a sim_flight scenario, against the
-simulator's ground truth, and publishes the figures (latched /flight/report, YAML text) once a
-second and just before the scenario ends; also writes them to ~report_path.
+simulator's ground truth, and publishes the figures (latched flight/report, YAML text) every
+~report_period and once just before the scenario ends; also writes them to ~report_path.
 
 The estimator's `world` frame starts where the VO initialised, so setpoints (in `world`) are
 mapped into the simulator's frame by the yaw and translation between /odom and
@@ -10,11 +10,15 @@ later error then shows up as tracking error).
 
 rospy runs every subscription in its own thread, so the streams arrive in no particular order
 relative to each other: the callbacks only store samples, and the figures are computed from the
-stored streams by stamp.
+stored streams by stamp (an /odom sample is scored with the fusion/state of its own stamp), so
+that two runs with the same messages give the same report whatever the machine's load. The
+final report covers the samples stamped up to the end of the scored window and waits until the
+per-sample streams have reached it. Topic names are relative (a launch may use a namespace).
 """
 import bisect
 import copy
 import threading
+import time
 
 import numpy as np
 import rospy
@@ -27,6 +31,8 @@ from monoquad_eval import align_by_heading, quat_to_rpy
 
 HOLD_STATES = (ControllerStatus.STATE_POSITION_HOLD, ControllerStatus.STATE_TRACKING)
 OPEN_LOOP = ControllerStatus.STATE_OPEN_LOOP_HOVER
+IMU_PERIOD_NS = 2500000  # the simulator's 400 Hz samples
+FINAL_WAIT = 10.0  # [s wall] at most, for the per-sample streams to reach the end of the window
 
 
 def vec(p):
@@ -48,21 +54,19 @@ class FlightMonitor:
         self.truth = {}  # stamp [ns] -> (p, yaw)
         self.setpoints = {}  # stamp [s] -> (p*, v*, a*)
         self.states = []  # (t, state, name) transitions
-        self.pairs = {}  # origin reset count -> [(t, p_est, yaw_est, p_true, yaw_true)]
-        self.healthy_odom = []  # (t, origin reset count, p_est)
-        self.origin_resets = 0
-        self.fusion_phase = None
-        self.crashes = 0
-        self.touchdowns = []  # impact speeds [m/s]
-        self.last_truth_t = -1.0
-        self.complete = False
-        self.pub = rospy.Publisher("/flight/report", String, queue_size=1, latch=True)
-        rospy.Subscriber("/ground_truth/odom", Odometry, self.on_truth, queue_size=1000)
-        rospy.Subscriber("/odom", Odometry, self.on_odom, queue_size=1000)
-        rospy.Subscriber("/setpoint", PositionTarget, self.on_setpoint, queue_size=200)
-        rospy.Subscriber("/controller/status", ControllerStatus, self.on_status, queue_size=100)
-        rospy.Subscriber("/fusion/state", FusionState, self.on_fusion, queue_size=1000)
-        rospy.Subscriber("/sim/contact", SimContact, self.on_contact, queue_size=10)
+        self.odom = {}  # stamp [ns] -> (p_est, yaw_est)
+        self.fusion = {}  # stamp [ns] -> (phase, origin reset count)
+        self.contacts = []  # (stamp [ns], event, impact speed)
+        self.newest_fusion_ns = -1
+        self.end_ns = None  # stamp of the end of the scored window, once the truth reached it
+        self.pub = rospy.Publisher("flight/report", String, queue_size=1, latch=True)
+        # Unbounded queues: a loaded machine delays these threads, it must not make them drop.
+        rospy.Subscriber("ground_truth/odom", Odometry, self.on_truth, queue_size=None, tcp_nodelay=True)
+        rospy.Subscriber("odom", Odometry, self.on_odom, queue_size=None, tcp_nodelay=True)
+        rospy.Subscriber("setpoint", PositionTarget, self.on_setpoint, queue_size=None, tcp_nodelay=True)
+        rospy.Subscriber("controller/status", ControllerStatus, self.on_status, queue_size=None, tcp_nodelay=True)
+        rospy.Subscriber("fusion/state", FusionState, self.on_fusion, queue_size=None, tcp_nodelay=True)
+        rospy.Subscriber("sim/contact", SimContact, self.on_contact, queue_size=None)
         rospy.Timer(rospy.Duration(rospy.get_param("~report_period", 5.0)), self.publish)
 
     def on_truth(self, msg):
@@ -70,20 +74,16 @@ class FlightMonitor:
         q = msg.pose.pose.orientation
         with self.lock:
             self.truth[msg.header.stamp.to_nsec()] = (vec(msg.pose.pose.position), quat_to_rpy(q.w, q.x, q.y, q.z)[2])
-            self.last_truth_t = max(self.last_truth_t, t)
-            finishing = not self.complete and self.duration > 0 and t >= self.duration - self.complete_margin
+            finishing = self.end_ns is None and self.duration > 0 and t >= self.duration - self.complete_margin
             if finishing:
-                self.complete = True
+                self.end_ns = msg.header.stamp.to_nsec()
         if finishing:  # report before the simulator ends the launch, so a rostest checker sees it
-            self.publish()
+            threading.Thread(target=self.publish_final, daemon=True).start()
 
     def on_odom(self, msg):
+        q = msg.pose.pose.orientation
         with self.lock:
-            if self.fusion_phase != FusionState.PHASE_HEALTHY:
-                return
-            q = msg.pose.pose.orientation
-            self.healthy_odom.append((msg.header.stamp.to_nsec(), self.origin_resets, vec(msg.pose.pose.position),
-                                      quat_to_rpy(q.w, q.x, q.y, q.z)[2]))
+            self.odom[msg.header.stamp.to_nsec()] = (vec(msg.pose.pose.position), quat_to_rpy(q.w, q.x, q.y, q.z)[2])
 
     def on_setpoint(self, msg):
         with self.lock:
@@ -96,20 +96,36 @@ class FlightMonitor:
 
     def on_fusion(self, msg):
         with self.lock:
-            self.origin_resets = msg.origin_reset_count
-            self.fusion_phase = msg.phase
+            stamp = msg.header.stamp.to_nsec()
+            self.fusion[stamp] = (msg.phase, msg.origin_reset_count)
+            self.newest_fusion_ns = max(self.newest_fusion_ns, stamp)
 
     def on_contact(self, msg):
         with self.lock:
-            if msg.event == SimContact.CRASH:
-                self.crashes += 1
-            elif msg.event == SimContact.TOUCHDOWN:
-                self.touchdowns.append(float(msg.impact_speed))
+            self.contacts.append((msg.header.stamp.to_nsec(), msg.event, float(msg.impact_speed)))
+
+    def window(self):
+        """A copy of the stored streams, cut at the end of the scored window once it is known."""
+        end = self.end_ns if self.end_ns is not None else float("inf")
+        snap = copy.copy(self)
+        snap.truth = {k: v for k, v in self.truth.items() if k <= end}
+        snap.setpoints = {k: v for k, v in self.setpoints.items() if k * 1e9 <= end + 1}
+        snap.states = [x for x in self.states if x[0] * 1e9 <= end + 1]
+        snap.contacts = [x for x in self.contacts if x[0] <= end]
+        fusion = {k: v for k, v in self.fusion.items() if k <= end}
+        snap.origin_resets = int(fusion[max(fusion)][1]) if fusion else 0
+        # (stamp [ns], origin reset count, p_est, yaw_est) of /odom while its own fusion/state was HEALTHY
+        snap.healthy_odom = sorted((k, fusion[k][1], p, yaw) for k, (p, yaw) in self.odom.items()
+                                   if k <= end and k in fusion and fusion[k][0] == FusionState.PHASE_HEALTHY)
+        snap.crashes = sum(1 for _, e, _ in snap.contacts if e == SimContact.CRASH)
+        snap.touchdowns = [v for _, e, v in snap.contacts if e == SimContact.TOUCHDOWN]
+        snap.complete = self.end_ns is not None
+        return snap
 
     def alignments(self):
         """(t_from, R, t) per origin: /odom -> truth over the first healthy seconds."""
         segments = {}
-        for stamp, origin, p_est, yaw_est in sorted(self.healthy_odom, key=lambda x: x[0]):
+        for stamp, origin, p_est, yaw_est in self.healthy_odom:
             truth = self.truth.get(stamp)
             if truth is None:
                 continue
@@ -129,7 +145,8 @@ class FlightMonitor:
         align_t = [a[0] for a in aligns]
         state_t = [s[0] for s in self.states]
         out = []
-        for stamp in sorted(self.truth)[::self.decimation]:
+        # Every n-th sample counted from time zero, not from the first one received.
+        for stamp in (s for s in sorted(self.truth) if round(s / IMU_PERIOD_NS) % self.decimation == 0):
             t = stamp * 1e-9
             k, j = bisect.bisect_right(sp_t, t) - 1, bisect.bisect_right(align_t, t) - 1
             if k < 0 or j < 0:
@@ -221,19 +238,29 @@ class FlightMonitor:
         return {"start": push["start"], "measured": True, "peak_m": float(norms[k_peak]),
                 "recovery_s": float(t_settled - t_end) if settled else None, "overshoot": overshoot}
 
-    def publish(self, _event=None):
+    def publish_final(self):
+        """The end-of-run report, once the per-sample streams have reached the end of the window
+        (or after FINAL_WAIT, should the estimator have stopped)."""
+        deadline = time.time() + FINAL_WAIT
+        while time.time() < deadline and not rospy.is_shutdown():
+            with self.lock:
+                if self.newest_fusion_ns >= self.end_ns:
+                    break
+            time.sleep(0.01)
+        self.publish(final=True)
+
+    def publish(self, _event=None, final=False):
         # Scored on a snapshot, so the callbacks are not held up (and drop nothing) meanwhile.
         with self.lock:
-            snapshot = copy.copy(self)
-            snapshot.truth, snapshot.setpoints = dict(self.truth), dict(self.setpoints)
-            snapshot.states, snapshot.healthy_odom = list(self.states), list(self.healthy_odom)
-            snapshot.touchdowns = list(self.touchdowns)
+            if self.end_ns is not None and not final:
+                return  # the final report is on its way
+            snapshot = self.window()
         figures = snapshot.figures()
         text = yaml.safe_dump(figures, sort_keys=False)
         with self.write_lock:  # the timer and the end-of-run report race: the final one wins
             if self.final_written:
                 return
-            self.final_written = figures["complete"]
+            self.final_written = final
             self.pub.publish(String(data=text))
             if self.report_path:
                 with open(self.report_path, "w") as f:

@@ -1,7 +1,8 @@
 // ground_truth_estimator: the estimator chain (attitude_filter + position_fuser) replaced by the
-// simulator's truth behind the same topics (estimator:=ground_truth). For each /imu/data_raw
-// sample: /imu/data (true orientation, the raw gyro and accel, same stamp), /odom and TF
-// world -> base_link (truth at that stamp), /fusion/state (healthy, scale 1).
+// simulator's truth behind the same topics (estimator:=ground_truth). For each imu/data_raw
+// sample: imu/data (true orientation, the raw gyro and accel, same stamp), odom and TF
+// world -> base_link (truth at that stamp), fusion/state (healthy, scale 1). Relative names;
+// frame ids from the parameters frames/world and frames/body.
 #include <cmath>
 #include <map>
 
@@ -24,12 +25,18 @@ bool finite(const geometry_msgs::Vector3& v) { return std::isfinite(v.x) && std:
 class GroundTruthEstimator {
  public:
   GroundTruthEstimator() {
-    imu_pub_ = nh_.advertise<sensor_msgs::Imu>("/imu/data", 100);
-    odom_pub_ = nh_.advertise<nav_msgs::Odometry>("/odom", 100);
-    state_pub_ = nh_.advertise<FusionState>("/fusion/state", 10);
-    imu_sub_ = nh_.subscribe("/imu/data_raw", 100, &GroundTruthEstimator::onImu, this, ros::TransportHints().tcpNoDelay());
-    truth_sub_ = nh_.subscribe("/ground_truth/odom", 100, &GroundTruthEstimator::onTruth, this,
-                               ros::TransportHints().tcpNoDelay());
+    ros::NodeHandle pnh("~");
+    ros_nodes::RosParamSource source(pnh);
+    common::ParamReader reader(source);
+    world_frame_ = reader.requireString("frames/world");
+    body_frame_ = reader.requireString("frames/body");
+    ros_nodes::printParams(reader);
+    imu_pub_ = nh_.advertise<sensor_msgs::Imu>("imu/data", 100);
+    odom_pub_ = nh_.advertise<nav_msgs::Odometry>("odom", 100);
+    state_pub_ = nh_.advertise<FusionState>("fusion/state", 10);
+    const auto hints = ros::TransportHints().tcpNoDelay();
+    imu_sub_ = nh_.subscribe("imu/data_raw", 100, &GroundTruthEstimator::onImu, this, hints);
+    truth_sub_ = nh_.subscribe("ground_truth/odom", 100, &GroundTruthEstimator::onTruth, this, hints);
   }
 
  private:
@@ -70,13 +77,13 @@ class GroundTruthEstimator {
     imu_pub_.publish(imu);
 
     nav_msgs::Odometry odom = truth;
-    odom.header.frame_id = "world";
-    odom.child_frame_id = "base_link";
+    odom.header.frame_id = world_frame_;
+    odom.child_frame_id = body_frame_;
     odom_pub_.publish(odom);
 
     geometry_msgs::TransformStamped tf;
     tf.header = odom.header;
-    tf.child_frame_id = "base_link";
+    tf.child_frame_id = body_frame_;
     tf.transform = ros_conv::toTransformMsg(odom.pose.pose);
     tf_.sendTransform(tf);
 
@@ -90,6 +97,7 @@ class GroundTruthEstimator {
 
   static constexpr std::size_t kMaxPending = 400;  // 1 s of unmatched samples at most
   ros::NodeHandle nh_;
+  std::string world_frame_, body_frame_;
   ros::Publisher imu_pub_, odom_pub_, state_pub_;
   ros::Subscriber imu_sub_, truth_sub_;
   tf2_ros::TransformBroadcaster tf_;

@@ -1,11 +1,15 @@
 // quad_sim: the simulator node. Translates monoquad::sim::Simulation to ROS: /clock,
-// /imu/data_raw, /ground_truth/odom + TF world -> base_link_gt, /button, /sim/contact,
-// /sim/status, /camera/image_raw + /camera/camera_info; listens to /motor_command and, in
-// lockstep, /vo/status (docs/architecture.md "Time and lockstep", docs/sim.md).
+// imu/data_raw, ground_truth/odom + TF world -> base_link_gt, button, sim/contact,
+// sim/status, camera/image_raw + camera/camera_info; listens to motor_command and, in
+// lockstep, fusion/state, vo/status and lockstep/ack (docs/architecture.md "Time and
+// lockstep", docs/sim.md). Topic names are relative (a launch can push the node into a
+// namespace) except /clock, which ROS requires global; frame ids are parameters (frames/*).
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <vector>
 
@@ -19,6 +23,7 @@
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/Imu.h>
 #include <std_msgs/Bool.h>
+#include <std_msgs/Header.h>
 #include <tf2_ros/transform_broadcaster.h>
 
 #include "monoquad/FusionState.h"
@@ -40,9 +45,12 @@ using common::ParamReader;
 using common::Range;
 using namespace ros_conv;
 
-sensor_msgs::CameraInfo cameraInfo(const sim::CameraModel& c) {
+constexpr double kSameStamp = 1e-9;  // [s] stamps closer than this answer the same sample
+constexpr int kStatusRate = 10;      // [Hz] sim/status
+
+sensor_msgs::CameraInfo cameraInfo(const sim::CameraModel& c, const std::string& frame) {
   sensor_msgs::CameraInfo info;
-  info.header.frame_id = "camera";
+  info.header.frame_id = frame;
   info.width = c.width;
   info.height = c.height;
   info.distortion_model = c.distortion_model;
@@ -53,12 +61,41 @@ sensor_msgs::CameraInfo cameraInfo(const sim::CameraModel& c) {
   return info;
 }
 
+// Everything read from the parameter server at start-up.
+struct SimNodeConfig {
+  common::Airframe airframe;
+  std::string scenario_file;
+  std::string world_path;  // empty: the scenario's own
+  std::uint64_t seed = 1;
+  bool render = true;
+  sim::SimulationParams params;
+  sim::CameraModel camera;
+  sim::RenderSettings render_settings;
+  bool expect_command = false, expect_vo = false;
+  std::string expect_nodes;  // space-separated node names (resolved in this node's namespace)
+  double startup_timeout = 60.0, startup_settle = 1.0;
+};
+
+struct Frames {
+  std::string world, body_truth, imu, camera;
+};
+
 class QuadSimNode {
  public:
   int run();
 
  private:
+  SimNodeConfig loadParams();
+  bool build(const SimNodeConfig& c);  // false: the scenario or world cannot be loaded
+  void advertise();
+  void waitForGraph(const SimNodeConfig& c);
+  void stepAll();
+  void publishContact(const sim::ContactEvent& contact);
+  void onImuSample(const sim::StepEvents& e);
+
   void onMotorCommand(const MotorCommand::ConstPtr& msg);
+  void onAck(const ros::MessageEvent<const std_msgs::Header>& event);
+  bool allAcked(double t) const;
   void onFusionState(const FusionState::ConstPtr& msg) { last_fusion_stamp_ = msg->header.stamp.toSec(); }
   void onVoStatus(const VoStatus::ConstPtr& msg) {
     if (std::isfinite(msg->header.stamp.toSec())) last_vo_stamp_ = std::max(last_vo_stamp_, msg->header.stamp.toSec());
@@ -68,25 +105,34 @@ class QuadSimNode {
   template <typename Done>
   void waitFor(const ros::Subscriber& sub, Done done);
   void publishImu(const sim::StepEvents& e);
+  void paceStalledImu(double t);
   void publishCamera(double t);
   void publishStatus(double t);
 
   ros::NodeHandle nh_;
   std::unique_ptr<sim::Simulation> sim_;
   ros::Publisher clock_pub_, imu_pub_, odom_pub_, button_pub_, contact_pub_, status_pub_, image_pub_, info_pub_;
-  ros::Subscriber cmd_sub_, vo_sub_, fusion_sub_;
+  ros::Subscriber cmd_sub_, vo_sub_, fusion_sub_, ack_sub_;
+  Frames frames_;
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_;
   std::unique_ptr<sim::CameraRenderer> renderer_;
   sensor_msgs::CameraInfo camera_info_;
   sensor_msgs::Imu imu_msg_;
   common::RejectCounter rejects_;
   double pace_ = 0.0;  // sim seconds per wall second at most (0: unpaced lockstep)
-  bool realtime_ = false, wait_command_ = true, wait_vo_ = true, wait_fusion_ = true;
+  bool realtime_ = false, wait_command_ = true, wait_vo_ = true, wait_fusion_ = true, wait_ack_ = true;
   double lockstep_timeout_ = 1.0;
   double last_cmd_stamp_ = -INFINITY, last_vo_stamp_ = -INFINITY, last_fusion_stamp_ = -INFINITY;
   double last_frame_stamp_ = -INFINITY;
+  std::map<std::string, double> acks_;  // lockstep/ack publisher -> newest stamp
+  std::optional<bool> pending_button_;  // sent after the command of the next IMU sample
+  double pending_frame_ = -1.0;         // frame waiting for the end of its exposure (< 0: none)
+  std::uint64_t status_count_ = 0;
+  std::uint64_t status_every_ = 40;  // IMU samples per /sim/status (10 Hz)
   std::uint64_t disarmed_ = 0, lockstep_timeouts_ = 0;
   ros::WallTime wall_start_;
+  std::optional<double> stall_t_;  // sim time at the start of the current IMU stall
+  ros::WallTime stall_wall_;
 };
 
 void QuadSimNode::onMotorCommand(const MotorCommand::ConstPtr& msg) {
@@ -116,6 +162,19 @@ void QuadSimNode::onMotorCommand(const MotorCommand::ConstPtr& msg) {
   }
 }
 
+void QuadSimNode::onAck(const ros::MessageEvent<const std_msgs::Header>& event) {
+  const double stamp = event.getMessage()->stamp.toSec();
+  auto [it, inserted] = acks_.emplace(event.getPublisherName(), stamp);
+  if (!inserted) it->second = std::max(it->second, stamp);
+}
+
+// Every node connected on lockstep/ack has answered the sample stamped t.
+bool QuadSimNode::allAcked(double t) const {
+  std::size_t answered = 0;
+  for (const auto& [name, stamp] : acks_) answered += stamp >= t - kSameStamp ? 1 : 0;
+  return answered >= ack_sub_.getNumPublishers();
+}
+
 template <typename Done>
 void QuadSimNode::waitFor(const ros::Subscriber& sub, Done done) {
   ros::CallbackQueue& queue = *ros::getGlobalCallbackQueue();
@@ -134,6 +193,18 @@ void QuadSimNode::waitFor(const ros::Subscriber& sub, Done done) {
   }
 }
 
+// IMU stall (scenario imu_faults): nothing answers a sample that was not sent, so the run goes
+// on at wall speed, as the world would, and the nodes' watchdogs see silence on both clocks.
+void QuadSimNode::paceStalledImu(double t) {
+  if (!stall_t_) {
+    stall_t_ = t;
+    stall_wall_ = ros::WallTime::now();
+  }
+  const double remaining = (t - *stall_t_) - (ros::WallTime::now() - stall_wall_).toSec();
+  if (remaining > 0.0) ros::WallDuration(remaining).sleep();
+  ros::getGlobalCallbackQueue()->callAvailable();
+}
+
 void QuadSimNode::publishImu(const sim::StepEvents& e) {
   const ros::Time stamp(e.imu->t);
   rosgraph_msgs::Clock clock;
@@ -143,13 +214,13 @@ void QuadSimNode::publishImu(const sim::StepEvents& e) {
   imu_msg_.header.stamp = stamp;
   imu_msg_.angular_velocity = toVector3Msg(e.imu->gyro);
   imu_msg_.linear_acceleration = toVector3Msg(e.imu->accel);
-  imu_pub_.publish(imu_msg_);
+  if (!e.imu_stalled) imu_pub_.publish(imu_msg_);
 
   const sim::TruthSample& s = e.imu_truth;
   nav_msgs::Odometry odom;
   odom.header.stamp = stamp;
-  odom.header.frame_id = "world";
-  odom.child_frame_id = "base_link_gt";
+  odom.header.frame_id = frames_.world;
+  odom.child_frame_id = frames_.body_truth;
   odom.pose.pose = toPoseMsg(s.p_ES, s.q_ES);
   odom.twist.twist.linear = toVector3Msg(s.q_ES.conjugate() * s.v_ES);  // child frame (nav_msgs)
   odom.twist.twist.angular = toVector3Msg(s.omega_S);
@@ -165,7 +236,7 @@ void QuadSimNode::publishImu(const sim::StepEvents& e) {
 void QuadSimNode::publishCamera(double t) {
   // Lockstep: frame j + 1 waits for the VO's status of frame j.
   if (wait_vo_ && std::isfinite(last_frame_stamp_)) {
-    waitFor(vo_sub_, [&] { return last_vo_stamp_ >= last_frame_stamp_ - 1e-9; });
+    waitFor(vo_sub_, [&] { return last_vo_stamp_ >= last_frame_stamp_ - kSameStamp; });
   }
   const ros::Time stamp(t);
   camera_info_.header.stamp = stamp;
@@ -211,147 +282,191 @@ void QuadSimNode::publishStatus(double t) {
   status_pub_.publish(st);
 }
 
-int QuadSimNode::run() {
+SimNodeConfig QuadSimNode::loadParams() {
   ros::NodeHandle pnh("~");
   ros_nodes::RosParamSource source(pnh);
   ParamReader reader(source);
-  const common::Airframe airframe = ros_nodes::loadAirframeParams(reader);
-  const std::string scenario_file = ros_nodes::resolvePath(reader.requireString("scenario_file"));
-  const std::uint64_t seed = static_cast<std::uint64_t>(reader.getInt("seed", 1, Range::closed(0, 2147483647)));
+  SimNodeConfig c;
+  c.airframe = ros_nodes::loadAirframeParams(reader);
+  c.scenario_file = ros_nodes::resolvePath(reader.requireString("scenario_file"));
+  c.seed = static_cast<std::uint64_t>(reader.getInt("seed", 1, Range::closed(0, 2147483647)));
   realtime_ = reader.getBool("realtime", false);
   // A lockstep run that is recorded must not outrun rosbag record: its per-topic subscriber
   // queues drop messages when a burst of sim time arrives faster than it writes.
   const double max_speed = reader.getDouble("max_speed", 0.0, Range::nonNegative());
   pace_ = realtime_ ? 1.0 : max_speed;
-  const bool render = reader.getBool("render", true);  // false: camera_info only
+  c.render = reader.getBool("render", true);  // false: camera_info only
   lockstep_timeout_ = reader.getDouble("lockstep/timeout", 1.0, Range::positive());
   wait_command_ = reader.getBool("lockstep/wait_command", true);
   wait_vo_ = reader.getBool("lockstep/wait_vo", true);
   wait_fusion_ = reader.getBool("lockstep/wait_fusion", true);
-  const bool expect_command = reader.getBool("startup/expect_command", false);
-  const bool expect_vo = reader.getBool("startup/expect_vo", false);
-  // Space-separated node names (resolved in this node's namespace) that must be registered.
-  const std::string expect_nodes = reader.getString("startup/expect_nodes", "");
-  const double startup_timeout = reader.getDouble("startup/timeout", 60.0, Range::nonNegative());
-  const double startup_settle = reader.getDouble("startup/settle", 1.0, Range::closed(0.0, 60.0));
-  std::string world_path = reader.getString("world", "");
-  sim::SimulationParams params;
-  params.duration = reader.getDouble("duration", 0.0, Range::nonNegative());
-  params.command_timeout = reader.getDouble("command_timeout", params.command_timeout, Range::positive());
+  wait_ack_ = reader.getBool("lockstep/wait_ack", true);
+  c.expect_command = reader.getBool("startup/expect_command", false);
+  c.expect_vo = reader.getBool("startup/expect_vo", false);
+  c.expect_nodes = reader.getString("startup/expect_nodes", "");
+  c.startup_timeout = reader.getDouble("startup/timeout", 60.0, Range::nonNegative());
+  c.startup_settle = reader.getDouble("startup/settle", 1.0, Range::closed(0.0, 60.0));
+  frames_.world = reader.requireString("frames/world");
+  frames_.body_truth = reader.requireString("frames/body_truth");
+  frames_.imu = reader.requireString("frames/imu");
+  frames_.camera = reader.requireString("frames/camera");
+  c.world_path = reader.getString("world", "");
+  c.params.duration = reader.getDouble("duration", 0.0, Range::nonNegative());
+  c.params.command_timeout = reader.getDouble("command_timeout", c.params.command_timeout, Range::positive());
   ParamReader dyn_reader(source, "dynamics");
-  params.dynamics = sim::DynamicsParams::fromParams(dyn_reader);
-  params.dynamics.collision_box = sim::collisionBoxFromUrdf(
+  c.params.dynamics = sim::DynamicsParams::fromParams(dyn_reader);
+  c.params.dynamics.collision_box = sim::collisionBoxFromUrdf(
       reader.getString("urdf_path", ros_nodes::packageFile("config/airframe.urdf")));
   ParamReader imu_reader(source, "imu");
-  params.imu = sim::ImuParams::fromParams(imu_reader);
+  c.params.imu = sim::ImuParams::fromParams(imu_reader);
   ParamReader cam_reader(source, "camera");
-  sim::CameraModel camera = sim::CameraModel::fromParams(cam_reader);
-  const sim::RenderSettings render_settings = sim::RenderSettings::fromParams(cam_reader);
-  params.camera_rate = render_settings.frame_rate;
+  c.camera = sim::CameraModel::fromParams(cam_reader);
+  c.render_settings = sim::RenderSettings::fromParams(cam_reader);
+  c.params.camera_rate = c.render_settings.frame_rate;
   for (const ParamReader* r : {&reader, &dyn_reader, &imu_reader, &cam_reader}) ros_nodes::printParams(*r);
+  return c;
+}
 
+bool QuadSimNode::build(const SimNodeConfig& c) {
   try {
-    const sim::Scenario scenario = sim::Scenario::load(scenario_file, seed);
-    if (world_path.empty()) world_path = scenario.world;
-    if (render) renderer_ = std::make_unique<sim::CameraRenderer>(camera, sim::World::load(ros_nodes::resolvePath(world_path)),
-                                                                  render_settings, seed);
-    sim_ = std::make_unique<sim::Simulation>(airframe, scenario, params, seed);
+    const sim::Scenario scenario = sim::Scenario::load(c.scenario_file, c.seed);
+    const std::string world_path = c.world_path.empty() ? scenario.world : c.world_path;
+    if (c.render) {
+      renderer_ = std::make_unique<sim::CameraRenderer>(c.camera, sim::World::load(ros_nodes::resolvePath(world_path)),
+                                                        c.render_settings, c.seed);
+    }
+    sim_ = std::make_unique<sim::Simulation>(c.airframe, scenario, c.params, c.seed);
   } catch (const std::runtime_error& e) {  // ScenarioError, WorldError, TrajectoryError
     ROS_FATAL_STREAM("quad_sim: " << e.what());
-    return 2;
+    return false;
   }
-  camera_info_ = cameraInfo(camera);
-  imu_msg_.header.frame_id = "imu";
+  camera_info_ = cameraInfo(c.camera, frames_.camera);
+  status_every_ = std::max(1, c.params.imu.rate / kStatusRate);
+  imu_msg_.header.frame_id = frames_.imu;
   imu_msg_.orientation_covariance[0] = -1.0;  // no orientation
   for (int i = 0; i < 3; ++i) {
-    imu_msg_.angular_velocity_covariance[4 * i] = std::pow(params.imu.gyro.noise_density, 2) * params.imu.rate;
-    imu_msg_.linear_acceleration_covariance[4 * i] = std::pow(params.imu.accel.noise_density, 2) * params.imu.rate;
+    imu_msg_.angular_velocity_covariance[4 * i] = std::pow(c.params.imu.gyro.noise_density, 2) * c.params.imu.rate;
+    imu_msg_.linear_acceleration_covariance[4 * i] = std::pow(c.params.imu.accel.noise_density, 2) * c.params.imu.rate;
   }
+  return true;
+}
 
-  clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
-  imu_pub_ = nh_.advertise<sensor_msgs::Imu>("/imu/data_raw", 100);
-  odom_pub_ = nh_.advertise<nav_msgs::Odometry>("/ground_truth/odom", 100);
-  button_pub_ = nh_.advertise<std_msgs::Bool>("/button", 10);
-  contact_pub_ = nh_.advertise<SimContact>("/sim/contact", 10, true);
-  status_pub_ = nh_.advertise<SimStatus>("/sim/status", 10);
-  image_pub_ = nh_.advertise<sensor_msgs::Image>("/camera/image_raw", 4);
-  info_pub_ = nh_.advertise<sensor_msgs::CameraInfo>("/camera/camera_info", 10);
+void QuadSimNode::advertise() {
+  clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);  // global: ROS reads sim time there
+  imu_pub_ = nh_.advertise<sensor_msgs::Imu>("imu/data_raw", 100);
+  odom_pub_ = nh_.advertise<nav_msgs::Odometry>("ground_truth/odom", 100);
+  button_pub_ = nh_.advertise<std_msgs::Bool>("button", 10);
+  contact_pub_ = nh_.advertise<SimContact>("sim/contact", 10, true);
+  status_pub_ = nh_.advertise<SimStatus>("sim/status", 10);
+  image_pub_ = nh_.advertise<sensor_msgs::Image>("camera/image_raw", 4);
+  info_pub_ = nh_.advertise<sensor_msgs::CameraInfo>("camera/camera_info", 10);
   tf_ = std::make_unique<tf2_ros::TransformBroadcaster>();
-  cmd_sub_ = nh_.subscribe("/motor_command", 10, &QuadSimNode::onMotorCommand, this, ros::TransportHints().tcpNoDelay());
-  vo_sub_ = nh_.subscribe("/vo/status", 10, &QuadSimNode::onVoStatus, this, ros::TransportHints().tcpNoDelay());
-  fusion_sub_ = nh_.subscribe("/fusion/state", 10, &QuadSimNode::onFusionState, this,
-                              ros::TransportHints().tcpNoDelay());
+  const auto hints = ros::TransportHints().tcpNoDelay();
+  cmd_sub_ = nh_.subscribe("motor_command", 10, &QuadSimNode::onMotorCommand, this, hints);
+  vo_sub_ = nh_.subscribe("vo/status", 10, &QuadSimNode::onVoStatus, this, hints);
+  fusion_sub_ = nh_.subscribe("fusion/state", 10, &QuadSimNode::onFusionState, this, hints);
+  ack_sub_ = nh_.subscribe("lockstep/ack", 10, &QuadSimNode::onAck, this, hints);
+}
 
-  ROS_INFO_STREAM("quad_sim: scenario " << scenario_file << ", " << sim_->duration() << " s, seed " << seed
-                  << (realtime_ ? ", real time" : ", lockstep"));
-  // Time must not start before the nodes this run depends on are connected: otherwise a fast
-  // lockstep run would be over (or past the release) before the controller even listens.
-  const ros::WallTime startup_deadline = ros::WallTime::now() + ros::WallDuration(startup_timeout);
+// Time must not start before the nodes this run depends on are connected: otherwise a fast
+// lockstep run would be over (or past the release) before the controller even listens.
+void QuadSimNode::waitForGraph(const SimNodeConfig& c) {
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(c.startup_timeout);
   std::vector<std::string> missing_nodes;
   auto connected = [&] {
     missing_nodes.clear();
     std::vector<std::string> nodes;
     ros::master::getNodes(nodes);
-    std::istringstream names(expect_nodes);
+    std::istringstream names(c.expect_nodes);
     for (std::string name; names >> name;) {
       if (std::find(nodes.begin(), nodes.end(), ros::names::resolve(name)) == nodes.end()) missing_nodes.push_back(name);
     }
-    return missing_nodes.empty() && (!expect_command || cmd_sub_.getNumPublishers() > 0) &&
-           (!expect_vo || vo_sub_.getNumPublishers() > 0);
+    return missing_nodes.empty() && (!c.expect_command || cmd_sub_.getNumPublishers() > 0) &&
+           (!c.expect_vo || vo_sub_.getNumPublishers() > 0);
   };
-  while (ros::ok() && !connected() && ros::WallTime::now() < startup_deadline) ros::WallDuration(0.1).sleep();
+  while (ros::ok() && !connected() && ros::WallTime::now() < deadline) ros::WallDuration(0.1).sleep();
   if (!connected()) {
     std::string list;
     for (const auto& n : missing_nodes) list += " " + n;
-    ROS_WARN_STREAM("quad_sim: after " << startup_timeout << " s the expected nodes/publishers are not all up"
+    ROS_WARN_STREAM("quad_sim: after " << c.startup_timeout << " s the expected nodes/publishers are not all up"
                     << (list.empty() ? "" : " (missing:" + list + ")") << "; starting anyway");
   }
-  ros::WallDuration(startup_settle).sleep();  // the rest of the chain connects meanwhile
+  ros::WallDuration(c.startup_settle).sleep();  // the rest of the chain connects meanwhile
+}
+
+void QuadSimNode::publishContact(const sim::ContactEvent& contact) {
+  SimContact c;
+  c.header.stamp = ros::Time(contact.t);
+  c.header.frame_id = frames_.world;
+  c.event = static_cast<std::uint8_t>(contact.type == sim::ContactEvent::Type::kLiftoff    ? SimContact::LIFTOFF
+                                      : contact.type == sim::ContactEvent::Type::kTouchdown ? SimContact::TOUCHDOWN
+                                                                                           : SimContact::CRASH);
+  c.in_contact = sim_->dynamics().inContact();
+  c.impact_speed = contact.impact_speed;
+  c.tilt = contact.tilt;
+  c.position = toPointMsg(contact.p_ES);
+  contact_pub_.publish(c);
+  if (c.event == SimContact::CRASH) ROS_WARN("quad_sim: crash at %.3f s (%.2f m/s)", contact.t, c.impact_speed);
+}
+
+// One IMU sample k: publish it, pace, then the lockstep: the command answering it, the button
+// (so that it reaches the controller before sample k + 1 whatever the load, never racing
+// sample k), the estimator's state, and every lockstep/ack node (mission, planner).
+void QuadSimNode::onImuSample(const sim::StepEvents& e) {
+  const double t_k = e.imu->t;
+  publishImu(e);
+  if (status_count_++ % status_every_ == 0) publishStatus(t_k);
+  if (pace_ > 0.0) {
+    // The remaining time is read once: comparing and subtracting with two now() calls can
+    // give a negative WallDuration, which sleep() takes as an unsigned 136 years.
+    const double remaining = t_k / pace_ - (ros::WallTime::now() - wall_start_).toSec();
+    if (remaining > 0.0) ros::WallDuration(remaining).sleep();
+  }
+  if (e.imu_stalled) {
+    paceStalledImu(t_k);
+  } else {
+    stall_t_.reset();
+    if (wait_command_) waitFor(cmd_sub_, [&] { return last_cmd_stamp_ >= t_k - kSameStamp; });
+  }
+  if (pending_button_) {
+    std_msgs::Bool b;
+    b.data = *pending_button_;
+    button_pub_.publish(b);
+    pending_button_.reset();
+  }
+  if (!e.imu_stalled) {
+    if (wait_fusion_) waitFor(fusion_sub_, [&] { return last_fusion_stamp_ >= t_k - kSameStamp; });
+    if (wait_ack_) waitFor(ack_sub_, [&] { return allAcked(t_k); });
+  }
+  if (!wait_command_ && !wait_fusion_ && !wait_ack_) ros::getGlobalCallbackQueue()->callAvailable();
+}
+
+void QuadSimNode::stepAll() {
   wall_start_ = ros::WallTime::now();
-  double pending_frame = -1.0;  // stamp of the frame waiting for the end of its exposure (< 0: none)
-  std::uint64_t status_count = 0;
   while (ros::ok() && !sim_->finished()) {
     const sim::StepEvents& e = sim_->step();
     const double t = sim_->time();
     if (e.released) ROS_INFO("quad_sim: released by the hand at %.3f s", t);
-    if (e.contact) {
-      SimContact c;
-      c.header.stamp = ros::Time(e.contact->t);
-      c.header.frame_id = "world";
-      c.event = static_cast<std::uint8_t>(e.contact->type == sim::ContactEvent::Type::kLiftoff    ? SimContact::LIFTOFF
-                                          : e.contact->type == sim::ContactEvent::Type::kTouchdown ? SimContact::TOUCHDOWN
-                                                                                                   : SimContact::CRASH);
-      c.in_contact = sim_->dynamics().inContact();
-      c.impact_speed = e.contact->impact_speed;
-      c.tilt = e.contact->tilt;
-      c.position = toPointMsg(e.contact->p_ES);
-      contact_pub_.publish(c);
-      if (c.event == SimContact::CRASH) ROS_WARN("quad_sim: crash at %.3f s (%.2f m/s)", t, c.impact_speed);
-    }
-    if (e.button) {
-      std_msgs::Bool b;
-      b.data = *e.button;
-      button_pub_.publish(b);
-    }
-    if (e.camera_time) pending_frame = *e.camera_time;
+    if (e.contact) publishContact(*e.contact);
+    if (e.button) pending_button_ = *e.button;
+    if (e.camera_time) pending_frame_ = *e.camera_time;
     // A frame is published once the physics has passed the end of its exposure.
-    if (pending_frame >= 0.0 && (!renderer_ || t >= renderer_->subframeTimes(pending_frame).back() - 1e-9)) {
-      publishCamera(pending_frame);
-      pending_frame = -1.0;
+    if (pending_frame_ >= 0.0 && (!renderer_ || t >= renderer_->subframeTimes(pending_frame_).back() - kSameStamp)) {
+      publishCamera(pending_frame_);
+      pending_frame_ = -1.0;
     }
-    if (e.imu) {
-      publishImu(e);
-      if (status_count++ % (params.imu.rate / 10) == 0) publishStatus(t);
-      if (pace_ > 0.0) {
-        const ros::WallTime due = wall_start_ + ros::WallDuration(e.imu->t / pace_);
-        if (due > ros::WallTime::now()) (due - ros::WallTime::now()).sleep();
-      }
-      const double t_k = e.imu->t;
-      if (wait_command_) waitFor(cmd_sub_, [&] { return last_cmd_stamp_ >= t_k - 1e-9; });
-      if (wait_fusion_) waitFor(fusion_sub_, [&] { return last_fusion_stamp_ >= t_k - 1e-9; });
-      if (!wait_command_ && !wait_fusion_) ros::getGlobalCallbackQueue()->callAvailable();
-    }
+    if (e.imu) onImuSample(e);
   }
+}
+
+int QuadSimNode::run() {
+  const SimNodeConfig config = loadParams();
+  if (!build(config)) return 2;
+  advertise();
+  ROS_INFO_STREAM("quad_sim: scenario " << config.scenario_file << ", " << sim_->duration() << " s, seed "
+                  << config.seed << (realtime_ ? ", real time" : ", lockstep"));
+  waitForGraph(config);
+  stepAll();
   publishStatus(sim_->time());
   const double wall = (ros::WallTime::now() - wall_start_).toSec();
   ROS_INFO("quad_sim: done, %.1f s simulated in %.1f s wall (x%.1f); %lu commands rejected, %lu lockstep "

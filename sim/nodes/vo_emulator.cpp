@@ -1,9 +1,12 @@
 // vo_emulator node: translates the simulator's topics for monoquad::sim::VoEmulator and
 // publishes what a real VO would, behind the same topics (docs/vo_emulator.md).
-//   in:  /ground_truth/odom (true pose, interpolated at each frame stamp; its stamps are also
-//        the clock that releases measurements at stamp + latency), /imu/data (orientation
-//        given to the VO at (re)initialisation), /camera/camera_info (one frame per message)
-//   out: /vo/pose, /vo/status, /vo/map, /vo/points; service /vo/reset
+//   in:  ground_truth/odom (true pose, interpolated at each frame stamp; its stamps are also
+//        the clock that releases measurements at stamp + latency), imu/data (orientation
+//        given to the VO at (re)initialisation: the last one before the frame's stamp),
+//        camera/camera_info (one frame per message)
+//   out: vo/pose, vo/status, vo/map, vo/points; service vo/reset; lockstep/ack (each ground
+//        truth sample, once the measurements it releases are out: docs/architecture.md)
+// Relative names; the frame id of the VO's world is the parameter frames/vision.
 #include <cmath>
 #include <deque>
 #include <memory>
@@ -19,6 +22,7 @@
 #include <sensor_msgs/Imu.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <sensor_msgs/point_cloud2_iterator.h>
+#include <std_msgs/Header.h>
 #include <std_srvs/Trigger.h>
 
 #include "monoquad/ros/ros_conversions.h"
@@ -43,11 +47,12 @@ static_assert(static_cast<int>(VoStage::kPaused) == monoquad::VoStatus::STAGE_PA
 constexpr double kTruthWindow = 2.0;      // [s] of ground truth kept for interpolation
 constexpr double kClockRestart = 1.0;     // [s] backwards: the simulation restarted
 constexpr std::size_t kMaxPendingFrames = 100;
+constexpr double kSameStamp = 1e-9;       // [s] stamps closer than this are one sample
 
 // Relative paths are relative to the package, as in the scenario files (ros_nodes::resolvePath).
 class VoEmulatorNode {
  public:
-  VoEmulatorNode() : pnh_("~"), truth_p_(kTruthWindow), truth_q_(kTruthWindow) {
+  VoEmulatorNode() : pnh_("~"), truth_p_(kTruthWindow), truth_q_(kTruthWindow), imu_q_(kTruthWindow) {
     ros_nodes::RosParamSource source(pnh_);
     common::ParamReader reader(source);
     params_ = sim::VoEmulatorParams::fromParams(reader);
@@ -61,6 +66,7 @@ class VoEmulatorNode {
     }
     world_path = ros_nodes::resolvePath(world_path);
     footprint_grid_ = reader.getInt("footprint_grid", 5, common::Range::closed(1, 50));
+    vision_frame_ = reader.requireString("frames/vision");
     ros_nodes::printParams(reader);
     if (world_path.empty()) {
       quality_ = [](double, double) { return 1.0; };
@@ -75,16 +81,16 @@ class VoEmulatorNode {
       const auto world = world_;
       quality_ = [world](double x, double y) { return world->featureQuality(x, y); };
     }
-    pose_pub_ = nh_.advertise<geometry_msgs::PoseWithCovarianceStamped>("/vo/pose", 10);
-    status_pub_ = nh_.advertise<monoquad::VoStatus>("/vo/status", 10);
-    map_pub_ = nh_.advertise<monoquad::MapPoints>("/vo/map", 2);
-    points_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("/vo/points", 2);
-    odom_sub_ = nh_.subscribe("/ground_truth/odom", 1000, &VoEmulatorNode::onTruth, this,
-                              ros::TransportHints().tcpNoDelay());
-    imu_sub_ = nh_.subscribe("/imu/data", 100, &VoEmulatorNode::onImu, this, ros::TransportHints().tcpNoDelay());
-    info_sub_ = nh_.subscribe("/camera/camera_info", 100, &VoEmulatorNode::onCameraInfo, this,
-                              ros::TransportHints().tcpNoDelay());
-    reset_srv_ = nh_.advertiseService("/vo/reset", &VoEmulatorNode::onReset, this);
+    pose_pub_ = nh_.advertise<geometry_msgs::PoseWithCovarianceStamped>("vo/pose", 10);
+    status_pub_ = nh_.advertise<monoquad::VoStatus>("vo/status", 10);
+    map_pub_ = nh_.advertise<monoquad::MapPoints>("vo/map", 2);
+    points_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("vo/points", 2);
+    ack_pub_ = nh_.advertise<std_msgs::Header>("lockstep/ack", 10);
+    const auto hints = ros::TransportHints().tcpNoDelay();
+    odom_sub_ = nh_.subscribe("ground_truth/odom", 1000, &VoEmulatorNode::onTruth, this, hints);
+    imu_sub_ = nh_.subscribe("imu/data", 100, &VoEmulatorNode::onImu, this, hints);
+    info_sub_ = nh_.subscribe("camera/camera_info", 100, &VoEmulatorNode::onCameraInfo, this, hints);
+    reset_srv_ = nh_.advertiseService("vo/reset", &VoEmulatorNode::onReset, this);
   }
 
  private:
@@ -114,6 +120,10 @@ class VoEmulatorNode {
     truth_p_.insert(t, p);
     truth_q_.insert(t, common::quatNormalized(q));
     processPending();
+    std_msgs::Header ack;
+    ack.stamp = msg->header.stamp;
+    ack.frame_id = ros::this_node::getName();
+    ack_pub_.publish(ack);
   }
 
   void onImu(const sensor_msgs::Imu::ConstPtr& msg) {
@@ -122,7 +132,9 @@ class VoEmulatorNode {
       reject("/imu/data without a valid orientation", "stamp " + std::to_string(msg->header.stamp.toSec()));
       return;
     }
-    q_ES_ = common::quatNormalized(q);
+    // By stamp, not arrival: a frame takes the orientation of the last sample before it, which
+    // has arrived whatever the load (published in an earlier lockstep tick).
+    imu_q_.insert(msg->header.stamp.toSec(), common::quatNormalized(q));
   }
 
   void onCameraInfo(const sensor_msgs::CameraInfo::ConstPtr& msg) {
@@ -182,7 +194,7 @@ class VoEmulatorNode {
       in.t = t;
       in.T_E_S.linear() = common::quatToRotation(*q);
       in.T_E_S.translation() = *p;
-      in.q_ES_given = q_ES_;
+      if (const auto q_given = imu_q_.latestAtOrBefore(t - kSameStamp)) in.q_ES_given = q_given->value;
       const std::string why = emulator_->check(in);
       if (!why.empty()) {
         reject(why, "stamp " + std::to_string(t));
@@ -207,6 +219,7 @@ class VoEmulatorNode {
     rejects_.reject("time jump back (restart)");
     truth_p_.clear();
     truth_q_.clear();
+    imu_q_.clear();
     pending_.clear();
     queue_.clear();
     last_frame_t_.reset();
@@ -231,7 +244,7 @@ class VoEmulatorNode {
     if (out.has_pose) {
       geometry_msgs::PoseWithCovarianceStamped pose;
       pose.header.stamp = stamp;
-      pose.header.frame_id = "vision";
+      pose.header.frame_id = vision_frame_;
       pose.pose.pose = toPoseMsg(out.T_V_B.translation(), common::rotationToQuat(out.T_V_B.linear()));
       setCovarianceBlock(pose.pose.covariance, out.pose_covariance);
       pose_pub_.publish(pose);
@@ -239,7 +252,7 @@ class VoEmulatorNode {
     if (out.keyframe) publishMap(stamp, out);
     monoquad::VoStatus status;
     status.header.stamp = stamp;
-    status.header.frame_id = "vision";
+    status.header.frame_id = vision_frame_;
     status.stage = static_cast<std::uint8_t>(out.stage);
     status.tracking_quality = static_cast<float>(out.tracking_quality);
     status.n_tracked_features = out.n_tracked_features;
@@ -257,7 +270,7 @@ class VoEmulatorNode {
   void publishMap(const ros::Time& stamp, const sim::VoOutput& out) {
     monoquad::MapPoints map;
     map.header.stamp = stamp;
-    map.header.frame_id = "vision";
+    map.header.frame_id = vision_frame_;
     map.points.resize(out.map.size());
     sensor_msgs::PointCloud2 cloud;
     cloud.header = map.header;
@@ -293,11 +306,12 @@ class VoEmulatorNode {
   common::TimeBuffer<common::Quat, common::QuatInterpolation> truth_q_;
   std::deque<double> pending_;
   std::optional<double> last_frame_t_;
-  std::optional<common::Quat> q_ES_;
+  common::TimeBuffer<common::Quat, common::QuatInterpolation> imu_q_;  // /imu/data orientation q_ES
+  std::string vision_frame_;
   common::RejectCounter rejects_;
   bool warned_fallback_ = false;
   bool warned_latency_ = false;
-  ros::Publisher pose_pub_, status_pub_, map_pub_, points_pub_;
+  ros::Publisher pose_pub_, status_pub_, map_pub_, points_pub_, ack_pub_;
   ros::Subscriber odom_sub_, imu_sub_, info_sub_;
   ros::ServiceServer reset_srv_;
 };

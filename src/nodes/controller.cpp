@@ -4,6 +4,7 @@
 // failsafe's motors-off command when /imu/data stops altogether.
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <memory>
 
 #include <boost/thread/recursive_mutex.hpp>
@@ -52,6 +53,9 @@ using ros_conv::toEigen;
 using ros_conv::toQuat;
 using ros_conv::toQuatMsg;
 using ros_conv::toVector3Msg;
+
+constexpr double kSameStamp = 1e-9;  // [s] stamps closer than this belong to one IMU sample
+constexpr std::size_t kMaxPendingEstimates = 400;  // 1 s of odom / fusion/state at most
 
 class ControllerNode {
  public:
@@ -140,6 +144,7 @@ class ControllerNode {
     s.omega_S = toEigen(msg->angular_velocity);
     s.accel_S = toEigen(msg->linear_acceleration);
     s.valid = msg->orientation_covariance[0] >= 0.0;  // -1: the attitude filter had no new sample
+    applyEstimatesBefore(s.t);
     const control::MotorOutput out = controller_->step(s);
     logReject(imu_sub_);
     publishCommand(out, msg->header.stamp);  // the lockstep acknowledgement
@@ -191,12 +196,38 @@ class ControllerNode {
     }
   }
 
+  // The step for the IMU sample stamped t uses the odom and fusion/state stamped before t, in
+  // the estimator's order (odom, then fusion/state, per sample). The estimator answers sample t
+  // while this step runs, and on a loaded machine either may come first: by stamp, a lockstep
+  // run does not depend on that race (docs/architecture.md "Time and lockstep").
   void onOdom(const nav_msgs::Odometry::ConstPtr& msg) {
+    odoms_.push_back(msg);
+    if (odoms_.size() > kMaxPendingEstimates) odoms_.pop_front();  // no IMU to apply them
+  }
+  void onFusion(const FusionState::ConstPtr& msg) {
+    fusions_.push_back(msg);
+    if (fusions_.size() > kMaxPendingEstimates) fusions_.pop_front();
+  }
+
+  void applyEstimatesBefore(double t) {
+    auto before = [t](const auto& queue) { return !queue.empty() && queue.front()->header.stamp.toSec() < t - kSameStamp; };
+    while (before(odoms_) || before(fusions_)) {
+      if (before(odoms_) && (!before(fusions_) || odoms_.front()->header.stamp <= fusions_.front()->header.stamp)) {
+        applyOdom(*odoms_.front());
+        odoms_.pop_front();
+      } else {
+        applyFusion(*fusions_.front());
+        fusions_.pop_front();
+      }
+    }
+  }
+
+  void applyOdom(const nav_msgs::Odometry& m) {
     control::Odometry o;
-    o.t = msg->header.stamp.toSec();
-    o.p_ES = toEigen(msg->pose.pose.position);
-    o.q_ES = toQuat(msg->pose.pose.orientation);
-    o.v_S = toEigen(msg->twist.twist.linear);  // child frame base_link
+    o.t = m.header.stamp.toSec();
+    o.p_ES = toEigen(m.pose.pose.position);
+    o.q_ES = toQuat(m.pose.pose.orientation);
+    o.v_S = toEigen(m.twist.twist.linear);  // child frame base_link
     controller_->setOdometry(o);
     logReject(odom_sub_);
   }
@@ -218,11 +249,11 @@ class ControllerNode {
     }
   }
 
-  void onFusion(const FusionState::ConstPtr& msg) {
+  void applyFusion(const FusionState& m) {
     control::FusionInput f;
-    f.healthy = msg->phase == FusionState::PHASE_HEALTHY;
-    f.origin_reset_count = msg->origin_reset_count;
-    f.accel_bias_S = toEigen(msg->accel_bias);
+    f.healthy = m.phase == FusionState::PHASE_HEALTHY;
+    f.origin_reset_count = m.origin_reset_count;
+    f.accel_bias_S = toEigen(m.accel_bias);
     controller_->setFusion(f);
     logReject(fusion_sub_);
   }
@@ -269,6 +300,8 @@ class ControllerNode {
   std::unique_ptr<dynamic_reconfigure::Server<ControllerConfig>> reconfigure_;
   ros::Publisher motor_pub_, status_pub_, debug_pub_;
   ros::Subscriber imu_sub_, odom_sub_, setpoint_sub_, fusion_sub_, button_sub_;
+  std::deque<nav_msgs::Odometry::ConstPtr> odoms_;  // not yet applied (stamped at or after the last step)
+  std::deque<FusionState::ConstPtr> fusions_;
   static constexpr double kWatchdogTicksPerTimeout = 5.0;  // detection within 1.2 timeouts
   ros::WallTimer watchdog_;
   double imu_timeout_ = 0.025;

@@ -1,16 +1,26 @@
 // mission: plays a setpoint script (config/missions/<scenario>.yaml, core
 // monoquad_control SetpointScript) relative to the point where the controller reached
-// POSITION_HOLD. /setpoint at `rate`, clocked by /odom stamps (deterministic in lockstep).
+// POSITION_HOLD. /setpoint at `rate`, clocked by /odom stamps.
 // The script pauses while the controller is not holding or tracking (estimate lost) and
 // re-anchors on the controller's hold point when it resumes, also after an origin reset.
+// Lockstep (docs/architecture.md "Time and lockstep"): while a controller publishes
+// motor_command, the mission ticks on it: at the command stamped t_k it consumes the /odom and
+// controller/status stamped before t_k (published in earlier ticks, so already here whatever
+// the machine's load), in stamp order, publishes what they give, and acknowledges t_k on
+// lockstep/ack. Without a controller it consumes every input as it arrives.
 #include <algorithm>
 #include <cmath>
+#include <deque>
+#include <limits>
 
+#include <geometry_msgs/PoseStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
+#include <std_msgs/Header.h>
 #include <std_msgs/String.h>
 
 #include "monoquad/ControllerStatus.h"
+#include "monoquad/MotorCommand.h"
 #include "monoquad/PositionTarget.h"
 #include "monoquad/common/rotation.h"
 #include "monoquad/control/setpoint_script.h"
@@ -27,6 +37,9 @@ class MissionNode {
     common::ParamReader reader(source);
     const std::string path = reader.getString("mission_file", ros_nodes::packageFile("config/missions/hover.yaml"));
     period_ = 1.0 / reader.getDouble("rate", 50.0, common::Range::closed(1.0, 400.0));
+    world_frame_ = reader.requireString("frames/world");
+    // With the active-SLAM planner running, the script's points go to it as goals.
+    goal_output_ = reader.getBool("goal_output", false);
     ros_nodes::printParams(reader);
     auto file = common::YamlParamSource::fromFile(path);
     common::ParamReader script_reader(file);
@@ -35,16 +48,24 @@ class MissionNode {
                                         << script_.duration() << " s after " << script_.startDelay()
                                         << " s in POSITION_HOLD\n" << script_reader.summary());
 
-    setpoint_pub_ = nh_.advertise<PositionTarget>("setpoint", 10);
+    if (goal_output_) {
+      goal_pub_ = nh_.advertise<geometry_msgs::PoseStamped>("goal", 10);
+    } else {
+      setpoint_pub_ = nh_.advertise<PositionTarget>("setpoint", 10);
+    }
     status_pub_ = nh_.advertise<std_msgs::String>("mission/status", 1, true);
-    status_sub_ = nh_.subscribe("controller/status", 10, &MissionNode::onStatus, this);
-    odom_sub_ = nh_.subscribe("odom", 200, &MissionNode::onOdom, this, ros::TransportHints().tcpNoDelay());
+    ack_pub_ = nh_.advertise<std_msgs::Header>("lockstep/ack", 10);
+    const auto hints = ros::TransportHints().tcpNoDelay();
+    status_sub_ = nh_.subscribe("controller/status", 100, &MissionNode::onStatus, this, hints);
+    odom_sub_ = nh_.subscribe("odom", 400, &MissionNode::onOdom, this, hints);
+    tick_sub_ = nh_.subscribe("motor_command", 100, &MissionNode::onTick, this, hints);
     setPhase(Phase::kWaiting);
   }
 
  private:
   enum class Phase { kWaiting, kDelay, kRunning, kPaused, kFinished };
   static constexpr double kMaxScriptStep = 0.1;  // [s] script time per /odom at most
+  static constexpr double kSameStamp = 1e-9;      // [s] stamps closer than this are one tick
   static const char* phaseName(Phase p) {
     switch (p) {
       case Phase::kWaiting: return "waiting";
@@ -65,10 +86,48 @@ class MissionNode {
   }
 
   void onStatus(const ControllerStatus::ConstPtr& msg) {
-    status_ = *msg;
+    statuses_.push_back(msg);
+    if (tick_sub_.getNumPublishers() == 0) consumeBefore(std::numeric_limits<double>::infinity());
+  }
+
+  void onOdom(const nav_msgs::Odometry::ConstPtr& msg) {
+    odoms_.push_back(msg);
+    if (tick_sub_.getNumPublishers() == 0) consumeBefore(std::numeric_limits<double>::infinity());
+  }
+
+  void onTick(const MotorCommand::ConstPtr& msg) {
+    const double t = msg->header.stamp.toSec();
+    if (!std::isfinite(t) || t <= t_tick_) return;
+    t_tick_ = t;
+    consumeBefore(t - kSameStamp);
+    std_msgs::Header ack;
+    ack.stamp = msg->header.stamp;
+    ack.frame_id = ros::this_node::getName();
+    ack_pub_.publish(ack);
+  }
+
+  // Applies the queued inputs stamped before t in stamp order (a status before an /odom of the
+  // same stamp: the controller decided on that sample before the estimate of it existed).
+  void consumeBefore(double t) {
+    while (true) {
+      const bool status_ready = !statuses_.empty() && statuses_.front()->header.stamp.toSec() < t;
+      const bool odom_ready = !odoms_.empty() && odoms_.front()->header.stamp.toSec() < t;
+      if (!status_ready && !odom_ready) return;
+      if (status_ready && (!odom_ready || statuses_.front()->header.stamp <= odoms_.front()->header.stamp)) {
+        applyStatus(*statuses_.front());
+        statuses_.pop_front();
+      } else {
+        applyOdom(*odoms_.front());
+        odoms_.pop_front();
+      }
+    }
+  }
+
+  void applyStatus(const ControllerStatus& msg) {
+    status_ = msg;
     have_status_ = true;
-    if (msg->origin_reset_count != origin_count_) {
-      origin_count_ = msg->origin_reset_count;
+    if (msg.origin_reset_count != origin_count_) {
+      origin_count_ = msg.origin_reset_count;
       if (phase_ == Phase::kRunning) setPhase(Phase::kPaused);  // re-anchor in the new frame
     }
   }
@@ -78,9 +137,9 @@ class MissionNode {
     return p_odom_ - ros_conv::toEigen(status_.position_error);
   }
 
-  void onOdom(const nav_msgs::Odometry::ConstPtr& msg) {
-    const double t = msg->header.stamp.toSec();
-    const auto& p = msg->pose.pose.position;
+  void applyOdom(const nav_msgs::Odometry& msg) {
+    const double t = msg.header.stamp.toSec();
+    const auto& p = msg.pose.pose.position;
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) || t <= t_odom_) return;
     // A starved mission (lockstep runs the clock at the controller's pace, not ours) slows
     // the script down instead of jumping it forward.
@@ -95,7 +154,7 @@ class MissionNode {
     switch (phase_) {
       case Phase::kWaiting:
         if (holding) {
-          heading_ = common::yawOf(common::quatToRotation(ros_conv::toQuat(msg->pose.pose.orientation)));
+          heading_ = common::yawOf(common::quatToRotation(ros_conv::toQuat(msg.pose.pose.orientation)));
           anchor_ = controllerSetpoint();
           delay_left_ = script_.startDelay();
           setPhase(Phase::kDelay);
@@ -128,17 +187,27 @@ class MissionNode {
     if (t + 1e-9 < next_publish_) return;
     next_publish_ += period_;
     if (next_publish_ < t) next_publish_ = t + period_;
-    publish(msg->header.stamp);
+    publish(msg.header.stamp);
     if (script_t_ >= script_.duration()) setPhase(Phase::kFinished);
   }
 
   void publish(const ros::Time& stamp) {
     const control::PositionSetpoint s = script_.at(std::min(script_t_, script_.duration()));
+    if (goal_output_) {
+      geometry_msgs::PoseStamped g;
+      g.header.stamp = stamp;
+      g.header.frame_id = world_frame_;
+      g.pose.position = ros_conv::toPointMsg(anchor_ + s.p_E);
+      g.pose.orientation = ros_conv::toQuatMsg(
+          Eigen::Quaterniond(Eigen::AngleAxisd(heading_ + s.heading, Eigen::Vector3d::UnitZ())));
+      goal_pub_.publish(g);
+      return;
+    }
     PositionTarget m;
     // Stamp of the /odom this setpoint was computed from: the controller moves setpoints
     // stamped before an origin reset into the new frame.
     m.header.stamp = stamp;
-    m.header.frame_id = "world";
+    m.header.frame_id = world_frame_;
     m.position = ros_conv::toPointMsg(anchor_ + s.p_E);
     m.velocity = ros_conv::toVector3Msg(s.v_E);
     m.acceleration = ros_conv::toVector3Msg(s.a_E);
@@ -149,8 +218,12 @@ class MissionNode {
 
   ros::NodeHandle nh_, pnh_;
   control::SetpointScript script_;
-  ros::Publisher setpoint_pub_, status_pub_;
-  ros::Subscriber status_sub_, odom_sub_;
+  ros::Publisher setpoint_pub_, goal_pub_, status_pub_, ack_pub_;
+  bool goal_output_ = false;
+  ros::Subscriber status_sub_, odom_sub_, tick_sub_;
+  std::deque<ControllerStatus::ConstPtr> statuses_;
+  std::deque<nav_msgs::Odometry::ConstPtr> odoms_;
+  double t_tick_ = -std::numeric_limits<double>::infinity();
   Phase phase_ = Phase::kWaiting;
   ControllerStatus status_;
   bool have_status_ = false;
@@ -164,6 +237,7 @@ class MissionNode {
   double script_t_ = 0.0;
   double next_publish_ = 0.0;
   double period_ = 0.02;
+  std::string world_frame_;
 };
 
 int run() {

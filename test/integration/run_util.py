@@ -1,0 +1,62 @@
+"""Helpers for the rostests that start a whole launch themselves (recorded runs, determinism):
+a bounded CPU load, a bounded roslaunch run, and reading a recorded topic back."""
+import contextlib
+import os
+import signal
+import subprocess
+import sys
+
+import rosbag
+
+IMU_PERIOD_NS = 2500000  # 400 Hz
+STAMP_SLACK_NS = 10      # stamps are k / 400 s rounded to nanoseconds
+
+
+@contextlib.contextmanager
+def cpu_load(seconds):
+    """A busy loop on every core while the block runs, and for at most `seconds` in any case
+    (each loop ends by itself, so a killed test leaves nothing spinning)."""
+    loop = f"import time\nend = time.time() + {float(seconds)}\nwhile time.time() < end:\n    pass\n"
+    procs = [subprocess.Popen([sys.executable, "-c", loop]) for _ in range(os.cpu_count() or 1)]
+    try:
+        yield len(procs)
+    finally:
+        for p in procs:
+            p.kill()
+        for p in procs:
+            p.wait()
+
+
+def roslaunch(args, timeout):
+    """Runs `roslaunch monoquad ARGS` on the test's master until it ends by itself.
+    Returns (exit code, output); the exit code is None when it had to be stopped after `timeout`
+    wall seconds (the whole process group: roslaunch and its nodes)."""
+    proc = subprocess.Popen(["roslaunch", "monoquad"] + args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True, start_new_session=True)
+    try:
+        out, _ = proc.communicate(timeout=timeout)
+        return proc.returncode, out
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGINT)
+        try:
+            out, _ = proc.communicate(timeout=15)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            out, _ = proc.communicate()
+        return None, out
+
+
+def read_stamped(bag_path, topic):
+    """{header stamp [ns]: message} of one topic of a bag."""
+    with rosbag.Bag(bag_path) as bag:
+        return {m.header.stamp.to_nsec(): m for _, m, _ in bag.read_messages(topics=[topic])}
+
+
+def gaps(stamps_ns, period_ns=IMU_PERIOD_NS):
+    """Where a stream sampled every period_ns misses samples: [(after [s], missing count)]."""
+    s = sorted(stamps_ns)
+    out = []
+    for a, b in zip(s, s[1:]):
+        if b - a > period_ns + STAMP_SLACK_NS:
+            out.append((a * 1e-9, round((b - a) / period_ns) - 1))
+    return out
