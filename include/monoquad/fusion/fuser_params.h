@@ -1,0 +1,59 @@
+// The position fuser's parameters (config/position_fuser.yaml, docs/fusion.md).
+#pragma once
+
+#include "monoquad/common/params.h"
+#include "monoquad/fusion/scale_handover.h"
+#include "monoquad/fusion/scale_kf.h"
+
+namespace monoquad {
+namespace fusion {
+
+struct FuserParams {
+  KfNoise noise;
+  // Initial state, thesis 4.6.2: x0 = [0, ..., 0, lambda0] with lambda0 = 10.
+  double initial_scale = 10.0;           // lambda0 [VO units/m]
+  double initial_inverse_scale_std = 1.0;  // std of mu0 = 1/lambda0 [m/VO unit]: covers
+                                           // lambda in [0.5, inf) within 1 sigma of mu0 = 0.1
+  double initial_position_std = 0.02;    // [m], on top of the scale-induced uncertainty
+  double initial_velocity_std = 0.3;     // [m/s], on top of the scale-induced uncertainty
+  double initial_accel_std = 0.5;        // [m/s^2]
+  double initial_bias_std = 0.2;         // [m/s^2]
+  // Re-initialisation starts from the last healthy scale with a relative spread instead of
+  // from initial_scale: a VO that re-initialises keeps roughly its scale, and the thesis'
+  // 1 s scale re-convergence (5.2.2) needs the head start.
+  bool reinit_from_last_scale = true;
+  double reinit_inverse_scale_rel_std = 0.3;  // std of mu0 relative to 1/last scale
+  ScaleHandoverParams handover;
+
+  int init_good_count = 20;              // consecutive good VO measurements, thesis 5.2.2
+  double vo_max_speed = 10.0;            // [VO units/s] faster VO motion is a jump (5.2.2)
+  double vo_loss_timeout = 0.5;          // [s] thesis 5.2.1
+  double vo_reset_wait = 1.0;            // [s] after /vo/reset, ignore VO until it re-inits
+  double vo_reset_retry = 3.0;           // [s] repeat /vo/reset while no good VO arrives
+  double scale_min = 0.2;                // thesis 5.2.1
+  double scale_max = 5.0;
+  double converged_scale_rel_std = 0.01;  // std(lambda)/lambda for INITIALISING -> HEALTHY
+  double converged_hold = 0.3;           // [s] the criterion must hold, scale steady within it
+  // ... and the filter must be consistent: the running mean of the vision NIS (3 expected for
+  // 3 dof) below this. A scale that looks certain but fits the VO badly is not healthy.
+  double max_mean_nis = 6.0;
+  double nis_filter_gain = 0.05;         // first-order mean over ~20 VO frames
+  double gate_nis = 16.27;               // Mahalanobis gate, 3-dof chi-square 99.9 %
+  // While the scale converges the filter is briefly overconfident: only giant jumps are gated.
+  double init_gate_nis = 200.0;
+  int max_consecutive_rejects = 8;       // gated VO in a row -> lost
+  double max_state_variance = 1e4;       // any diagonal of P above -> diverged
+  double history = 0.5;                  // [s] of filter states / IMU samples kept
+  // [s] a re-initialisation within this time of a VO loss starts from the velocity and
+  // acceleration of the IMU-only propagation (not published) that runs after the loss; a later
+  // one (up to handover.max_bridge, for the camera height) from its accelerometer bias only.
+  double inertial_bridge = 5.0;
+  double max_imu_gap = 0.1;              // [s] a longer IMU gap -> lost
+  double latency_filter_gain = 0.1;      // first-order filter on the measured VO latency
+};
+
+// Reads the parameters (names as in config/position_fuser.yaml), validated against their ranges.
+FuserParams loadFuserParams(common::ParamReader& reader);
+
+}  // namespace fusion
+}  // namespace monoquad
