@@ -1,14 +1,14 @@
 # Active-SLAM planner (thesis chapter 6; docs/planning.md). Loaded as active_planner's private
 # parameters by launch/include/planner.launch.
 active: true              # false: the goal is passed through as a minimum-jerk setpoint
-rate_divider: 1           # plan every n-th planning period (dt below)
 frames:
   world: world
   vision: vision
-# Goals outside this box (world, relative to the origin) are rejected with a message.
+# Goals outside this box are rejected with a message: world, whose origin is the VO's
+# (re)initialisation point (the hand-hold pose), as the controller's volume (controller.yaml).
 flight_volume:
-  min: [-10.0, -10.0, 0.3]
-  max: [10.0, 10.0, 2.5]
+  min: [-10.0, -10.0, -0.8]
+  max: [10.0, 10.0, 3.0]
 passive:
   speed: 0.3              # [m/s] cruise speed of the minimum-jerk passthrough
   min_duration: 1.0       # [s]

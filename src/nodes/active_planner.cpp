@@ -76,8 +76,8 @@ class ActivePlannerNode {
     active_ = reader.getBool("active", true);
     world_frame_ = reader.getString("frames/world", "world");
     vision_frame_ = reader.getString("frames/vision", "vision");
-    const auto vmin = reader.getDoubleList("flight_volume/min", {-10.0, -10.0, 0.3}, 3);
-    const auto vmax = reader.getDoubleList("flight_volume/max", {10.0, 10.0, 2.5}, 3);
+    const auto vmin = reader.getDoubleList("flight_volume/min", {-10.0, -10.0, -0.8}, 3);
+    const auto vmax = reader.getDoubleList("flight_volume/max", {10.0, 10.0, 3.0}, 3);
     volume_min_ = Eigen::Vector3d(vmin[0], vmin[1], vmin[2]);
     volume_max_ = Eigen::Vector3d(vmax[0], vmax[1], vmax[2]);
     if (!(volume_min_.array() < volume_max_.array()).all()) {
