@@ -52,11 +52,11 @@ max_imu_gap: 0.1                 # [s] IMU gap -> lost
 latency_filter_gain: 0.1
 
 # Node
-imu_timeout: 0.2                 # [s] without /imu/data on the wall clock and the ROS clock -> lost
+imu_timeout: 0.2                 # [s] without imu/data on the wall clock and the ROS clock -> lost
 publish_tf: true                 # TF frames/world -> frames/body at IMU rate
 frames:
   world: world                   # frame_id of odom (the fuser's E: the VO's origin, gravity-aligned)
   body: base_link                # child_frame_id of odom and of the TF (S = the IMU frame)
   vision: vision                 # vo/pose is dropped (counted) in any other non-empty frame
-orientation_std: 0.01            # [rad] /odom orientation std when /imu/data has no covariance
+orientation_std: 0.01            # [rad] odom orientation std when imu/data has no covariance
 angular_velocity_std: 0.005      # [rad/s] same for the twist
