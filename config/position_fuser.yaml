@@ -1,5 +1,5 @@
 # position_fuser (docs/fusion.md). Noise values are tuned for consistency on the hand-held
-# Lissajous Monte Carlo (test/fusion/test_consistency.cpp), not copied from thesis Table 4.1:
+# Monte Carlo (test/fusion/test_consistency.cpp), not copied from thesis Table 4.1:
 # the thesis' sigma_b = sigma_lambda = 1e-6 freeze bias and scale (no drift can be tracked).
 
 # Filter noise (thesis 4.31-4.33, Table 4.1)
@@ -31,9 +31,9 @@ init_good_count: 20              # consecutive good VO measurements before the f
 vo_max_speed: 10.0               # [VO units/s] faster VO motion is a jump
 
 # Health (thesis 5.2.1, 5.2.3)
-vo_loss_timeout: 0.5             # [s] no good VO -> lost, /vo/reset
-vo_reset_wait: 1.0               # [s] ignore VO after /vo/reset until it re-initialises
-vo_reset_retry: 3.0              # [s] repeat /vo/reset while lost and no good VO (not while the VO initialises)
+vo_loss_timeout: 0.5             # [s] no good VO -> lost, vo/reset
+vo_reset_wait: 1.0               # [s] ignore VO after vo/reset until it re-initialises
+vo_reset_retry: 3.0              # [s] repeat vo/reset while lost and no good VO (not while the VO initialises)
 scale_min: 0.2
 scale_max: 5.0
 converged_scale_rel_std: 0.01    # std(lambda)/lambda for INITIALISING -> HEALTHY
