@@ -92,32 +92,30 @@ class ControllerNode {
   }
 
  private:
-  static ControllerConfig toConfig(const control::ControllerParams& p) {
+  // Each gain vector with its dynamic_reconfigure fields (x = y, z).
+  template <typename F>
+  static void forEachGain(control::AttitudeGains& a, control::PositionGains& p, F f) {
+    f(a.k_p, &ControllerConfig::att_kp_xy, &ControllerConfig::att_kp_z);
+    f(a.k_d, &ControllerConfig::att_kd_xy, &ControllerConfig::att_kd_z);
+    f(p.k_i, &ControllerConfig::pos_ki_xy, &ControllerConfig::pos_ki_z);
+    f(p.k_p, &ControllerConfig::pos_kp_xy, &ControllerConfig::pos_kp_z);
+    f(p.k_a, &ControllerConfig::pos_ka_xy, &ControllerConfig::pos_ka_z);
+    f(p.k_h, &ControllerConfig::pos_kh_xy, &ControllerConfig::pos_kh_z);
+  }
+
+  static ControllerConfig toConfig(control::ControllerParams p) {
     ControllerConfig c;
-    c.att_kp_xy = p.attitude.k_p.x();
-    c.att_kp_z = p.attitude.k_p.z();
-    c.att_kd_xy = p.attitude.k_d.x();
-    c.att_kd_z = p.attitude.k_d.z();
-    c.pos_ki_xy = p.position.k_i.x();
-    c.pos_ki_z = p.position.k_i.z();
-    c.pos_kp_xy = p.position.k_p.x();
-    c.pos_kp_z = p.position.k_p.z();
-    c.pos_ka_xy = p.position.k_a.x();
-    c.pos_ka_z = p.position.k_a.z();
-    c.pos_kh_xy = p.position.k_h.x();
-    c.pos_kh_z = p.position.k_h.z();
+    forEachGain(p.attitude, p.position, [&](const Eigen::Vector3d& g, auto xy, auto z) {
+      c.*xy = g.x();
+      c.*z = g.z();
+    });
     return c;
   }
 
   void onReconfigure(const ControllerConfig& c) {
     control::AttitudeGains a = controller_->params().attitude;
     control::PositionGains p = controller_->params().position;
-    a.k_p = Eigen::Vector3d(c.att_kp_xy, c.att_kp_xy, c.att_kp_z);
-    a.k_d = Eigen::Vector3d(c.att_kd_xy, c.att_kd_xy, c.att_kd_z);
-    p.k_i = Eigen::Vector3d(c.pos_ki_xy, c.pos_ki_xy, c.pos_ki_z);
-    p.k_p = Eigen::Vector3d(c.pos_kp_xy, c.pos_kp_xy, c.pos_kp_z);
-    p.k_a = Eigen::Vector3d(c.pos_ka_xy, c.pos_ka_xy, c.pos_ka_z);
-    p.k_h = Eigen::Vector3d(c.pos_kh_xy, c.pos_kh_xy, c.pos_kh_z);
+    forEachGain(a, p, [&](Eigen::Vector3d& g, auto xy, auto z) { g = Eigen::Vector3d(c.*xy, c.*xy, c.*z); });
     controller_->setGains(a, p);
     ROS_INFO("controller: gains retuned (att k_p %.1f/%.1f k_d %.1f/%.1f, pos k_i %.2f/%.2f k_p %.2f/%.2f)",
              c.att_kp_xy, c.att_kp_z, c.att_kd_xy, c.att_kd_z, c.pos_ki_xy, c.pos_ki_z, c.pos_kp_xy, c.pos_kp_z);
