@@ -51,6 +51,14 @@ RunStats runAndMeasure(PositionFuser& fuser, const SimData& data, double eval_fr
   return st;
 }
 
+// The hand-held stream of `duration` s with one camera blackout [from, to).
+SimConfig withDropout(double duration, double from, double to) {
+  SimConfig c;
+  c.duration = duration;
+  c.dropouts = {{from, to}};
+  return c;
+}
+
 }  // namespace
 
 // 5.2.2: the filter starts after 20 consecutive good VO measurements, with a positive definite
@@ -112,10 +120,7 @@ TEST(PositionFuser, ConvergesFromLambda10AndIsAccurate) {
 // Issue 5: a 2 s VO dropout is detected within 0.6 s, the VO is asked to reset, the filter
 // re-initialises at the new origin and re-converges within 2 s of the VO returning.
 TEST(PositionFuser, DropoutDetectedReinitialisedReconverged) {
-  SimConfig c;
-  c.duration = 16.0;
-  c.dropouts = {{8.0, 10.0}};
-  const SimData data = generate(c);
+  const SimData data = generate(withDropout(16.0, 8.0, 10.0));
   PositionFuser fuser;
   double t_lost = -1.0, t_reset_request = -1.0, t_reinit = -1.0, t_back_healthy = -1.0;
   double last_bad_scale = -1.0;
@@ -171,10 +176,8 @@ struct HoverDropoutResult {
 // Excited hand-held motion, then a hover from 8 s, a VO blackout at 14-16 s+ in the hover and
 // a new map whose scale is 30 % larger (as a re-initialised SVO picks its own scale).
 HoverDropoutResult runHoverDropout(const FuserParams& params, double dropout_s, bool scene_depth) {
-  SimConfig c;
-  c.duration = 24.0;
+  SimConfig c = withDropout(24.0, 14.0, 14.0 + dropout_s);
   c.settle_from = 8.0;
-  c.dropouts = {{14.0, 14.0 + dropout_s}};
   c.reinit_scale_factor = 1.3;
   c.scene_depth = scene_depth;
   const SimData data = generate(c);
@@ -248,10 +251,7 @@ TEST(PositionFuser, HoverDropoutWithoutDepthDoesNotClaimScale) {
 
 // A short loss (< 0.5 s, 5.2.3) is bridged by the IMU without re-initialisation.
 TEST(PositionFuser, ShortDropoutBridged) {
-  SimConfig c;
-  c.duration = 12.0;
-  c.dropouts = {{8.0, 8.3}};
-  const SimData data = generate(c);
+  const SimData data = generate(withDropout(12.0, 8.0, 8.3));
   PositionFuser fuser;
   double max_err = 0.0;
   run(fuser, data, [&](const Record& r) {
@@ -477,9 +477,7 @@ TEST(PositionFuser, VoResetCountAndFusionReset) {
 // (relocalising), never while it builds a new map (initialising): that would restart it; nor
 // right after it has started tracking again, before its first pose is in.
 TEST(PositionFuser, NoVoResetRetryWhileTheVoInitialises) {
-  SimConfig c;
-  c.duration = 20.0;
-  c.dropouts = {{8.0, 17.0}};
+  const SimConfig c = withDropout(20.0, 8.0, 17.0);
   // A VO that keeps relocalising through the blackout, and one that builds a new map.
   SimData relocalising = generate(c);
   for (auto& e : relocalising.events) {
