@@ -14,6 +14,7 @@ passive:
   min_duration: 1.0       # [s]
 max_position_std: 0.5     # [m] /odom covariance above this (or zero, or NaN): "no covariance"
 markers: true             # planner/markers (off saves the message on a loaded CPU)
+deadline_in_sim: false    # on /use_sim_time the whole budget is planned (a lockstep run stays reproducible)
 planner:
   dt: 0.2                 # [s] planning step (thesis delta t)
   a_max: 1.0              # [m/s^2] per axis, (6.17)

@@ -51,6 +51,7 @@ constexpr std::size_t kTrailLength = 300;  // past poses drawn with their uncert
 constexpr double kTrailSpacing = 0.03;     // [m] between drawn poses
 constexpr double kThicknessPerStd = 0.3;   // marker diameter per sqrt(Tr(P*)) [1]
 constexpr double kMinThickness = 0.01, kMaxThickness = 0.5;  // [m]
+constexpr double kNoDeadline = 1e3;  // [s]
 
 // Rest-to-rest minimum-jerk segment from p0 to p1 over T.
 struct MinJerk {
@@ -88,7 +89,10 @@ class ActivePlannerNode {
     max_position_std_ = reader.getDouble("max_position_std", 0.5, common::Range::positive());
     markers_ = reader.getBool("markers", true);
     common::ParamReader planner_reader(source, "planner");
-    const planning::PlannerParams params = planning::PlannerParams::fromParams(planner_reader);
+    planning::PlannerParams params = planning::PlannerParams::fromParams(planner_reader);
+    // On the simulator's clock the run must not depend on the machine's load: the wall-time
+    // deadline would cut cycles short at random (the whole budget is planned instead).
+    if (ros::Time::isSimTime() && !reader.getBool("deadline_in_sim", false)) params.time_budget = kNoDeadline;
     const std::string camera_file =
         ros_nodes::resolvePath(reader.getString("camera_file", ros_nodes::packageFile("config/camera.yaml")));
     const common::Airframe airframe = ros_nodes::loadAirframeParams(reader);
@@ -163,10 +167,14 @@ class ActivePlannerNode {
       const std::optional<double> scale = usable ? std::optional<double>(msg->scale) : std::nullopt;
       if (scale != scale_) map_dirty_ = true;
       scale_ = scale;
+      healthy_ = msg->phase == FusionState::PHASE_HEALTHY;
       if (msg->origin_reset_count != origin_count_) {
         origin_count_ = msg->origin_reset_count;
-        first_views_.clear();  // the origin moved: the recorded first views no longer apply
+        // The origin moved: the goal, the reference and the first views were in the old frame.
+        // The mission sends its goals again in the new one.
+        first_views_.clear();
         reference_.reset();
+        goal_.reset();
       }
     });
   }
@@ -284,10 +292,14 @@ class ActivePlannerNode {
     status.header.stamp = stamp;
     status.header.frame_id = world_frame_;
     status.active = active_;
-    status.current_trace_cov = planner_->qualityAt(R_ES_, p_E_, map).trace;
+    const planning::Quality quality = planner_->qualityAt(R_ES_, p_E_, map);
+    status.current_trace_cov = quality.trace;
     trail(p_E_, status.current_trace_cov);
-    if (!goal_) {  // nothing to fly to: the quality of the current pose only
-      status.fallback = "no_goal";
+    status.expected_points = quality.expected_points;
+    // Nothing to fly to, or an estimate not fit to plan from: the status only, no setpoint (the
+    // controller holds or flies open loop on its own, as without a planner).
+    if (!goal_ || !healthy_) {
+      status.fallback = !goal_ ? "no_goal" : "estimate_not_healthy";
       status_pub_.publish(status);
       return;
     }
@@ -445,6 +457,7 @@ class ActivePlannerNode {
   Eigen::Matrix3d R_ES_ = Eigen::Matrix3d::Identity();
   std::optional<double> scale_;
   std::uint32_t origin_count_ = 0;
+  bool healthy_ = false;  // the fuser's /odom is fit for control
   std::uint8_t vo_stage_ = VoStatus::STAGE_PAUSED;
   std::vector<MapPoint> map_vision_;
   bool map_dirty_ = false;
