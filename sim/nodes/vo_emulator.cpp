@@ -4,8 +4,12 @@
 //        the clock that releases measurements at stamp + latency), imu/data (orientation
 //        given to the VO at (re)initialisation: the last one before the frame's stamp),
 //        camera/camera_info (one frame per message)
-//   out: vo/pose, vo/status, vo/map, vo/points; service vo/reset; lockstep/ack (each ground
-//        truth sample, once the measurements it releases are out: docs/architecture.md)
+//   out: vo/pose, vo/status, vo/map, vo/points; service vo/reset; lockstep/ack
+// Lockstep (docs/architecture.md "Time and lockstep"): while an estimator publishes
+// fusion/state, the measurements due at sample k (image stamp + latency <= t_k) are released on
+// its fusion/state k, after the attitude filter and the fuser have processed sample k, so they
+// use them from sample k + 1 whatever the load; then sample k is acknowledged on lockstep/ack.
+// Without an estimator the ground truth releases them and each truth sample is acknowledged.
 // Relative names; the frame id of the VO's world is the parameter frames/vision.
 #include <cmath>
 #include <deque>
@@ -14,6 +18,7 @@
 #include <string>
 
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
+#include <monoquad/FusionState.h>
 #include <monoquad/MapPoints.h>
 #include <monoquad/VoStatus.h>
 #include <nav_msgs/Odometry.h>
@@ -90,6 +95,7 @@ class VoEmulatorNode {
     odom_sub_ = nh_.subscribe("ground_truth/odom", 1000, &VoEmulatorNode::onTruth, this, hints);
     imu_sub_ = nh_.subscribe("imu/data", 100, &VoEmulatorNode::onImu, this, hints);
     info_sub_ = nh_.subscribe("camera/camera_info", 100, &VoEmulatorNode::onCameraInfo, this, hints);
+    tick_sub_ = nh_.subscribe("fusion/state", 100, &VoEmulatorNode::onTick, this, hints);
     reset_srv_ = nh_.advertiseService("vo/reset", &VoEmulatorNode::onReset, this);
   }
 
@@ -101,9 +107,29 @@ class VoEmulatorNode {
   }
 
   void onTruth(const nav_msgs::Odometry::ConstPtr& msg) {
+    addTruth(*msg);
+    if (tick_sub_.getNumPublishers() == 0) ack(msg->header.stamp);
+  }
+
+  void onTick(const monoquad::FusionState::ConstPtr& msg) {
     const double t = msg->header.stamp.toSec();
-    const Eigen::Vector3d p = toEigen(msg->pose.pose.position);
-    const common::Quat q = toQuat(msg->pose.pose.orientation);
+    if (t <= t_tick_) return;  // a repeated state (the fuser's IMU watchdog)
+    t_tick_ = t;
+    for (const sim::VoOutput& out : queue_.popDue(t)) publish(out);
+    ack(msg->header.stamp);
+  }
+
+  void ack(const ros::Time& stamp) {
+    std_msgs::Header m;
+    m.stamp = stamp;
+    m.frame_id = ros::this_node::getName();
+    ack_pub_.publish(m);
+  }
+
+  void addTruth(const nav_msgs::Odometry& m) {
+    const double t = m.header.stamp.toSec();
+    const Eigen::Vector3d p = toEigen(m.pose.pose.position);
+    const common::Quat q = toQuat(m.pose.pose.orientation);
     if (!p.allFinite() || !q.allFinite() || std::abs(q.norm() - 1.0) > 0.01) {
       reject("ground truth non-finite or non-unit", "stamp " + std::to_string(t));
       return;
@@ -120,10 +146,6 @@ class VoEmulatorNode {
     truth_p_.insert(t, p);
     truth_q_.insert(t, common::quatNormalized(q));
     processPending();
-    std_msgs::Header ack;
-    ack.stamp = msg->header.stamp;
-    ack.frame_id = ros::this_node::getName();
-    ack_pub_.publish(ack);
   }
 
   void onImu(const sensor_msgs::Imu::ConstPtr& msg) {
@@ -179,7 +201,8 @@ class VoEmulatorNode {
     processPending();
   }
 
-  // Processes the frames whose stamp the ground truth has reached, publishes what is due.
+  // Processes the frames whose stamp the ground truth has reached; without an estimator's tick
+  // also publishes what is due (the ground truth is the clock: topics arrive in any order).
   void processPending() {
     while (!pending_.empty() && !truth_p_.empty() && truth_p_.newest().t >= pending_.front()) {
       const double t = pending_.front();
@@ -207,9 +230,7 @@ class VoEmulatorNode {
       }
       queue_.push(std::move(out));
     }
-    // The ground truth is the clock. Released here for frames and truth alike: topics arrive in
-    // any order, and in lockstep the truth stops until this frame's status is out.
-    if (!truth_p_.empty()) {
+    if (tick_sub_.getNumPublishers() == 0 && !truth_p_.empty()) {
       for (const sim::VoOutput& out : queue_.popDue(truth_p_.newest().t)) publish(out);
     }
   }
@@ -223,6 +244,7 @@ class VoEmulatorNode {
     pending_.clear();
     queue_.clear();
     last_frame_t_.reset();
+    t_tick_ = -INFINITY;
     emulator_.reset();
   }
 
@@ -312,7 +334,8 @@ class VoEmulatorNode {
   bool warned_fallback_ = false;
   bool warned_latency_ = false;
   ros::Publisher pose_pub_, status_pub_, map_pub_, points_pub_, ack_pub_;
-  ros::Subscriber odom_sub_, imu_sub_, info_sub_;
+  ros::Subscriber odom_sub_, imu_sub_, info_sub_, tick_sub_;
+  double t_tick_ = -INFINITY;
   ros::ServiceServer reset_srv_;
 };
 

@@ -11,6 +11,7 @@
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <geometry_msgs/TransformStamped.h>
 #include <nav_msgs/Odometry.h>
+#include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <sensor_msgs/Imu.h>
 #include <std_srvs/Trigger.h>
@@ -69,7 +70,17 @@ class PositionFuserNode {
     status_sub_ = nh_.subscribe("vo/status", 20, &PositionFuserNode::onVoStatus, this);
     reset_srv_ = nh_.advertiseService("fusion/reset", &PositionFuserNode::onReset, this);
     vo_reset_client_ = nh_.serviceClient<std_srvs::Trigger>("vo/reset");
-    timer_ = nh_.createTimer(ros::Duration(0.05), &PositionFuserNode::onTimer, this);
+    timer_nh_.setCallbackQueue(&timer_queue_);
+    timer_ = timer_nh_.createTimer(ros::Duration(0.05), &PositionFuserNode::onTimer, this);
+  }
+
+  // The data callbacks run on one thread, in the order their messages were queued (two threads
+  // could swap a vo/pose and the next imu/data: a lockstep run would then depend on the load,
+  // docs/architecture.md "Time and lockstep"); the timer, whose vo/reset call blocks, on its own.
+  void spin() {
+    ros::AsyncSpinner timer_spinner(1, &timer_queue_);
+    timer_spinner.start();
+    ros::spin();
   }
 
  private:
@@ -250,7 +261,8 @@ class PositionFuserNode {
     state_pub_.publish(msg);
   }
 
-  ros::NodeHandle nh_, pnh_;
+  ros::CallbackQueue timer_queue_;  // before the handle that uses it: destroyed after it
+  ros::NodeHandle nh_, pnh_, timer_nh_;
   std::mutex mutex_;
   fusion::PositionFuser fuser_;
   common::RejectCounter node_rejects_;
@@ -275,10 +287,7 @@ class PositionFuserNode {
 
 int body() {
   PositionFuserNode node;
-  // Two threads: the timer's blocking /vo/reset call must not stall the IMU stream.
-  ros::AsyncSpinner spinner(2);
-  spinner.start();
-  ros::waitForShutdown();
+  node.spin();
   return 0;
 }
 
