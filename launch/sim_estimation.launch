@@ -9,7 +9,9 @@
   <arg name="bag" default=""/>
   <arg name="record_speed" default="1.0" doc="with bag: the lockstep at most this x real time, so that rosbag record keeps every message"/>
   <arg name="realtime" default="false"/>
-  <arg name="vo" default="emulated" doc="emulated or real"/>
+  <!-- vo:=real includes launch/include/vo.launch, which the VO brings; until it lands roslaunch
+       stops at once, before any node starts, with "No such file or directory: .../vo.launch". -->
+  <arg name="vo" default="emulated" doc="emulated (vo_emulator) or real (the VO node, launch/include/vo.launch)"/>
   <arg name="gui" default="false"/>
   <arg name="report" default="" doc="write the estimation figures (YAML) to this path"/>
 

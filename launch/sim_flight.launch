@@ -10,7 +10,9 @@
   <arg name="bag" default="" doc="record everything a replay needs to this .bag path"/>
   <arg name="record_speed" default="1.0" doc="with bag: the lockstep at most this x real time, so that rosbag record keeps every message"/>
   <arg name="realtime" default="false" doc="false: lockstep, as fast as the CPU allows"/>
-  <arg name="vo" default="emulated" doc="emulated (vo_emulator) or real (the VO node)"/>
+  <!-- vo:=real includes launch/include/vo.launch, which the VO brings; until it lands roslaunch
+       stops at once, before any node starts, with "No such file or directory: .../vo.launch". -->
+  <arg name="vo" default="emulated" doc="emulated (vo_emulator) or real (the VO node, launch/include/vo.launch)"/>
   <arg name="estimator" default="full" doc="full (attitude_filter + position_fuser) or ground_truth"/>
   <arg name="report" default="" doc="write the flight figures (YAML) to this path"/>
 
