@@ -28,11 +28,11 @@ class EstimationMonitor:
         self.scale = []  # (t, scale, phase, origin_reset_count)
         self.phase = None
         self.origin_resets = 0  # each (re)initialisation starts a new `world` origin
-        self.pub = rospy.Publisher("/estimation/report", String, queue_size=1, latch=True)
-        rospy.Subscriber("/ground_truth/odom", Odometry, self.on_truth, queue_size=400)
-        rospy.Subscriber("/imu/data", Imu, self.on_imu, queue_size=400)
-        rospy.Subscriber("/odom", Odometry, self.on_odom, queue_size=400)
-        rospy.Subscriber("/fusion/state", FusionState, self.on_fusion, queue_size=100)
+        self.pub = rospy.Publisher("estimation/report", String, queue_size=1, latch=True)
+        rospy.Subscriber("ground_truth/odom", Odometry, self.on_truth, queue_size=400)
+        rospy.Subscriber("imu/data", Imu, self.on_imu, queue_size=400)
+        rospy.Subscriber("odom", Odometry, self.on_odom, queue_size=400)
+        rospy.Subscriber("fusion/state", FusionState, self.on_fusion, queue_size=100)
         rospy.Timer(rospy.Duration(1.0), self.publish)
 
     def on_truth(self, msg):

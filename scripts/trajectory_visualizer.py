@@ -93,11 +93,12 @@ class TruthInWorld:
 
 
 class MapInWorld:
-    """/vo/points (vision, VO units) -> /viz/map_points (world, metres) while the fuser runs."""
+    """vo/points (vision, VO units) -> viz/map_points (world, metres) while the fuser runs."""
     USABLE = (FusionState.PHASE_INITIALISING, FusionState.PHASE_HEALTHY)
 
-    def __init__(self):
-        self.pub = rospy.Publisher("/viz/map_points", PointCloud2, queue_size=1, latch=True)
+    def __init__(self, world_frame):
+        self.world_frame = world_frame
+        self.pub = rospy.Publisher("viz/map_points", PointCloud2, queue_size=1, latch=True)
         self.odom_R = {}     # stamp [ns] -> R_ES
         self.R_EV = None
         self.mu = None       # 1 / lambda [m per VO unit]
@@ -120,7 +121,7 @@ class MapInWorld:
         if pts.size == 0:
             return
         header = msg.header
-        header.frame_id = "world"
+        header.frame_id = self.world_frame
         self.pub.publish(point_cloud2.create_cloud_xyz32(header, (self.mu * pts @ self.R_EV.T).tolist()))
 
 
@@ -153,17 +154,18 @@ def on_odom(msg, args):
 
 if __name__ == "__main__":
     rospy.init_node("trajectory_visualizer")
-    truth = PathTrail("/viz/truth_path", "world")
-    estimate = PathTrail("/viz/estimate_path", "world")
-    setpoints = PathTrail("/viz/setpoint_path", "world")
-    ellipsoid = rospy.Publisher("/viz/uncertainty", Marker, queue_size=1)
+    world = rospy.get_param("~frames/world", "world")  # the estimator's world frame
+    truth = PathTrail("viz/truth_path", world)
+    estimate = PathTrail("viz/estimate_path", world)
+    setpoints = PathTrail("viz/setpoint_path", world)
+    ellipsoid = rospy.Publisher("viz/uncertainty", Marker, queue_size=1)
     truth_in_world = TruthInWorld(truth)
-    map_in_world = MapInWorld()
-    rospy.Subscriber("/odom", Odometry, map_in_world.on_odom, queue_size=200)
-    rospy.Subscriber("/vo/pose", PoseWithCovarianceStamped, map_in_world.on_vo_pose, queue_size=50)
-    rospy.Subscriber("/fusion/state", FusionState, map_in_world.on_fusion, queue_size=50)
-    rospy.Subscriber("/vo/points", PointCloud2, map_in_world.on_points, queue_size=5)
-    rospy.Subscriber("/ground_truth/odom", Odometry, truth_in_world.on_truth, queue_size=200)
-    rospy.Subscriber("/odom", Odometry, on_odom, (estimate, ellipsoid, truth_in_world), queue_size=200)
-    rospy.Subscriber("/setpoint", PositionTarget, lambda m: setpoints.add(m.header.stamp, m.position), queue_size=50)
+    map_in_world = MapInWorld(world)
+    rospy.Subscriber("odom", Odometry, map_in_world.on_odom, queue_size=200)
+    rospy.Subscriber("vo/pose", PoseWithCovarianceStamped, map_in_world.on_vo_pose, queue_size=50)
+    rospy.Subscriber("fusion/state", FusionState, map_in_world.on_fusion, queue_size=50)
+    rospy.Subscriber("vo/points", PointCloud2, map_in_world.on_points, queue_size=5)
+    rospy.Subscriber("ground_truth/odom", Odometry, truth_in_world.on_truth, queue_size=200)
+    rospy.Subscriber("odom", Odometry, on_odom, (estimate, ellipsoid, truth_in_world), queue_size=200)
+    rospy.Subscriber("setpoint", PositionTarget, lambda m: setpoints.add(m.header.stamp, m.position), queue_size=50)
     rospy.spin()

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""rostest node: waits until a monitor's latched YAML report (default /flight/report) says the
+"""rostest node: waits until a monitor's latched YAML report (default flight/report, relative: a test in a namespace reads its own) says the
 scenario is complete, then checks each figure against its bound.
 
 ~bounds: {figure: {max: x} | {min: x} | {equals: x}}, figure may be a dotted path
@@ -29,7 +29,7 @@ def lookup(report, path):
 
 class CheckReport(unittest.TestCase):
     def test_report_within_bounds(self):
-        topic = rospy.get_param("~topic", "/flight/report")
+        topic = rospy.get_param("~topic", "flight/report")
         bounds = rospy.get_param("~bounds", {})
         timeout = rospy.get_param("~timeout", 300.0)
         reports = []

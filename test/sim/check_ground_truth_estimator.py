@@ -12,22 +12,22 @@ from sensor_msgs.msg import Imu
 
 class GroundTruthEstimator(unittest.TestCase):
     def test_truth_behind_the_estimator_topics(self):
-        topics = {"/imu/data_raw": Imu, "/imu/data": Imu, "/ground_truth/odom": Odometry, "/odom": Odometry,
-                  "/fusion/state": FusionState}
+        topics = {"imu/data_raw": Imu, "imu/data": Imu, "ground_truth/odom": Odometry, "odom": Odometry,
+                  "fusion/state": FusionState}
         got = {t: {} for t in topics}
         subs = [rospy.Subscriber(t, cls, lambda m, t=t: got[t].__setitem__(m.header.stamp.to_nsec(), m),
                                  queue_size=2000) for t, cls in topics.items()]
         end = time.time() + 30.0
-        while len(got["/imu/data"]) < 800 and time.time() < end and not rospy.is_shutdown():
+        while len(got["imu/data"]) < 800 and time.time() < end and not rospy.is_shutdown():
             time.sleep(0.05)
         time.sleep(0.3)
         for s in subs:
             s.unregister()
-        self.assertGreaterEqual(len(got["/imu/data"]), 800)
+        self.assertGreaterEqual(len(got["imu/data"]), 800)
         matched = 0
-        for stamp, imu in got["/imu/data"].items():
-            raw, truth = got["/imu/data_raw"].get(stamp), got["/ground_truth/odom"].get(stamp)
-            odom, state = got["/odom"].get(stamp), got["/fusion/state"].get(stamp)
+        for stamp, imu in got["imu/data"].items():
+            raw, truth = got["imu/data_raw"].get(stamp), got["ground_truth/odom"].get(stamp)
+            odom, state = got["odom"].get(stamp), got["fusion/state"].get(stamp)
             if raw is None or truth is None or odom is None or state is None:
                 continue  # the subscriptions started and stopped at slightly different samples
             matched += 1

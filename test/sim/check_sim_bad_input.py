@@ -18,7 +18,7 @@ class BadInput(unittest.TestCase):
         self.status = {}
         self.count = 0
         self.latest = None
-        pub = rospy.Publisher("/motor_command", MotorCommand, queue_size=10, tcp_nodelay=True)
+        pub = rospy.Publisher("motor_command", MotorCommand, queue_size=10, tcp_nodelay=True)
 
         def on_status(s):
             self.latest = s
@@ -42,8 +42,8 @@ class BadInput(unittest.TestCase):
             self.count += 1
             pub.publish(c)
 
-        rospy.Subscriber("/sim/status", SimStatus, on_status, queue_size=10)
-        rospy.Subscriber("/imu/data_raw", Imu, on_imu, queue_size=10, tcp_nodelay=True)
+        rospy.Subscriber("sim/status", SimStatus, on_status, queue_size=10)
+        rospy.Subscriber("imu/data_raw", Imu, on_imu, queue_size=10, tcp_nodelay=True)
         end = time.time() + 30.0
         while "disarmed" not in self.status and time.time() < end and not rospy.is_shutdown():
             time.sleep(0.05)

@@ -20,10 +20,10 @@ def serialised(msg):
 
 class Determinism(unittest.TestCase):
     def record(self, seed):
-        log = {"/imu/data_raw": {}, "/ground_truth/odom": {}}
+        log = {"imu/data_raw": {}, "ground_truth/odom": {}}
         subs = [rospy.Subscriber(t, cls, lambda m, t=t: log[t].__setitem__(m.header.stamp.to_nsec(), serialised(m)),
                                  queue_size=4000)
-                for t, cls in (("/imu/data_raw", Imu), ("/ground_truth/odom", Odometry))]
+                for t, cls in (("imu/data_raw", Imu), ("ground_truth/odom", Odometry))]
         run = subprocess.run([self.quad_sim, "__name:=quad_sim_det", "_seed:=%d" % seed],
                              capture_output=True, text=True, timeout=30)
         self.assertEqual(run.returncode, 0, run.stdout + run.stderr)
@@ -41,7 +41,7 @@ class Determinism(unittest.TestCase):
             self.assertGreaterEqual(len(a[topic]), 1150, topic)  # 3 s at 400 Hz, nothing lost
             self.assertEqual(sorted(a[topic]), sorted(b[topic]), topic)
             self.assertTrue(all(a[topic][s] == b[topic][s] for s in a[topic]), topic)
-        self.assertNotEqual(a["/imu/data_raw"], c["/imu/data_raw"])
+        self.assertNotEqual(a["imu/data_raw"], c["imu/data_raw"])
 
 
 if __name__ == "__main__":

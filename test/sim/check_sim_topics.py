@@ -26,7 +26,7 @@ class SimTopics(unittest.TestCase):
         return [msgs[t] for t, _ in topics]
 
     def test_imu(self):
-        msgs, = self.collect([("/imu/data_raw", Imu)], 400)
+        msgs, = self.collect([("imu/data_raw", Imu)], 400)
         for m in msgs:
             self.assertEqual(m.header.frame_id, "imu")
             self.assertEqual(m.orientation_covariance[0], -1.0)
@@ -38,7 +38,7 @@ class SimTopics(unittest.TestCase):
         self.assertAlmostEqual(norm, 9.81, delta=1.5)
 
     def test_odom(self):
-        msgs, = self.collect([("/ground_truth/odom", Odometry)], 100)
+        msgs, = self.collect([("ground_truth/odom", Odometry)], 100)
         for m in msgs:
             self.assertEqual(m.header.frame_id, "world")
             self.assertEqual(m.child_frame_id, "base_link_gt")
@@ -47,7 +47,7 @@ class SimTopics(unittest.TestCase):
         self.assertTrue(any(abs(m.pose.pose.position.z - 1.2) < 0.5 for m in msgs))
 
     def test_camera(self):
-        info, images = self.collect([("/camera/camera_info", CameraInfo), ("/camera/image_raw", Image)], 40)
+        info, images = self.collect([("camera/camera_info", CameraInfo), ("camera/image_raw", Image)], 40)
         stamps = [im.header.stamp.to_sec() for im in images]
         self.assertAlmostEqual((len(stamps) - 1) / (stamps[-1] - stamps[0]), 40.0, delta=0.5)  # sim time
         self.assertEqual(images[0].encoding, "mono8")

@@ -50,21 +50,21 @@ class VoEmulatorNodeTest(unittest.TestCase):
         self.maps = []
         self.clouds = []
         self.truth_sent = -1.0
-        rospy.Subscriber("/vo/status", VoStatus, self.on_status, queue_size=1000, tcp_nodelay=True)
-        rospy.Subscriber("/vo/pose", PoseWithCovarianceStamped, self.on_pose, queue_size=1000, tcp_nodelay=True)
-        rospy.Subscriber("/vo/map", MapPoints, lambda m: self.maps.append(m), queue_size=100)
-        rospy.Subscriber("/vo/points", PointCloud2, lambda m: self.clouds.append(m), queue_size=100)
+        rospy.Subscriber("vo/status", VoStatus, self.on_status, queue_size=1000, tcp_nodelay=True)
+        rospy.Subscriber("vo/pose", PoseWithCovarianceStamped, self.on_pose, queue_size=1000, tcp_nodelay=True)
+        rospy.Subscriber("vo/map", MapPoints, lambda m: self.maps.append(m), queue_size=100)
+        rospy.Subscriber("vo/points", PointCloud2, lambda m: self.clouds.append(m), queue_size=100)
         self.clock = rospy.Publisher("/clock", Clock, queue_size=10)
-        self.odom = rospy.Publisher("/ground_truth/odom", Odometry, queue_size=1000, tcp_nodelay=True)
-        self.imu = rospy.Publisher("/imu/data", Imu, queue_size=1000, tcp_nodelay=True)
-        self.info = rospy.Publisher("/camera/camera_info", CameraInfo, queue_size=100, tcp_nodelay=True)
+        self.odom = rospy.Publisher("ground_truth/odom", Odometry, queue_size=1000, tcp_nodelay=True)
+        self.imu = rospy.Publisher("imu/data", Imu, queue_size=1000, tcp_nodelay=True)
+        self.info = rospy.Publisher("camera/camera_info", CameraInfo, queue_size=100, tcp_nodelay=True)
         # Wall-clock waits: sim time does not run before this test publishes /clock.
         for pub in (self.odom, self.imu, self.info):
             for _ in range(400):
                 if pub.get_num_connections() > 0:
                     break
                 time.sleep(0.05)
-        rospy.wait_for_service("/vo/reset", timeout=20.0)
+        rospy.wait_for_service("vo/reset", timeout=20.0)
 
     def on_status(self, msg):
         with self.lock:
@@ -115,7 +115,7 @@ class VoEmulatorNodeTest(unittest.TestCase):
                 if frames:  # lockstep: the previous frame's status first
                     self.assertTrue(self.wait_status(frames[-1]), "no /vo/status for frame %.3f" % frames[-1])
                 if reset_time is None and t >= RESET_AT:
-                    res = rospy.ServiceProxy("/vo/reset", Trigger)()
+                    res = rospy.ServiceProxy("vo/reset", Trigger)()
                     self.assertTrue(res.success, res.message)
                     reset_time = t
                 # Every other frame arrives after the truth passed stamp + latency: topics come
