@@ -1,7 +1,12 @@
 // Closed-loop test plant for the controller tests: the rigid body of thesis (3.26), (3.27)
-// with the full gyroscopic term, first-order motor lag, the airframe's mixer, a floor, a hand
-// that can hold the vehicle, external forces, and an estimate with delay and noise. RK4 at
-// 0.5 ms; the controller runs once per 2.5 ms IMU sample as in the node.
+// with the full gyroscopic term, the simulator's motor model (sim::MotorModel: the lag on the
+// rotor speed), IMU model (sim::ImuModel: white noise, a known accelerometer bias, the MPU's
+// range and quantisation) and drag parameters (config/quad_sim.yaml), the airframe's mixer, a
+// hand that can hold the vehicle, external forces, and an estimate with delay and noise. RK4
+// at 0.5 ms (thrust held over a step, as the simulator does); the controller runs once per
+// 2.5 ms IMU sample as in the node. The rigid body stays here rather than the simulator's
+// Bullet body: the tests need a thrust weaker than modelled and a centre-of-mass moment,
+// which sim::QuadDynamics does not model.
 #pragma once
 
 #include <deque>
@@ -15,6 +20,9 @@
 #include "monoquad/common/constants.h"
 #include "monoquad/common/rotation.h"
 #include "monoquad/control/flight_controller.h"
+#include "monoquad/sim/dynamics.h"
+#include "monoquad/sim/imu_model.h"
+#include "monoquad/sim/motor_model.h"
 
 namespace monoquad {
 namespace control {
@@ -23,6 +31,12 @@ namespace test {
 inline std::string sourceFile(const std::string& rel) { return std::string(MONOQUAD_SOURCE_DIR) + "/" + rel; }
 inline common::Airframe testAirframe() {
   return common::loadAirframe(sourceFile("config/airframe.urdf"), sourceFile("config/propulsion.yaml"));
+}
+// The simulator's drag (and other dynamics) parameters.
+inline sim::DynamicsParams simDynamics() {
+  auto src = common::YamlParamSource::fromFile(sourceFile("config/quad_sim.yaml"));
+  common::ParamReader reader(src, "dynamics");
+  return sim::DynamicsParams::fromParams(reader);
 }
 inline ControllerParams defaultParams() {
   auto src = common::YamlParamSource::fromFile(sourceFile("config/controller.yaml"));
@@ -34,24 +48,25 @@ struct PlantState {
   Eigen::Vector3d p = Eigen::Vector3d::Zero(), v = Eigen::Vector3d::Zero();
   common::Quat q = common::quatIdentity();
   Eigen::Vector3d w = Eigen::Vector3d::Zero();  // body rates
-  Eigen::Vector4d T = Eigen::Vector4d::Zero();  // rotor thrusts (lagged)
+  Eigen::Vector4d T = Eigen::Vector4d::Zero();  // rotor thrusts (lagged) over the current step
 };
 
 struct PlantConfig {
   double thrust_scale = 1.0;       // true thrust / modelled (battery, air density)
   Eigen::Vector3d moment_offset_S = Eigen::Vector3d::Zero();  // centre of mass offset [N m]
   Eigen::Vector3d wind_force_E = Eigen::Vector3d::Zero();     // constant [N]
-  // Drag as config/quad_sim.yaml models it: frame [N s/m] per body axis, rotor [1/(m/s)]
-  // in-plane per newton of thrust.
-  Eigen::Vector3d frame_drag{0.05, 0.05, 0.10};
-  double rotor_drag = 0.02;
+  // Drag as the simulator models it: frame [N s/m] per body axis, rotor [1/(m/s)] in-plane
+  // per newton of thrust.
+  Eigen::Vector3d frame_drag = simDynamics().linear_drag;
+  double rotor_drag = simDynamics().rotor_drag;
   double floor_z = -1.0;           // floor height in world (held at 1 m above it)
   // Estimate seen by the controller.
   double odom_delay = 0.0;         // [s] age of /odom when it arrives
   bool odom_stamped_true_time = true;  // stamp = time of validity (else the arrival time)
   double odom_period = 0.0025;     // [s]
   double pos_noise = 0.0, vel_noise = 0.0;  // [m], [m/s] white
-  double gyro_noise = 0.0, accel_noise = 0.0, att_noise = 0.0;  // [rad/s], [m/s^2], [rad]
+  // IMU white noise per sample [rad/s], [m/s^2] and the attitude filter's error [rad].
+  double gyro_noise = 0.0, accel_noise = 0.0, att_noise = 0.0;
   Eigen::Vector3d accel_bias = Eigen::Vector3d::Zero();        // [m/s^2], not estimated
   unsigned seed = 1;
 };
@@ -59,7 +74,12 @@ struct PlantConfig {
 class ClosedLoop {
  public:
   ClosedLoop(const ControllerParams& params, const PlantConfig& cfg)
-      : airframe_(testAirframe()), ctrl_(params, airframe_), cfg_(cfg), rng_(cfg.seed) {
+      : airframe_(testAirframe()),
+        ctrl_(params, airframe_),
+        cfg_(cfg),
+        rng_(cfg.seed),
+        motors_(airframe_.propulsion),
+        imu_(imuParams(cfg), cfg.seed) {
     A_ = airframe_.momentMatrix();
   }
 
@@ -97,6 +117,20 @@ class ClosedLoop {
  private:
   static constexpr int kSub = 5;
 
+  // The simulator's IMU with the plant's noise: sigma per sample = density sqrt(rate).
+  static sim::ImuParams imuParams(const PlantConfig& cfg) {
+    sim::ImuParams p = sim::ImuParams::defaults();
+    p.rate = static_cast<int>(std::round(1.0 / kImuPeriod));
+    for (sim::ImuAxisParams* a : {&p.gyro, &p.accel}) {
+      a->bias_random_walk = 0.0;
+      a->turn_on_bias_sigma = 0.0;
+    }
+    p.gyro.noise_density = cfg.gyro_noise / std::sqrt(static_cast<double>(p.rate));
+    p.accel.noise_density = cfg.accel_noise / std::sqrt(static_cast<double>(p.rate));
+    p.accel.turn_on_bias_mean = cfg.accel_bias;
+    return p;
+  }
+
   void controlStep() {
     std::normal_distribution<double> n(0.0, 1.0);
     auto noise3 = [&](double s) { return Eigen::Vector3d(s * n(rng_), s * n(rng_), s * n(rng_)); };
@@ -123,9 +157,10 @@ class ClosedLoop {
     ImuSample imu;
     imu.t = t_;
     imu.q_ES = common::quatNormalized(common::quatMultiply(x_.q, common::quatPure(0.5 * noise3(cfg_.att_noise)) + common::quatIdentity()));
-    imu.omega_S = x_.w + noise3(cfg_.gyro_noise);
     const Eigen::Matrix3d R = common::quatToRotation(x_.q);
-    imu.accel_S = R.transpose() * (accel_ + Eigen::Vector3d(0, 0, common::kGravity)) + noise3(cfg_.accel_noise) + cfg_.accel_bias;
+    const sim::ImuSample m = imu_.measure(t_, x_.w, R.transpose() * (accel_ + Eigen::Vector3d(0, 0, common::kGravity)));
+    imu.omega_S = m.gyro;  // the IMU at the centre of mass, axes as base_link
+    imu.accel_S = m.accel;
     if (imu_nan_) imu.omega_S.setConstant(std::numeric_limits<double>::quiet_NaN());
     cmd_ = ctrl_.step(imu);
   }
@@ -134,16 +169,10 @@ class ClosedLoop {
     Eigen::Vector3d dp, dv;
     common::Quat dq;
     Eigen::Vector3d dw;
-    Eigen::Vector4d dT;
   };
 
   Deriv derivative(const PlantState& s) const {
     Deriv d;
-    Eigen::Vector4d T_cmd = Eigen::Vector4d::Zero();
-    if (cmd_.armed) {
-      for (int i = 0; i < 4; ++i) T_cmd[i] = cfg_.thrust_scale * airframe_.propulsion.thrust(cmd_.delta[i]);
-    }
-    d.dT = (T_cmd - s.T) / airframe_.propulsion.motor_time_constant;
     const Eigen::Matrix3d R = common::quatToRotation(s.q);
     const Eigen::Vector3d v_S = R.transpose() * s.v;
     const Eigen::Vector3d drag_S =
@@ -164,11 +193,18 @@ class ClosedLoop {
     o.v = s.v + h * d.dv;
     o.q = s.q + h * d.dq;
     o.w = s.w + h * d.dw;
-    o.T = s.T + h * d.dT;
+    o.T = s.T;
     return o;
   }
 
   void physicsStep(double h) {
+    sim::RotorArray delta{};
+    if (cmd_.armed) {
+      for (int i = 0; i < 4; ++i) delta[i] = cmd_.delta[i];
+    }
+    motors_.step(delta, h);
+    const sim::RotorArray thrust = motors_.thrusts();
+    for (int i = 0; i < 4; ++i) x_.T[i] = cfg_.thrust_scale * thrust[i];
     const Deriv k1 = derivative(x_);
     const Deriv k2 = derivative(add(x_, k1, h / 2));
     const Deriv k3 = derivative(add(x_, k2, h / 2));
@@ -178,7 +214,6 @@ class ClosedLoop {
     n.v += h / 6 * (k1.dv + 2 * k2.dv + 2 * k3.dv + k4.dv);
     n.q += h / 6 * (k1.dq + 2 * k2.dq + 2 * k3.dq + k4.dq);
     n.w += h / 6 * (k1.dw + 2 * k2.dw + 2 * k3.dw + k4.dw);
-    n.T += h / 6 * (k1.dT + 2 * k2.dT + 2 * k3.dT + k4.dT);
     n.q = common::quatNormalized(n.q);
     Eigen::Vector3d a = (n.v - x_.v) / h;
     if (hand_) {  // the hand holds the pose: kinematic, no motion
@@ -203,6 +238,8 @@ class ClosedLoop {
   PlantConfig cfg_;
   std::mt19937 rng_;
   Eigen::Matrix<double, 3, 4> A_;
+  sim::MotorModel motors_;
+  sim::ImuModel imu_;
   PlantState x_;
   Eigen::Vector3d accel_ = Eigen::Vector3d::Zero();
   double t_ = 0.0;
