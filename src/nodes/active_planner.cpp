@@ -108,7 +108,6 @@ class ActivePlannerNode {
     setpoint_pub_ = nh_.advertise<PositionTarget>("setpoint", 10);
     status_pub_ = nh_.advertise<PlannerStatus>("planner/status", 10);
     marker_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("planner/markers", 2);
-    ack_pub_ = nh_.advertise<std_msgs::Header>("lockstep/ack", 10);
     subs_.push_back(nh_.subscribe("goal", 20, &ActivePlannerNode::onGoal, this, hints));
     subs_.push_back(nh_.subscribe("odom", 400, &ActivePlannerNode::onOdom, this, hints));
     subs_.push_back(nh_.subscribe("vo/map", 5, &ActivePlannerNode::onMap, this, hints));
@@ -137,6 +136,9 @@ class ActivePlannerNode {
     const double t = msg->header.stamp.toSec();
     if (!std::isfinite(t) || t <= t_tick_) return;
     t_tick_ = t;
+    // Advertised at the first tick: a simulator waits for every connected lockstep/ack
+    // publisher, and without a controller (sim_estimation) no tick would ever come.
+    if (!ack_pub_) ack_pub_ = nh_.advertise<std_msgs::Header>("lockstep/ack", 10);
     consumeBefore(t - kSameStamp);
     std_msgs::Header ack;
     ack.stamp = msg->header.stamp;
