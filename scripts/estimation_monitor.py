@@ -1,7 +1,10 @@
 #!/usr/bin/python3
 """Estimation monitor for sim_estimation.launch: attitude error of /imu/data and position,
 velocity and scale error of /odom and /fusion/state against the simulator's ground truth.
-Publishes the figures (latched /estimation/report, YAML) once a second; writes ~report_path."""
+Publishes the figures (latched estimation/report, YAML) once a second; writes ~report_path.
+Samples are paired by stamp (imu/data and odom with the ground truth of the same stamp, an odom
+sample scored only if the fusion/state of its own stamp is HEALTHY), in whatever order rospy's
+per-topic threads deliver them, on unbounded queues: identical runs give identical figures."""
 import threading
 
 import numpy as np
@@ -22,61 +25,70 @@ class EstimationMonitor:
         self.skip = rospy.get_param("~skip", 10.0)  # [s] start-up excluded from the RMS figures
         self.report_path = rospy.get_param("~report_path", "")
         self.lock = threading.Lock()
-        self.truth = {}  # stamp -> (p, v_world, rpy)
+        self.truth = {}  # stamp [ns] -> (p, v_world, rpy)
+        self.fusion = {}  # stamp [ns] -> (scale, phase, origin_reset_count)
+        self.imu_waiting = {}  # stamp [ns] -> rpy, until its truth is in
+        self.odom_waiting = {}  # stamp [ns] -> (p, v_world, yaw), until its truth and fusion/state are in
         self.att = []  # (t, d_roll, d_pitch, d_yaw)
-        self.pos = []  # (t, p_est, v_est, p_true, v_true)
-        self.scale = []  # (t, scale, phase, origin_reset_count)
-        self.phase = None
-        self.origin_resets = 0  # each (re)initialisation starts a new `world` origin
+        self.pos = []  # (t, p_est, v_est, p_true, v_true, yaw_est, yaw_true, origin_reset_count)
         self.pub = rospy.Publisher("estimation/report", String, queue_size=1, latch=True)
-        rospy.Subscriber("ground_truth/odom", Odometry, self.on_truth, queue_size=400)
-        rospy.Subscriber("imu/data", Imu, self.on_imu, queue_size=400)
-        rospy.Subscriber("odom", Odometry, self.on_odom, queue_size=400)
-        rospy.Subscriber("fusion/state", FusionState, self.on_fusion, queue_size=100)
+        rospy.Subscriber("ground_truth/odom", Odometry, self.on_truth, queue_size=None, tcp_nodelay=True)
+        rospy.Subscriber("imu/data", Imu, self.on_imu, queue_size=None, tcp_nodelay=True)
+        rospy.Subscriber("odom", Odometry, self.on_odom, queue_size=None, tcp_nodelay=True)
+        rospy.Subscriber("fusion/state", FusionState, self.on_fusion, queue_size=None, tcp_nodelay=True)
         rospy.Timer(rospy.Duration(1.0), self.publish)
 
     def on_truth(self, msg):
         q = msg.pose.pose.orientation
         p = msg.pose.pose.position
         v = msg.twist.twist.linear
+        stamp = msg.header.stamp.to_nsec()
         with self.lock:
-            self.truth[msg.header.stamp.to_nsec()] = (np.array([p.x, p.y, p.z]),
-                                                      quat_to_matrix(q) @ np.array([v.x, v.y, v.z]),
-                                                      quat_to_rpy(q.w, q.x, q.y, q.z))
-            if len(self.truth) > 4000:
-                for k in sorted(self.truth)[:2000]:
-                    del self.truth[k]
-
-    def lookup(self, stamp):
-        return self.truth.get(stamp.to_nsec())
+            self.truth[stamp] = (np.array([p.x, p.y, p.z]), quat_to_matrix(q) @ np.array([v.x, v.y, v.z]),
+                                 quat_to_rpy(q.w, q.x, q.y, q.z))
+            self.match(stamp)
 
     def on_imu(self, msg):
         q = msg.orientation
+        stamp = msg.header.stamp.to_nsec()
         with self.lock:
-            tr = self.lookup(msg.header.stamp)
-            if tr is None:
-                return
-            r = quat_to_rpy(q.w, q.x, q.y, q.z)
-            self.att.append((msg.header.stamp.to_sec(),) + tuple(wrap(a - b) for a, b in zip(r, tr[2])))
+            self.imu_waiting[stamp] = quat_to_rpy(q.w, q.x, q.y, q.z)
+            self.match(stamp)
 
     def on_odom(self, msg):
         p, v, q = msg.pose.pose.position, msg.twist.twist.linear, msg.pose.pose.orientation
+        stamp = msg.header.stamp.to_nsec()
         with self.lock:
-            tr = self.lookup(msg.header.stamp)
-            if tr is None or self.phase != FusionState.PHASE_HEALTHY:
-                return
-            self.pos.append((msg.header.stamp.to_sec(), np.array([p.x, p.y, p.z]),
-                             quat_to_matrix(q) @ np.array([v.x, v.y, v.z]), tr[0], tr[1],
-                             quat_to_rpy(q.w, q.x, q.y, q.z)[2], tr[2][2], self.origin_resets))
+            self.odom_waiting[stamp] = (np.array([p.x, p.y, p.z]), quat_to_matrix(q) @ np.array([v.x, v.y, v.z]),
+                                        quat_to_rpy(q.w, q.x, q.y, q.z)[2])
+            self.match(stamp)
 
     def on_fusion(self, msg):
+        stamp = msg.header.stamp.to_nsec()
         with self.lock:
-            self.phase = msg.phase
-            self.origin_resets = msg.origin_reset_count
-            self.scale.append((msg.header.stamp.to_sec(), msg.scale, msg.phase, msg.origin_reset_count))
+            self.fusion[stamp] = (msg.scale, msg.phase, msg.origin_reset_count)
+            self.match(stamp)
+
+    def match(self, stamp):
+        """Scores what the samples of this stamp complete (called with the lock held)."""
+        truth = self.truth.get(stamp)
+        if truth is None:
+            return
+        t = stamp * 1e-9
+        if stamp in self.imu_waiting:
+            r = self.imu_waiting.pop(stamp)
+            self.att.append((t,) + tuple(wrap(a - b) for a, b in zip(r, truth[2])))
+        state = self.fusion.get(stamp)
+        if stamp in self.odom_waiting and state is not None:
+            p, v, yaw = self.odom_waiting.pop(stamp)
+            if state[1] == FusionState.PHASE_HEALTHY:
+                self.pos.append((t, p, v, truth[0], truth[1], yaw, truth[2][2], state[2]))
 
     def figures(self):
         out = {}
+        self.att.sort(key=lambda x: x[0])
+        self.pos.sort(key=lambda x: x[0])
+        scale = [(k * 1e-9,) + self.fusion[k] for k in sorted(self.fusion)]
         if self.att:
             t0 = self.att[0][0] + self.skip
             # Heading in the filter's own E: nothing observes the simulator's absolute heading at
@@ -104,17 +116,17 @@ class EstimationMonitor:
                         v_err.append(np.linalg.norm(R @ x[2] - x[4]))
             out["position_rms_m"] = rms(p_err)
             out["velocity_rms_mps"] = rms(v_err)
-            out["origin_resets"] = int(self.origin_resets)
-        if self.scale:
-            out["scale_final"] = float(self.scale[-1][1])
-            out["scale_error_pct"] = float(100.0 * (self.scale[-1][1] / self.true_scale - 1.0))
-            out.update(self.convergence_figures())
+            out["origin_resets"] = int(scale[-1][3]) if scale else 0
+        if scale:
+            out["scale_final"] = float(scale[-1][1])
+            out["scale_error_pct"] = float(100.0 * (scale[-1][1] / self.true_scale - 1.0))
+            out.update(self.convergence_figures(scale))
         return out
 
-    def convergence_figures(self):
+    def convergence_figures(self, scale):
         """The first initialisation (from lambda0): when it started, when it became HEALTHY, and
         how long after the start the scale entered 2 % of the truth for good (issue 5: <= 5 s)."""
-        first = [x for x in self.scale if x[3] == 1]
+        first = [x for x in scale if x[3] == 1]
         if not first:
             return {}
         t_init = first[0][0]

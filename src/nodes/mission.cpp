@@ -22,6 +22,7 @@
 #include "monoquad/ControllerStatus.h"
 #include "monoquad/MotorCommand.h"
 #include "monoquad/PositionTarget.h"
+#include "monoquad/common/input_guard.h"
 #include "monoquad/common/rotation.h"
 #include "monoquad/control/setpoint_script.h"
 #include "monoquad/ros/ros_conversions.h"
@@ -75,6 +76,10 @@ class MissionNode {
       case Phase::kFinished: return "finished";
     }
     return "";
+  }
+
+  void reject(const std::string& kind) {
+    if (rejects_.reject(kind)) ROS_WARN_STREAM("mission: dropped " << odom_sub_.getTopic() << " (" << kind << "); further ones are counted");
   }
 
   void setPhase(Phase p) {
@@ -140,7 +145,8 @@ class MissionNode {
   void applyOdom(const nav_msgs::Odometry& msg) {
     const double t = msg.header.stamp.toSec();
     const auto& p = msg.pose.pose.position;
-    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) || t <= t_odom_) return;
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) return reject("odom_not_finite");
+    if (t <= t_odom_) return reject("odom_stamp_not_increasing");
     // A starved mission (lockstep runs the clock at the controller's pace, not ours) slows
     // the script down instead of jumping it forward.
     const double dt = have_odom_ ? std::min(t - t_odom_, kMaxScriptStep) : 0.0;
@@ -224,6 +230,7 @@ class MissionNode {
   std::deque<ControllerStatus::ConstPtr> statuses_;
   std::deque<nav_msgs::Odometry::ConstPtr> odoms_;
   double t_tick_ = -std::numeric_limits<double>::infinity();
+  common::RejectCounter rejects_;
   Phase phase_ = Phase::kWaiting;
   ControllerStatus status_;
   bool have_status_ = false;
