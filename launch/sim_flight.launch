@@ -1,7 +1,7 @@
 <!-- The whole stack closed loop on the simulator. Ends by itself when the scenario ends.
      roslaunch monoquad sim_flight.launch scenario:=square estimator:=full vo:=emulated -->
 <launch>
-  <arg name="scenario" default="hover" doc="hover, square, circle, figure8, disturbance, vo_dropout, low_contrast"/>
+  <arg name="scenario" default="hover" doc="hover, square, circle, figure8, disturbance, vo_dropout, low_contrast, dead_imu_nan, dead_imu_stall"/>
   <arg name="world" default="" doc="world YAML; empty: the scenario's own"/>
   <arg name="active" default="false" doc="active-SLAM planner (docs/planning.md) between mission (goals) and controller"/>
   <arg name="seed" default="1"/>
