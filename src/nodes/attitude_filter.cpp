@@ -21,6 +21,8 @@ namespace ros_nodes {
 namespace {
 
 using attitude::AttitudeFilter;
+
+constexpr double kNoEstimate = -1.0;  // sensor_msgs/Imu covariance[0]: disregard the field
 using namespace ros_conv;
 
 class AttitudeFilterNode {
@@ -53,9 +55,9 @@ class AttitudeFilterNode {
         sensor_msgs::Imu marked = last_output_;
         marked.header.stamp = raw->header.stamp;
         last_published_ = raw->header.stamp;
-        marked.orientation_covariance[0] = -1.0;
-        marked.angular_velocity_covariance[0] = -1.0;
-        marked.linear_acceleration_covariance[0] = -1.0;
+        marked.orientation_covariance[0] = kNoEstimate;
+        marked.angular_velocity_covariance[0] = kNoEstimate;
+        marked.linear_acceleration_covariance[0] = kNoEstimate;
         imu_pub_.publish(marked);
       }
     } else {

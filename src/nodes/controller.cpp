@@ -6,6 +6,7 @@
 #include <cmath>
 #include <deque>
 #include <memory>
+#include <optional>
 
 #include <boost/thread/recursive_mutex.hpp>
 
@@ -185,7 +186,7 @@ class ControllerNode {
       last_state_ = st.state;
     }
     const double t = stamp.toSec();
-    if (changed || t - last_status_ >= status_period_ || t < last_status_) {
+    if (changed || !last_status_ || t - *last_status_ >= status_period_ || t < *last_status_) {
       publishStatus(stamp);
       last_status_ = t;
     }
@@ -310,7 +311,7 @@ class ControllerNode {
   control::FlightState last_state_ = control::FlightState::kDisarmed;
   std::string world_frame_, body_frame_;
   double status_period_ = 0.05;
-  double last_status_ = -1e9;
+  std::optional<double> last_status_;  // stamp of the latest /controller/status
   int debug_every_ = 4;
   unsigned long debug_count_ = 0;
   bool clamp_logged_ = false;
