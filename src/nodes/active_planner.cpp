@@ -3,8 +3,8 @@
 // step dt it plans from the reference it commands (re-anchored on /odom when they drift apart)
 // and publishes one setpoint stamped with the /odom it planned from: the reference there, with
 // the velocity and the constant acceleration (6.4) that the controller's carry-forward turns
-// into the planned point dt later. active:=false passes the goal through as a rest-to-rest
-// minimum-jerk setpoint instead.
+// into the planned point dt later. active:=false passes the goal through as a minimum-jerk
+// setpoint instead.
 // Lockstep (docs/architecture.md "Time and lockstep"), as the mission node: while a controller
 // publishes motor_command, the planner ticks on it, consumes the inputs stamped before the
 // tick in stamp order and acknowledges the tick on lockstep/ack; without a controller it
@@ -53,19 +53,29 @@ constexpr double kThicknessPerStd = 0.3;   // marker diameter per sqrt(Tr(P*)) [
 constexpr double kMinThickness = 0.01, kMaxThickness = 0.5;  // [m]
 constexpr double kNoDeadline = 1e3;  // [s]
 
-// Rest-to-rest minimum-jerk segment from p0 to p1 over T.
+// Minimum-jerk (quintic) segment from (p0, v0, a0) to rest at p1 over T: a goal that changes
+// while the last segment runs starts the next from the reference's state, so the reference
+// stays smooth however often the goal moves.
 struct MinJerk {
-  Eigen::Vector3d p0 = Eigen::Vector3d::Zero(), p1 = Eigen::Vector3d::Zero();
+  Eigen::Matrix<double, 3, 6> c = Eigen::Matrix<double, 3, 6>::Zero();  // p(tau) = sum c_k tau^k
   double t0 = 0.0, T = 1.0;
-  void at(double t, Eigen::Vector3d& p, Eigen::Vector3d& v, Eigen::Vector3d& a) const {
-    const double s = std::clamp((t - t0) / T, 0.0, 1.0);
-    const double pos = s * s * s * (10 - 15 * s + 6 * s * s);
-    const double vel = 30 * s * s * (1 - s) * (1 - s) / T;
-    const double acc = 60 * s * (1 - s) * (1 - 2 * s) / (T * T);
+  void start(double t, const Eigen::Vector3d& p0, const Eigen::Vector3d& v0, const Eigen::Vector3d& a0,
+             const Eigen::Vector3d& p1, double duration) {
+    t0 = t;
+    T = duration;
     const Eigen::Vector3d d = p1 - p0;
-    p = p0 + pos * d;
-    v = vel * d;
-    a = acc * d;
+    c.col(0) = p0;
+    c.col(1) = v0;
+    c.col(2) = 0.5 * a0;
+    c.col(3) = (20 * d - 12 * v0 * T - 3 * a0 * T * T) / (2 * std::pow(T, 3));
+    c.col(4) = (-30 * d + 16 * v0 * T + 3 * a0 * T * T) / (2 * std::pow(T, 4));
+    c.col(5) = (12 * d - 6 * v0 * T - a0 * T * T) / (2 * std::pow(T, 5));
+  }
+  void at(double t, Eigen::Vector3d& p, Eigen::Vector3d& v, Eigen::Vector3d& a) const {
+    const double x = std::clamp(t - t0, 0.0, T);
+    p = c.col(0) + x * (c.col(1) + x * (c.col(2) + x * (c.col(3) + x * (c.col(4) + x * c.col(5)))));
+    v = c.col(1) + x * (2 * c.col(2) + x * (3 * c.col(3) + x * (4 * c.col(4) + x * 5 * c.col(5))));
+    a = 2 * c.col(2) + x * (6 * c.col(3) + x * (12 * c.col(4) + x * 20 * c.col(5)));
   }
 };
 
@@ -210,10 +220,8 @@ class ActivePlannerNode {
   void startMinJerk(double t) {
     Eigen::Vector3d p, v, a;
     referenceAt(t, p, v, a);
-    min_jerk_.p0 = p;
-    min_jerk_.p1 = *goal_;
-    min_jerk_.t0 = t;
-    min_jerk_.T = std::max(passive_min_duration_, kMinJerkPeak * (*goal_ - p).norm() / passive_speed_);
+    min_jerk_.start(t, p, v, a, *goal_,
+                    std::max(passive_min_duration_, kMinJerkPeak * (*goal_ - p).norm() / passive_speed_));
   }
 
   void applyMap(const MapPoints& msg) {

@@ -5,6 +5,7 @@ correlation with the distance past carpet A's edge (signed, Chebyshev, 1.5 m hal
 mode "height": with height >= min_rho. Every value must be finite."""
 import math
 import sys
+import time
 import unittest
 
 import rospy
@@ -58,8 +59,6 @@ class QualityTrend(unittest.TestCase):
         rospy.Subscriber("ground_truth/odom", Odometry, on_truth)
         rospy.Subscriber("planner/status", PlannerStatus, on_status)
         timeout = rospy.get_param("~timeout", 600.0)
-        wall_end = rospy.Time.now().to_sec()
-        import time
         t_wall = time.time()
         while not rospy.is_shutdown() and time.time() - t_wall < timeout:
             if rospy.Time.now().to_sec() >= duration:
@@ -67,6 +66,10 @@ class QualityTrend(unittest.TestCase):
             time.sleep(0.5)
         self.assertGreater(len(pairs), 50, "too few planner/status samples")
         self.assertTrue(all(math.isfinite(t) for _, t in pairs), "non-finite Tr(P*)")
+        dump = rospy.get_param("~dump", "")
+        if dump:
+            with open(dump, "w") as f:
+                f.writelines("%.4f %.6g\n" % xt for xt in pairs)
         rho = spearman([x for x, _ in pairs], [t for _, t in pairs])
         rospy.loginfo("quality trend %s: Spearman rho %.3f over %d samples", mode, rho, len(pairs))
         print("quality trend %s: Spearman rho %.3f over %d samples" % (mode, rho, len(pairs)))
