@@ -157,7 +157,8 @@ std::optional<Feature> FeatureAligner::findMatch(const Point& point, const Frame
   // A coarse level bounds the accuracy at its pixel size: finish on level 0 with the level-0
   // reference patch, wherever the view keeps about the reference's scale.
   if (level > 0 || ref_feature.level > 0) {
-    const Eigen::Matrix2d A0 = affineWarp(cur.camera(), T_cur_ref, ref_feature.px, ref_feature.f, distance, 0, n_ref);
+    // The same local warp, from level-0 reference pixels.
+    const Eigen::Matrix2d A0 = A * std::ldexp(1.0, -ref_feature.level);
     Eigen::Vector2d px0 = px_cur;
     if (A0.allFinite() && searchLevel(A0, max_level) == 0 &&
         warpPatch(ref.pyramid()[0], A0, ref_feature.px, 0, 0, patch) &&

@@ -4,7 +4,6 @@
 #include <atomic>
 #include <unordered_set>
 
-#include "monoquad/vo/geometry.h"
 
 namespace monoquad {
 namespace vo {
@@ -19,13 +18,13 @@ std::optional<std::pair<std::shared_ptr<Frame>, std::size_t>> Point::closestObse
     const Eigen::Vector3d& centre_V) const {
   const Eigen::Vector3d dir = (centre_V - p_V).normalized();
   std::optional<std::pair<std::shared_ptr<Frame>, std::size_t>> best;
-  double best_angle = 0;
+  double best_cos = -2;  // the smallest angle has the largest cosine
   for (const Observation& o : observations) {
     auto frame = o.frame.lock();
     if (!frame) continue;
-    const double angle = angleBetween(dir, (frame->centre() - p_V).normalized());
-    if (!best || angle < best_angle) {
-      best_angle = angle;
+    const double c = dir.dot((frame->centre() - p_V).normalized());
+    if (c > best_cos) {
+      best_cos = c;
       best = std::make_pair(frame, o.feature);
     }
   }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <unordered_set>
 
 #include "monoquad/common/rotation.h"
@@ -13,9 +14,16 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double secondsSince(Clock::time_point& t) {
-  const auto now = Clock::now();
-  const double s = std::chrono::duration<double>(now - t).count();
+// Thread CPU time [s]: the stage costs on a shared machine, without the time others run.
+double threadSeconds() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+double secondsSince(double& t) {
+  const double now = threadSeconds();
+  const double s = now - t;
   t = now;
   return s;
 }
@@ -137,7 +145,7 @@ int Odometry::reproject(Frame& frame) const {
 
 std::optional<PoseRefinement> Odometry::track(const std::shared_ptr<Frame>& frame, const std::shared_ptr<Frame>& ref,
                                               StageTimes& times) {
-  auto t = Clock::now();
+  double t = threadSeconds();
   int ref_points = 0;
   for (const Feature& f : ref->features) ref_points += f.point != nullptr;
   if (ref_points < kMinAlignFeatures) return std::nullopt;
@@ -185,7 +193,8 @@ Eigen::Matrix<double, 6, 6> Odometry::poseCovariance(const Frame& frame, const M
 FrameResult Odometry::process(const cv::Mat& image, double stamp, const Eigen::Quaterniond& q_ES) {
   FrameResult result;
   const auto start = Clock::now();
-  auto t = start;
+  double t = threadSeconds();
+  const double cpu_start = t;
   auto frame = std::make_shared<Frame>(camera_, image, stamp, settings_.pyramid_levels);
   const Eigen::Matrix3d R_ES = q_ES.normalized().toRotationMatrix();
   frame->R_VC_imu = R_ES * settings_.T_SC.linear();
@@ -199,9 +208,13 @@ FrameResult Odometry::process(const cv::Mat& image, double stamp, const Eigen::Q
     const auto status = initializer_.addFrame(frame, T_VS_prior * settings_.T_SC);
     result.times.initialization = secondsSince(t);
     if (status == Initializer::Status::kSuccess) {
-      // The initializer linked both frames to the points.
+      // The initializer linked both frames to the points; the refinement gives the
+      // covariance (and polishes the homography's pose).
+      const PoseRefinement refinement = refinePose(*frame, settings_.pose);
+      result.covariance = poseCovariance(*frame, refinement.covariance);
+      result.scene_depth = sceneDepth(*frame);
       map_.addKeyframe(initializer_.reference());
-      addKeyframe(frame, sceneDepth(*frame), false);
+      addKeyframe(frame, result.scene_depth, false);
       initializer_.reset();
       last_ = frame;
       last_motion_ = Eigen::Isometry3d::Identity();
@@ -219,6 +232,7 @@ FrameResult Odometry::process(const cv::Mat& image, double stamp, const Eigen::Q
     }
     const std::optional<PoseRefinement> refinement =
         ref ? track(frame, ref, result.times) : std::optional<PoseRefinement>();
+    t = threadSeconds();
     if (refinement) {
       result.covariance = poseCovariance(*frame, refinement->covariance);
       const Eigen::Isometry3d T_prev = last_->T_CV;
@@ -258,6 +272,7 @@ FrameResult Odometry::process(const cv::Mat& image, double stamp, const Eigen::Q
   result.n_map_points = n_map_points_;
   result.reset_count = reset_count_;
   result.times.total = std::chrono::duration<double>(Clock::now() - start).count();
+  result.times.total_cpu = threadSeconds() - cpu_start;
   return result;
 }
 

@@ -108,7 +108,7 @@ AlignResult SparseImageAlign::align(const Frame& ref, const Frame& cur, Eigen::I
   AlignResult result;
   double alpha = 1.0, beta = 0.0;
   const int n_params = settings_.estimate_brightness ? kParams : 6;
-  Residuals res;
+  Residuals res, res_new;  // current and trial, buffers reused
   std::vector<double> abs_e;
   const int top = std::min<int>(settings_.max_level, static_cast<int>(ref.pyramid().size()) - 1);
   for (int level = top; level >= settings_.min_level; --level) {
@@ -120,24 +120,51 @@ AlignResult SparseImageAlign::align(const Frame& ref, const Frame& cur, Eigen::I
     // The scale of this level's residuals fixes the weights and the cost it is judged by.
     const double sigma = std::max(1.0, robustSigma(abs_e));
     double cost = huberCost(res.e, sigma);
+    // Inverse compositional: the geometric block of the normal equations depends only on the
+    // reference (and the weights, taken from this level's first residuals), so it is built
+    // once per level; each iteration only adds the brightness terms and the gradient.
+    Matrix6d H_geo = Matrix6d::Zero();
+    {
+      Vector6d jrow;
+      for (std::size_t j = 0; j < res.patch.size(); ++j) {
+        const RefPatch& patch = patches[res.patch[j]];
+        for (int k = 0; k < kPatchArea; ++k) {
+          jrow = patch.J.row(k).transpose();
+          H_geo.selfadjointView<Eigen::Upper>().rankUpdate(jrow, huberWeight(res.e[j * kPatchArea + k], sigma));
+        }
+      }
+      H_geo.triangularView<Eigen::StrictlyLower>() = H_geo.triangularView<Eigen::StrictlyUpper>().transpose();
+    }
     for (int it = 0; it < settings_.max_iterations && !res.patch.empty(); ++it) {
       Matrix8d H = Matrix8d::Zero();
       Vector8d b = Vector8d::Zero();
-      Vector8d a;
+      Vector6d h_alpha = Vector6d::Zero(), h_beta = Vector6d::Zero();
+      double s_ii = 0, s_i = 0, s_w = 0;
       for (std::size_t j = 0; j < res.patch.size(); ++j) {
         const RefPatch& patch = patches[res.patch[j]];
         for (int k = 0; k < kPatchArea; ++k) {
           const std::size_t idx = j * kPatchArea + k;
-          const double e = res.e[idx];
+          const double e = res.e[idx], I = res.i_cur[idx];
           const double w = huberWeight(e, sigma);
-          a.head<6>() = patch.J.row(k).transpose();
-          a[6] = -res.i_cur[idx];
-          a[7] = -1.0;
-          H.selfadjointView<Eigen::Upper>().rankUpdate(a, w);
-          b += w * e * a;
+          const double we = w * e, wI = w * I;
+          b.head<6>() += we * patch.J.row(k).transpose();
+          b[6] -= we * I;
+          b[7] -= we;
+          h_alpha -= wI * patch.J.row(k).transpose();
+          h_beta -= w * patch.J.row(k).transpose();
+          s_ii += wI * I;
+          s_i += wI;
+          s_w += w;
         }
       }
-      H.triangularView<Eigen::StrictlyLower>() = H.triangularView<Eigen::StrictlyUpper>().transpose();
+      H.topLeftCorner<6, 6>() = H_geo;
+      H.block<6, 1>(0, 6) = h_alpha;
+      H.block<1, 6>(6, 0) = h_alpha.transpose();
+      H.block<6, 1>(0, 7) = h_beta;
+      H.block<1, 6>(7, 0) = h_beta.transpose();
+      H(6, 6) = s_ii;
+      H(6, 7) = H(7, 6) = s_i;
+      H(7, 7) = s_w;
       if (R_cur_ref_prior) {
         // Rotation prior on the update T exp(-xi): log(R exp(-w) R_p^T) ~ e0 - R w, weighted so
         // that one residual unit is sigma DN.
@@ -152,7 +179,6 @@ AlignResult SparseImageAlign::align(const Frame& ref, const Frame& cur, Eigen::I
       if (!z.allFinite()) break;
       const Eigen::Isometry3d T_new = T_cur_ref * expSE3(z.head<6>()).inverse();
       const double alpha_new = alpha + z[6], beta_new = beta + z[7];
-      Residuals res_new;
       computeResiduals(patches, cur, level, T_new, alpha_new, beta_new, res_new);
       const double cost_new = huberCost(res_new.e, sigma);
       ++result.iterations;
@@ -160,7 +186,7 @@ AlignResult SparseImageAlign::align(const Frame& ref, const Frame& cur, Eigen::I
       T_cur_ref = T_new;
       alpha = alpha_new;
       beta = beta_new;
-      res = std::move(res_new);
+      std::swap(res, res_new);
       cost = cost_new;
       if (z.head<6>().norm() < settings_.min_step) break;
     }

@@ -154,7 +154,7 @@ class OpenCvBaseline {
       }
       cv::Mat rvec, tvec;
       std::vector<int> inliers;
-      if (obj.size() >= 12 &&
+      if (obj.size() >= 12 && std::all_of(obj.begin(), obj.end(), [](const cv::Point3f& q) { return std::isfinite(q.x + q.y + q.z); }) &&
           cv::solvePnPRansac(obj, im, cv::Mat::eye(3, 3, CV_64F), cv::noArray(), rvec, tvec, false, 100,
                              2.0 * cam_.pixelAngle(), 0.99, inliers) &&
           inliers.size() >= 12) {
@@ -166,7 +166,7 @@ class OpenCvBaseline {
         restart(img);
       }
     }
-    prev_ = img;
+    prev_ = img.clone();  // the caller reuses its buffer
     return out;
   }
 
@@ -229,6 +229,11 @@ class OpenCvBaseline {
       const double w = X.at<float>(3, k);
       const Eigen::Vector3d p(X.at<float>(0, k) / w, X.at<float>(1, k) / w, X.at<float>(2, k) / w);
       if (!p.allFinite() || (T_kf * p).z() <= 0 || (T_cur * p).z() <= 0) continue;
+      // At least 1 deg of parallax: nearly parallel rays give points at infinity (and NaN
+      // poses from PnP).
+      const Eigen::Vector3d c_kf = T_kf.inverse().translation(), c_cur = T_cur.inverse().translation();
+      const double cos_parallax = (p - c_kf).normalized().dot((p - c_cur).normalized());
+      if (cos_parallax > std::cos(M_PI / 180)) continue;
       ids_[idx[k]] = static_cast<int>(points_.size());
       points_.emplace_back(p.x(), p.y(), p.z());
       ++added;
@@ -346,9 +351,8 @@ int main(int argc, char** argv) {
     T_ES.translation() = s.p_ES;
     renderer.render({Eigen::Isometry3d(T_ES * airframe.T_S_camera)}, t, image);
 
-    const double c0 = threadCpu();
     const vo::FrameResult r = odometry.process(image, t, s.q_ES);
-    total_cpu.add(threadCpu() - c0);
+    total_cpu.add(r.times.total_cpu);
     total.add(r.times.total);
     pyramid.add(r.times.pyramid);
     if (r.stage == vo::Stage::kInitializing) init_time.add(r.times.initialization);
@@ -400,7 +404,7 @@ int main(int argc, char** argv) {
 
   std::printf("bench_vo_odometry: %s, %.1f s, %d frames at %.0f Hz, %s mapping\n", scenario_path.c_str(), duration,
               frames, render_settings.frame_rate, threaded ? "threaded" : "inline");
-  std::printf("semi-direct VO, tracking thread per frame (TRACKING, non-keyframe frames for the stages):\n");
+  std::printf("semi-direct VO, tracking thread CPU per frame (stages: TRACKING frames that are not keyframes):\n");
   printTiming("pyramid", pyramid);
   printTiming("sparse image alignment", alignment);
   printTiming("reprojection + feature alignment", feature_alignment);

@@ -33,7 +33,7 @@ namespace vo {
 // Values of msg/VoStatus.msg's stage field.
 enum class Stage : std::uint8_t { kPaused = 0, kInitializing = 1, kTracking = 2, kRelocalizing = 3, kLost = 4 };
 
-// Wall time per stage of one frame [s].
+// Cost of one frame per stage [s of the tracking thread's CPU time], and its wall time.
 struct StageTimes {
   double pyramid = 0;
   double initialization = 0;
@@ -41,7 +41,8 @@ struct StageTimes {
   double feature_alignment = 0;  // reprojection and feature alignment
   double refinement = 0;         // pose and structure refinement
   double mapping = 0;            // keyframe detection, hand-over to the depth filter
-  double total = 0;
+  double total_cpu = 0;
+  double total = 0;              // wall time (VoStatus processing_time)
 };
 
 struct OdometrySettings {

@@ -21,8 +21,8 @@ namespace vo {
 struct AlignSettings {
   int max_level = 3;          // coarsest pyramid level aligned
   int min_level = 1;          // finest (feature alignment refines below it)
-  int max_iterations = 30;    // per level
-  double min_step = 1e-6;     // stop when the twist step is smaller [rad, VO units]
+  int max_iterations = 15;    // per level
+  double min_step = 1e-5;     // stop when the twist step is smaller [rad, VO units]
   bool estimate_brightness = true;
   double rotation_prior_sigma = 0.0035;  // [rad] of the IMU rotation prior (0.2 deg)
 };
