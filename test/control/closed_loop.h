@@ -23,15 +23,14 @@
 #include "monoquad/sim/dynamics.h"
 #include "monoquad/sim/imu_model.h"
 #include "monoquad/sim/motor_model.h"
+#include "../support/source_tree.h"
 
 namespace monoquad {
 namespace control {
 namespace test {
 
-inline std::string sourceFile(const std::string& rel) { return std::string(MONOQUAD_SOURCE_DIR) + "/" + rel; }
-inline common::Airframe testAirframe() {
-  return common::loadAirframe(sourceFile("config/airframe.urdf"), sourceFile("config/propulsion.yaml"));
-}
+using test_support::sourceFile;
+inline common::Airframe testAirframe() { return test_support::airframe(); }
 // The simulator's drag (and other dynamics) parameters.
 inline sim::DynamicsParams simDynamics() {
   auto src = common::YamlParamSource::fromFile(sourceFile("config/quad_sim.yaml"));

@@ -5,16 +5,14 @@
 
 #include "monoquad/common/airframe.h"
 #include "monoquad/sim/dynamics.h"
+#include "../support/source_tree.h"
 
 namespace monoquad {
 namespace sim {
 namespace testing {
 
-inline std::string sourceFile(const std::string& relative) { return std::string(MONOQUAD_SOURCE_DIR) + "/" + relative; }
-
-inline common::Airframe airframe() {
-  return common::loadAirframe(sourceFile("config/airframe.urdf"), sourceFile("config/propulsion.yaml"));
-}
+using test_support::airframe;
+using test_support::sourceFile;
 
 inline DynamicsParams dynamicsParams() {
   DynamicsParams p;
