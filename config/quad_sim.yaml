@@ -17,6 +17,8 @@ lockstep:
 startup:
   timeout: 60.0               # [s] wall: longest wait for the expected nodes/publishers
   settle: 1.0                 # [s] wall: then let the rest of the node graph connect
+shutdown:
+  linger: 4.0                 # [s] wall up after the scenario's end (the launch ends with this node): flight_monitor's final report takes seconds on a loaded machine
 dynamics:
   rate: 1000                  # [Hz] physics steps
   linear_drag: [0.05, 0.05, 0.10]   # [N/(m/s)] body-axis drag of the frame

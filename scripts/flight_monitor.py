@@ -261,10 +261,10 @@ class FlightMonitor:
             if self.final_written:
                 return
             self.final_written = final
-            self.pub.publish(String(data=text))
-            if self.report_path:
+            if self.report_path:  # first: the file survives a launch that is already ending
                 with open(self.report_path, "w") as f:
                     f.write(text)
+            self.pub.publish(String(data=text))
 
 
 if __name__ == "__main__":

@@ -1,12 +1,14 @@
 <!-- Records everything a replay (playback.launch) and the flight report need. Nothing if bag is empty.
      No /clock: rosbag play makes its own from the recorded times (two clocks make TF jump back).
-     The stack's topics are relative (recorded from the launch's namespace, e.g. /uav1/odom); TF,
-     /diagnostics and /rosout are global. -->
+     lockstep_recorder.py, not rosbag record: its 100-message queue per topic dropped IMU samples
+     under load. A bag stores topic names as given, so they are absolute: `prefix` is the stack's
+     namespace (/uav1/ inside <group ns="uav1">); TF, /diagnostics and /rosout are global. -->
 <launch>
   <arg name="bag" default=""/>
-  <node unless="$(eval bag == '')" pkg="rosbag" type="record" name="recorder"
-        args="-O $(arg bag) --lz4 /tf /tf_static imu/data_raw imu/data ground_truth/odom odom
-              vo/pose vo/status vo/map vo/points fusion/state setpoint goal motor_command
-              controller/status controller/debug planner/status button sim/contact camera/camera_info
-              flight/report /diagnostics /rosout"/>
+  <arg name="prefix" default="/" doc="namespace of the recorded stack, with both slashes"/>
+  <node unless="$(eval bag == '')" pkg="monoquad" type="lockstep_recorder.py" name="recorder"
+        args="$(arg bag) /tf /tf_static $(arg prefix)imu/data_raw $(arg prefix)imu/data $(arg prefix)ground_truth/odom $(arg prefix)odom
+              $(arg prefix)vo/pose $(arg prefix)vo/status $(arg prefix)vo/map $(arg prefix)vo/points $(arg prefix)fusion/state $(arg prefix)setpoint $(arg prefix)goal
+              $(arg prefix)motor_command $(arg prefix)controller/status $(arg prefix)controller/debug $(arg prefix)planner/status $(arg prefix)button
+              $(arg prefix)sim/contact $(arg prefix)camera/camera_info $(arg prefix)flight/report /diagnostics /rosout"/>
 </launch>

@@ -74,6 +74,7 @@ struct SimNodeConfig {
   bool expect_command = false, expect_vo = false;
   std::string expect_nodes;  // space-separated node names (resolved in this node's namespace)
   double startup_timeout = 60.0, startup_settle = 1.0;
+  double shutdown_linger = 0.2;  // [s wall] up after the last sample
 };
 
 struct Frames {
@@ -123,10 +124,10 @@ class QuadSimNode {
   bool realtime_ = false, wait_command_ = true, wait_vo_ = true, wait_fusion_ = true, wait_ack_ = true;
   double lockstep_timeout_ = 1.0;
   double last_cmd_stamp_ = -INFINITY, last_vo_stamp_ = -INFINITY, last_fusion_stamp_ = -INFINITY;
-  double last_frame_stamp_ = -INFINITY;
+  std::optional<double> last_frame_stamp_;  // of the last frame published
   std::map<std::string, double> acks_;  // lockstep/ack publisher -> newest stamp
   std::optional<bool> pending_button_;  // sent after the command of the next IMU sample
-  double pending_frame_ = -1.0;         // frame waiting for the end of its exposure (< 0: none)
+  std::optional<double> pending_frame_;  // stamp of the frame waiting for the end of its exposure
   std::uint64_t status_count_ = 0;
   std::uint64_t status_every_ = 40;  // IMU samples per /sim/status (10 Hz)
   std::uint64_t disarmed_ = 0, lockstep_timeouts_ = 0;
@@ -235,8 +236,8 @@ void QuadSimNode::publishImu(const sim::StepEvents& e) {
 
 void QuadSimNode::publishCamera(double t) {
   // Lockstep: frame j + 1 waits for the VO's status of frame j.
-  if (wait_vo_ && std::isfinite(last_frame_stamp_)) {
-    waitFor(vo_sub_, [&] { return last_vo_stamp_ >= last_frame_stamp_ - kSameStamp; });
+  if (wait_vo_ && last_frame_stamp_) {
+    waitFor(vo_sub_, [&] { return last_vo_stamp_ >= *last_frame_stamp_ - kSameStamp; });
   }
   const ros::Time stamp(t);
   camera_info_.header.stamp = stamp;
@@ -306,6 +307,7 @@ SimNodeConfig QuadSimNode::loadParams() {
   c.expect_nodes = reader.getString("startup/expect_nodes", "");
   c.startup_timeout = reader.getDouble("startup/timeout", 60.0, Range::nonNegative());
   c.startup_settle = reader.getDouble("startup/settle", 1.0, Range::closed(0.0, 60.0));
+  c.shutdown_linger = reader.getDouble("shutdown/linger", 0.2, Range::closed(0.0, 60.0));
   frames_.world = reader.requireString("frames/world");
   frames_.body_truth = reader.requireString("frames/body_truth");
   frames_.imu = reader.requireString("frames/imu");
@@ -451,9 +453,9 @@ void QuadSimNode::stepAll() {
     if (e.button) pending_button_ = *e.button;
     if (e.camera_time) pending_frame_ = *e.camera_time;
     // A frame is published once the physics has passed the end of its exposure.
-    if (pending_frame_ >= 0.0 && (!renderer_ || t >= renderer_->subframeTimes(pending_frame_).back() - kSameStamp)) {
-      publishCamera(pending_frame_);
-      pending_frame_ = -1.0;
+    if (pending_frame_ && (!renderer_ || t >= renderer_->subframeTimes(*pending_frame_).back() - kSameStamp)) {
+      publishCamera(*pending_frame_);
+      pending_frame_.reset();
     }
     if (e.imu) onImuSample(e);
   }
@@ -472,7 +474,9 @@ int QuadSimNode::run() {
   ROS_INFO("quad_sim: done, %.1f s simulated in %.1f s wall (x%.1f); %lu commands rejected, %lu lockstep "
            "timeouts", sim_->time(), wall, sim_->time() / std::max(wall, 1e-9),
            static_cast<unsigned long>(rejects_.total()), static_cast<unsigned long>(lockstep_timeouts_));
-  ros::WallDuration(0.2).sleep();  // let the last messages go out
+  // The launch ends with this node: the last messages must go out, and the monitors publish
+  // their end-of-run report meanwhile (computed from the last seconds of the run).
+  ros::WallDuration(config.shutdown_linger).sleep();
   return 0;
 }
 

@@ -1,0 +1,52 @@
+#!/usr/bin/python3
+"""Records topics to a bag without dropping messages (record.launch, recorded simulator runs).
+rosbag record keeps at most 100 messages per topic while its threads wait for the CPU: under a
+busy loop on both cores it lost up to 114 consecutive imu/data_raw samples of a 1x-paced run.
+Here every subscription queue is unbounded and messages are written as received, without
+deserialising them: a starved recorder falls behind and catches up.
+
+usage: lockstep_recorder.py BAG TOPIC...   (absolute topic names: a bag keeps names as given)"""
+import sys
+import threading
+
+import rosbag
+import rospy
+
+
+class Recorder:
+    def __init__(self, path, topics):
+        self.lock = threading.Lock()
+        self.bag = rosbag.Bag(path, "w", compression=rosbag.Compression.LZ4)
+        self.types = {}  # topic -> the pytype rosbag needs for a raw message
+        self.subs = [rospy.Subscriber(t, rospy.AnyMsg, self.write, callback_args=t, queue_size=None, tcp_nodelay=True)
+                     for t in topics]
+
+    def write(self, msg, topic):
+        header = msg._connection_header
+        with self.lock:
+            if self.bag is None:
+                return
+            pytype = self.types.get(topic)
+            if pytype is None:
+                pytype = type("Raw", (), {"_type": header["type"], "_md5sum": header["md5sum"],
+                                          "_full_text": header.get("message_definition", "")})
+                self.types[topic] = pytype
+            self.bag.write(topic, (header["type"], msg._buff, header["md5sum"], pytype), rospy.Time.now(), raw=True,
+                           connection_header=header)
+
+    def close(self):
+        with self.lock:
+            if self.bag is not None:
+                self.bag.close()
+                self.bag = None
+
+
+if __name__ == "__main__":
+    argv = rospy.myargv(sys.argv)
+    if len(argv) < 3:
+        sys.exit(__doc__)
+    rospy.init_node("lockstep_recorder")
+    recorder = Recorder(argv[1], argv[2:])
+    rospy.on_shutdown(recorder.close)
+    rospy.spin()
+    recorder.close()
