@@ -13,6 +13,7 @@ uint32 iterations                  # cost evaluations of the last plan
 uint32 points_used                 # map points the last plan considered
 bool deadline_hit                  # the last plan ran out of time (best point so far used)
 string fallback                    # none; empty_map, no_covariance, bad_input: straight-line step;
-                                   # no_goal, estimate_not_healthy: status only, no setpoint
+                                   # vo_relocalizing: braking to hold; no_goal,
+                                   # estimate_not_healthy: status only, no setpoint
 uint32 deadline_count              # plans cut short since start
 uint32 rejected_inputs             # inputs dropped since start (NaN, wrong frame, out of volume)

@@ -328,8 +328,11 @@ class ActivePlannerNode {
       s.p_E = p_ref;
       s.v_E = v_ref;
       s.yaw = goal_yaw_;
+      // While the VO relocalises its map is not in view: brake and hold instead of flying on
+      // toward the goal (a straight step there carried the vehicle over the bare floor).
+      const bool relocalizing = vo_stage_ == VoStatus::STAGE_RELOCALIZING;
       const auto t0 = Clock::now();
-      const planning::Plan plan = planner_->plan(s, *goal_, map, have_covariance_);
+      const planning::Plan plan = planner_->plan(s, relocalizing ? p_ref : *goal_, map, have_covariance_);
       status.plan_time = std::chrono::duration<double>(Clock::now() - t0).count();
       if (plan.steps.empty()) {
         reject("plan_empty", "no plan from a non-finite reference: setpoint not updated");
@@ -348,7 +351,7 @@ class ActivePlannerNode {
       status.iterations = plan.evaluations;
       status.points_used = plan.points_used;
       status.deadline_hit = plan.deadline_hit;
-      status.fallback = planning::fallbackName(plan.fallback);
+      status.fallback = relocalizing ? "vo_relocalizing" : planning::fallbackName(plan.fallback);
       if (markers_ && marker_pub_.getNumSubscribers() > 0) publishMarkers(stamp, plan);
     } else {
       Eigen::Vector3d v_mj;
