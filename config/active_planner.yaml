@@ -35,8 +35,8 @@ planner:
     pixel_sigma: 1.0      # [px] tracking noise R_ck
     prior_sigma: 3.0      # [m] prior; Tr = 27 m^2 when track is lost
     image_border: 4.0     # [px]
-    m_min: 30.0           # (6.15) in expected recognised map points (tuned at the 1.5 m flight height)
-    m_max: 70.0
+    m_min: 40.0           # (6.15) in expected recognised map points (tuned at the 1.5 m flight height)
+    m_max: 90.0
     track_mixture: true   # P* = p_t P_track + (1 - p_t) P_prior (false: thesis' I = p_t sum)
     angle_sigma: 0.6      # [rad] recognition vs change of viewing angle
     scale_sigma: 0.5      # [ln] recognition vs change of scale
