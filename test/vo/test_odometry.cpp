@@ -94,3 +94,21 @@ TEST(Odometry, TracksAHandHeldFigureEight) {
   EXPECT_EQ(r.reset_count, 1u);
   EXPECT_FALSE(r.T_VS);
 }
+
+TEST(Odometry, ShippedParametersLoadAndBadOnesNameThemselves) {
+  const auto src = common::YamlParamSource::fromFile(std::string(MONOQUAD_SOURCE_DIR) + "/config/vo.yaml");
+  common::ParamReader reader(src);
+  const OdometrySettings s = OdometrySettings::fromParams(reader);
+  const OdometrySettings defaults;
+  EXPECT_EQ(s.max_features, defaults.max_features);
+  EXPECT_NEAR(s.align.rotation_prior_sigma, defaults.align.rotation_prior_sigma, 1e-12);
+  EXPECT_EQ(s.init.min_disparity, defaults.init.min_disparity);
+  const auto bad = common::YamlParamSource::fromString("tracking: {min_features: 500, max_features: 100}");
+  common::ParamReader bad_reader(bad);
+  try {
+    OdometrySettings::fromParams(bad_reader);
+    ADD_FAILURE() << "accepted";
+  } catch (const common::ParamError& e) {
+    EXPECT_NE(std::string(e.what()).find("min_features"), std::string::npos) << e.what();
+  }
+}

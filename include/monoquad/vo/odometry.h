@@ -19,6 +19,7 @@
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
+#include "monoquad/common/params.h"
 #include "monoquad/vo/depth_filter.h"
 #include "monoquad/vo/feature_alignment.h"
 #include "monoquad/vo/frame.h"
@@ -62,6 +63,10 @@ struct OdometrySettings {
   double relocalize_timeout = 0.5;   // [s] RELOCALIZING -> LOST (thesis 5.2.3)
   bool mapping_thread = true;        // false: the depth filter runs inline (deterministic)
   Eigen::Isometry3d T_SC = Eigen::Isometry3d::Identity();  // base_link <- camera (URDF)
+
+  // Reads config/vo.yaml's names (every value validated; T_SC is not read: the node takes it
+  // from the URDF); throws common::ParamError naming the parameter.
+  static OdometrySettings fromParams(common::ParamReader& reader);
 };
 
 struct FrameResult {

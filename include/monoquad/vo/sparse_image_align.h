@@ -24,7 +24,7 @@ struct AlignSettings {
   int max_iterations = 15;    // per level
   double min_step = 1e-5;     // stop when the twist step is smaller [rad, VO units]
   bool estimate_brightness = true;
-  double rotation_prior_sigma = 0.0035;  // [rad] of the IMU rotation prior (0.2 deg)
+  double rotation_prior_sigma = 0.2 * 3.14159265358979323846 / 180.0;  // [rad] of the IMU rotation prior
 };
 
 struct AlignResult {
