@@ -116,6 +116,8 @@ void printAccuracy(const char* name, const Track& tr, double duration) {
 // keyframe when fewer than half remain. Works on normalised bearings (the fisheye whole).
 class OpenCvBaseline {
  public:
+  static constexpr int kMaxTracks = 500;
+
   explicit OpenCvBaseline(const vo::Camera& cam) : cam_(cam) {}
 
   // Returns T_CW-like pose (camera <- map) when tracking.
@@ -160,7 +162,7 @@ class OpenCvBaseline {
           inliers.size() >= 12) {
         T_cur_ = toIsometry(rvec, tvec);
         out = T_cur_;
-        if (static_cast<int>(inliers.size()) < kf_inliers_ / 2) newKeyframe(img);
+        if (static_cast<int>(inliers.size()) < kf_inliers_ / 2) newKeyframe(img, static_cast<int>(inliers.size()));
       } else {
         initialised_ = false;
         restart(img);
@@ -194,7 +196,7 @@ class OpenCvBaseline {
   void detect(const cv::Mat& img) {
     std::vector<cv::KeyPoint> kps;
     cv::FAST(img, kps, 20, true);
-    cv::KeyPointsFilter::retainBest(kps, 400);
+    cv::KeyPointsFilter::retainBest(kps, kMaxTracks);
     pts_.clear();
     for (const auto& k : kps) pts_.push_back(k.pt);
     kf_pts_ = pts_;
@@ -260,7 +262,7 @@ class OpenCvBaseline {
     kf_inliers_ = static_cast<int>(points_.size());
     initialised_ = true;
   }
-  void newKeyframe(const cv::Mat& img) {
+  void newKeyframe(const cv::Mat& img, int inliers) {
     // Keep the mapped tracks, add fresh corners as new tracks from this keyframe.
     std::vector<cv::Point2f> kept;
     std::vector<int> kept_ids;
@@ -277,12 +279,17 @@ class OpenCvBaseline {
         kept_ids.push_back(ids_[i]);
       }
     }
+    // New corners up to kMaxTracks in all, at least 10 px from every kept track.
     std::vector<cv::KeyPoint> kps;
     cv::FAST(img, kps, 20, true);
-    cv::KeyPointsFilter::retainBest(kps, 300);
+    cv::Mat taken(img.size(), CV_8UC1, cv::Scalar(0));
+    for (const auto& p : kept) cv::circle(taken, p, 10, cv::Scalar(255), -1);
+    kps.erase(std::remove_if(kps.begin(), kps.end(), [&](const cv::KeyPoint& k) { return taken.at<uchar>(k.pt) != 0; }),
+              kps.end());
+    cv::KeyPointsFilter::retainBest(kps, std::max(0, kMaxTracks - static_cast<int>(kept.size())));
     pts_ = kept;
     ids_ = kept_ids;
-    kf_inliers_ = static_cast<int>(kept.size());
+    kf_inliers_ = std::max(inliers, static_cast<int>(kept.size()));
     for (const auto& k : kps) {
       pts_.push_back(k.pt);
       ids_.push_back(-1);
