@@ -90,6 +90,15 @@ class PositionFuserNode {
     last_imu_arrival_clock_ = ros::Time::now();
     last_arrival_stamp_ = msg->header.stamp;
     imu_silent_reported_ = false;
+    // The attitude filter repeats its last output, marked "disregard" (sensor_msgs/Imu
+    // covariance[0] = -1), for a raw sample it rejected: it keeps the lockstep, it is no
+    // measurement. Answered with the state, never integrated.
+    if (msg->linear_acceleration_covariance[0] < 0.0 || msg->orientation_covariance[0] < 0.0) {
+      reject("imu_marked_disregard", "imu/data marked as no measurement (covariance[0] = -1)");
+      publishState(msg->header.stamp);
+      flushLog();
+      return;
+    }
     fusion::ImuSample imu;
     imu.t = msg->header.stamp.toSec();
     imu.q_ES = toQuaterniond(msg->orientation);

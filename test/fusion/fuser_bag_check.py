@@ -8,19 +8,19 @@ after HEALTHY position RMS <= 2 cm and velocity RMS <= 5 cm/s against /ground_tr
 estimator's `world` aligned to the simulator's frame by heading and offset over the first 3 s
 of HEALTHY, as scripts/estimation_monitor.py does). Bounds come from the .test file."""
 import math
-import os
-import subprocess
 import sys
 import threading
 import time
 import unittest
 
 import numpy as np
+import rosbag
 import rosgraph
 import rospy
 import rostest
 from monoquad.msg import FusionState
 from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Clock
 
 from monoquad_eval import align_by_heading, quat_to_matrix, quat_to_rpy, rms
 
@@ -28,6 +28,7 @@ from monoquad_eval import align_by_heading, quat_to_matrix, quat_to_rpy, rms
 class PositionFuserBagTest(unittest.TestCase):
     def setUp(self):
         self.lock = threading.Lock()
+        self.acked = threading.Condition(self.lock)  # a /fusion/state arrived
         self.odoms, self.states, self.truth = [], [], {}
         self.bag_end = rospy.get_param("~bag_end")
         self.vo_tracking = rospy.get_param("~vo_tracking")
@@ -38,6 +39,7 @@ class PositionFuserBagTest(unittest.TestCase):
     def add(self, store, msg):
         with self.lock:
             store.append(msg)
+            self.acked.notify_all()
 
     def on_truth(self, msg):
         with self.lock:
@@ -54,18 +56,34 @@ class PositionFuserBagTest(unittest.TestCase):
         self.fail("position_fuser did not subscribe")
 
     def play(self):
-        # The bag is played from here once every subscriber is connected: nothing is missed
-        # however slowly the nodes start.
+        # The bag is replayed in lockstep, as the simulator runs the fuser (docs/architecture.md
+        # "Time and lockstep"): /clock follows the recorded arrival times, and after each
+        # /imu/data the next message waits for the fuser's /fusion/state of that stamp. A loaded
+        # machine then slows the replay down instead of starving the fuser, which with
+        # `rosbag play` saw its inputs late and re-initialised on clean data.
         self.wait_for_fuser()
-        bag = rospy.get_param("~bag")
-        player = subprocess.Popen(["rosbag", "play", "--clock", "-q", bag])
+        bag = rosbag.Bag(rospy.get_param("~bag"))
+        clock_pub = rospy.Publisher("/clock", Clock, queue_size=100)
+        pubs = {}
+        for topic in bag.get_type_and_topic_info().topics:
+            first = next(bag.read_messages(topics=[topic]))[1]
+            pubs[topic] = rospy.Publisher(topic, type(first), queue_size=10000)
+        deadline = time.time() + 20.0
+        fuser_inputs = ("/imu/data", "/vo/pose", "/vo/status")
+        while time.time() < deadline and not all(pubs[t].get_num_connections() > 0 for t in fuser_inputs):
+            time.sleep(0.05)
         deadline = time.time() + rospy.get_param("~timeout", 60.0)
-        while time.time() < deadline:
-            with self.lock:
-                if self.states and self.states[-1].header.stamp.to_sec() >= self.bag_end:
-                    break
-            time.sleep(0.2)
-        player.wait(timeout=30.0)
+        for topic, msg, t in bag.read_messages():
+            if time.time() > deadline:
+                break
+            clock_pub.publish(Clock(clock=t))
+            pubs[topic].publish(msg)
+            if topic == "/imu/data":
+                stamp = msg.header.stamp.to_sec()
+                with self.acked:
+                    self.acked.wait_for(lambda: self.states and self.states[-1].header.stamp.to_sec() >= stamp - 1e-9,
+                                        timeout=2.0)
+        bag.close()
         time.sleep(0.5)
 
     def test_bag(self):

@@ -78,7 +78,10 @@ TEST(Scenario, ShippedScenariosLoad) {
     if (path.find("estimation_") != std::string::npos) {
       ++estimations;
       EXPECT_TRUE(std::isinf(s.releaseTime())) << path;  // kinematic for the whole run
-      EXPECT_DOUBLE_EQ(s.duration, 120.0);
+      // The thesis 4.6 trajectories run 120 s; the planner's quality-trend runs
+      // (estimation_edge_spiral, estimation_carpet_helix, docs/planning.md) 60 s.
+      const bool trend = path.find("edge_spiral") != std::string::npos || path.find("carpet_helix") != std::string::npos;
+      EXPECT_DOUBLE_EQ(s.duration, trend ? 60.0 : 120.0) << path;
     } else {
       ++flights;
       EXPECT_EQ(s.motion.type, "hand_hold") << path;
@@ -88,7 +91,7 @@ TEST(Scenario, ShippedScenariosLoad) {
   }
   globfree(&g);
   EXPECT_EQ(flights, 9);  // hover, square, circle, figure8, disturbance, vo_dropout, low_contrast, dead_imu_nan, dead_imu_stall
-  EXPECT_EQ(estimations, 5);
+  EXPECT_EQ(estimations, 7);  // figure8, cube, handheld, spiral, helix, edge_spiral, carpet_helix
 }
 
 SimulationParams simParams() {
