@@ -57,10 +57,10 @@ class CheckDeadImu(unittest.TestCase):
             with lock:
                 contacts.append((m.header.stamp.to_sec(), m.event, m.impact_speed))
 
-        rospy.Subscriber("/motor_command", MotorCommand, on_command, queue_size=2000)
-        rospy.Subscriber("/ground_truth/odom", Odometry, on_truth, queue_size=2000)
-        rospy.Subscriber("/controller/status", ControllerStatus, on_status, queue_size=100)
-        rospy.Subscriber("/sim/contact", SimContact, on_contact, queue_size=100)
+        rospy.Subscriber("motor_command", MotorCommand, on_command, queue_size=2000)
+        rospy.Subscriber("ground_truth/odom", Odometry, on_truth, queue_size=2000)
+        rospy.Subscriber("controller/status", ControllerStatus, on_status, queue_size=100)
+        rospy.Subscriber("sim/contact", SimContact, on_contact, queue_size=100)
 
         start = time.time()
         while time.time() - start < timeout and not rospy.is_shutdown():
