@@ -130,7 +130,7 @@ class VoEmulatorNode {
     const double t = m.header.stamp.toSec();
     const Eigen::Vector3d p = toEigen(m.pose.pose.position);
     const common::Quat q = toQuat(m.pose.pose.orientation);
-    if (!p.allFinite() || !q.allFinite() || std::abs(q.norm() - 1.0) > 0.01) {
+    if (!p.allFinite() || !common::isUnitQuaternion(q)) {
       reject("ground truth non-finite or non-unit", "stamp " + std::to_string(t));
       return;
     }
@@ -150,7 +150,7 @@ class VoEmulatorNode {
 
   void onImu(const sensor_msgs::Imu::ConstPtr& msg) {
     const common::Quat q = toQuat(msg->orientation);
-    if (!q.allFinite() || std::abs(q.norm() - 1.0) > 0.05 || msg->orientation_covariance[0] < 0.0) {
+    if (!common::isUnitQuaternion(q) || msg->orientation_covariance[0] < 0.0) {
       reject("/imu/data without a valid orientation", "stamp " + std::to_string(msg->header.stamp.toSec()));
       return;
     }

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "monoquad/common/low_pass.h"
+
 namespace monoquad {
 namespace sim {
 
@@ -9,8 +11,7 @@ MotorModel::MotorModel(const common::Propulsion& propulsion) : propulsion_(propu
 
 void MotorModel::step(const RotorArray& delta, double dt) {
   // Exact solution of the first-order lag over a zero-order-hold step.
-  const double tau = propulsion_.motor_time_constant;
-  const double blend = tau > 0.0 ? 1.0 - std::exp(-dt / tau) : 1.0;
+  const double blend = common::lowPassGain(dt, propulsion_.motor_time_constant);
   for (int i = 0; i < 4; ++i) delta_eff_[i] += (delta[i] - delta_eff_[i]) * blend;
 }
 

@@ -268,7 +268,7 @@ void AttitudeFilter::step(double dt, const Eigen::Vector3d& gyro_S, const Eigen:
 }
 
 bool AttitudeFilter::addVision(double t, const Quat& q_VS) {
-  if (!std::isfinite(t) || !q_VS.allFinite() || std::abs(q_VS.norm() - 1.0) > 0.1) {
+  if (!std::isfinite(t) || !common::isUnitQuaternion(q_VS)) {
     rejects_.reject("bad_vision");
     return false;
   }
