@@ -65,20 +65,24 @@ function(monoquad_add_gtest target)
   endif()
 endfunction()
 
-# monoquad_module(<module> [SOURCE_DIR dir] [LIBS libs...] [INCLUDES dirs...] [NODES name=source.cpp ...])
+# monoquad_module(<module> [SOURCE_DIR dir] [LIBS libs...] [INCLUDES dirs...] [TEST_LIBS libs...]
+#                 [NODES name=source.cpp ...])
 # The one pattern every module follows:
 #   - core library monoquad_<module> from <SOURCE_DIR>/*.cpp (default src/<module>), no ROS,
 #     linked with LIBS only; INCLUDES: header folders of libraries that carry none (Bullet);
 #   - one node executable per NODES entry "name=path" (path relative to the package root),
 #     linked with the core library and monoquad_ros;
 #   - gtest binary test_<module> from test/<module>/test_*.cpp, rostests test/<module>/*.test;
-#   - benchmark executables bench_<file> from test/bench/<module>_*.cpp (run by scripts/bench.sh).
+#   - benchmark executables bench_<file> from test/bench/<module>_*.cpp (run by scripts/bench.sh);
+#   - TEST_LIBS: what the tests and benchmarks link beyond the core library (monoquad_sim, whose
+#     models feed them); in a MONOQUAD_MODULES subset without it they leave the default build.
 function(monoquad_module module)
-  cmake_parse_arguments(ARG "" "SOURCE_DIR" "LIBS;INCLUDES;NODES" ${ARGN})
+  cmake_parse_arguments(ARG "" "SOURCE_DIR" "LIBS;INCLUDES;TEST_LIBS;NODES" ${ARGN})
   if(NOT ARG_SOURCE_DIR)
     set(ARG_SOURCE_DIR src/${module})
   endif()
   set(lib monoquad_${module})
+  set(test_targets "")
   file(GLOB core_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${ARG_SOURCE_DIR}/*.cpp)
   add_library(${lib} ${core_sources})
   target_include_directories(${lib} PUBLIC ${MONOQUAD_CORE_INCLUDE_DIRS})
@@ -112,6 +116,24 @@ function(monoquad_module module)
     get_filename_component(bname ${b} NAME_WE)
     add_executable(bench_${bname} ${b})
     target_link_libraries(bench_${bname} ${lib})
+    list(APPEND test_targets bench_${bname})
+  endforeach()
+  if(TARGET test_${module})
+    list(APPEND test_targets test_${module})
+  endif()
+  set(missing "")
+  foreach(l ${ARG_TEST_LIBS})
+    if(NOT TARGET ${l})
+      list(APPEND missing ${l})
+    endif()
+  endforeach()
+  foreach(t ${test_targets})
+    if(missing)
+      set_target_properties(${t} PROPERTIES EXCLUDE_FROM_ALL TRUE)
+      message(STATUS "monoquad: ${t} needs ${missing} (add its module to MONOQUAD_MODULES)")
+    else()
+      target_link_libraries(${t} ${ARG_TEST_LIBS})
+    endif()
   endforeach()
 endfunction()
 
