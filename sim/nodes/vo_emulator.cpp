@@ -17,21 +17,18 @@
 #include <optional>
 #include <string>
 
-#include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <monoquad/FusionState.h>
-#include <monoquad/MapPoints.h>
 #include <monoquad/VoStatus.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Imu.h>
-#include <sensor_msgs/PointCloud2.h>
-#include <sensor_msgs/point_cloud2_iterator.h>
 #include <std_msgs/Header.h>
 #include <std_srvs/Trigger.h>
 
 #include "monoquad/ros/ros_conversions.h"
 #include "monoquad/ros/ros_params.h"
+#include "monoquad/ros/vo_publisher.h"
 #include "monoquad/common/input_guard.h"
 #include "monoquad/common/time_buffer.h"
 #include "monoquad/sim/vo_emulator.h"
@@ -86,10 +83,7 @@ class VoEmulatorNode {
       const auto world = world_;
       quality_ = [world](double x, double y) { return world->featureQuality(x, y); };
     }
-    pose_pub_ = nh_.advertise<geometry_msgs::PoseWithCovarianceStamped>("vo/pose", 10);
-    status_pub_ = nh_.advertise<monoquad::VoStatus>("vo/status", 10);
-    map_pub_ = nh_.advertise<monoquad::MapPoints>("vo/map", 2);
-    points_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("vo/points", 2);
+    vo_pub_ = std::make_unique<ros_nodes::VoPublisher>(nh_, vision_frame_);
     ack_pub_ = nh_.advertise<std_msgs::Header>("lockstep/ack", 10);
     const auto hints = ros::TransportHints().tcpNoDelay();
     odom_sub_ = nh_.subscribe("ground_truth/odom", 1000, &VoEmulatorNode::onTruth, this, hints);
@@ -262,19 +256,15 @@ class VoEmulatorNode {
   }
 
   void publish(const sim::VoOutput& out) {
-    const ros::Time stamp(out.stamp);
-    if (out.has_pose) {
-      geometry_msgs::PoseWithCovarianceStamped pose;
-      pose.header.stamp = stamp;
-      pose.header.frame_id = vision_frame_;
-      pose.pose.pose = toPoseMsg(out.T_V_B.translation(), common::rotationToQuat(out.T_V_B.linear()));
-      setCovarianceBlock(pose.pose.covariance, out.pose_covariance);
-      pose_pub_.publish(pose);
+    if (out.has_pose) vo_pub_->publishPose(out.stamp, out.T_V_B, out.pose_covariance);
+    if (out.keyframe) {
+      std::vector<ros_nodes::MapPointOut> points(out.map.size());
+      for (std::size_t i = 0; i < out.map.size(); ++i) {
+        points[i] = {out.map[i].id, out.map[i].p_V, out.map[i].cov_V, out.map[i].n_observations};
+      }
+      vo_pub_->publishMap(out.stamp, points);
     }
-    if (out.keyframe) publishMap(stamp, out);
     monoquad::VoStatus status;
-    status.header.stamp = stamp;
-    status.header.frame_id = vision_frame_;
     status.stage = static_cast<std::uint8_t>(out.stage);
     status.tracking_quality = static_cast<float>(out.tracking_quality);
     status.n_tracked_features = out.n_tracked_features;
@@ -285,34 +275,7 @@ class VoEmulatorNode {
     status.frame_count = out.frame_count;
     status.reset_count = out.reset_count;
     status.rejected_inputs = static_cast<std::uint32_t>(rejects_.total());
-    // Last, so a lockstep simulator waiting for this frame's status has the pose already.
-    status_pub_.publish(status);
-  }
-
-  void publishMap(const ros::Time& stamp, const sim::VoOutput& out) {
-    monoquad::MapPoints map;
-    map.header.stamp = stamp;
-    map.header.frame_id = vision_frame_;
-    map.points.resize(out.map.size());
-    sensor_msgs::PointCloud2 cloud;
-    cloud.header = map.header;
-    sensor_msgs::PointCloud2Modifier modifier(cloud);
-    modifier.setPointCloud2FieldsByString(1, "xyz");
-    modifier.resize(out.map.size());
-    sensor_msgs::PointCloud2Iterator<float> x(cloud, "x"), y(cloud, "y"), z(cloud, "z");
-    for (std::size_t i = 0; i < out.map.size(); ++i, ++x, ++y, ++z) {
-      const sim::VoMapPoint& mp = out.map[i];
-      monoquad::MapPoint& m = map.points[i];
-      m.id = mp.id;
-      m.position = toPointMsg(mp.p_V);
-      setCovarianceBlock(m.covariance, mp.cov_V);
-      m.n_observations = mp.n_observations;
-      *x = static_cast<float>(mp.p_V.x());
-      *y = static_cast<float>(mp.p_V.y());
-      *z = static_cast<float>(mp.p_V.z());
-    }
-    map_pub_.publish(map);
-    points_pub_.publish(cloud);
+    vo_pub_->publishStatus(out.stamp, status);
   }
 
   ros::NodeHandle nh_;
@@ -333,7 +296,8 @@ class VoEmulatorNode {
   common::RejectCounter rejects_;
   bool warned_fallback_ = false;
   bool warned_latency_ = false;
-  ros::Publisher pose_pub_, status_pub_, map_pub_, points_pub_, ack_pub_;
+  std::unique_ptr<ros_nodes::VoPublisher> vo_pub_;
+  ros::Publisher ack_pub_;
   ros::Subscriber odom_sub_, imu_sub_, info_sub_, tick_sub_;
   double t_tick_ = -INFINITY;
   ros::ServiceServer reset_srv_;

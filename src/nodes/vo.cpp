@@ -1,0 +1,260 @@
+// vo node: translates topics for monoquad::vo::Odometry (the semi-direct monocular VO,
+// docs/vo.md) behind DESIGN.md's /vo/* contract, the same as the simulator's VO emulator.
+//   in:  camera/image_raw (mono8, bgr8, rgb8, bgra8, rgba8), camera/camera_info, imu/data (the
+//        orientation at each frame: gravity at initialisation, rotation prior while tracking)
+//   out: vo/pose, vo/status (one per accepted frame), vo/map + vo/points (per keyframe),
+//        vo/image (the frame with its tracked features, when someone listens); service vo/reset;
+//        lockstep/ack
+// Input checks are vo::FrameGate's: bad input is logged once per kind, counted in
+// VoStatus.rejected_inputs and never reaches the odometry. A rejected image gets no status.
+// Lockstep (docs/architecture.md "Time and lockstep"): with `lockstep/latency` > 0 and an
+// estimator publishing fusion/state, a frame's outputs are released on the first fusion/state
+// stamped at or after image stamp + latency, as the emulator's, then every tick is acknowledged
+// on lockstep/ack; the depth filter then runs inline (map/mapping_thread false in vo.launch)
+// so a run is a function of its seed. Otherwise (the vehicle, a bag) outputs go out as soon as
+// the frame is processed.
+#include <deque>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <monoquad/FusionState.h>
+#include <ros/ros.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+#include <sensor_msgs/Imu.h>
+#include <std_msgs/Header.h>
+#include <std_srvs/Trigger.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "monoquad/ros/ros_params.h"
+#include "monoquad/ros/vo_publisher.h"
+#include "monoquad/vo/frame_gate.h"
+#include "monoquad/vo/odometry.h"
+
+namespace monoquad {
+namespace {
+
+static_assert(static_cast<int>(vo::Stage::kPaused) == monoquad::VoStatus::STAGE_PAUSED &&
+                  static_cast<int>(vo::Stage::kInitializing) == monoquad::VoStatus::STAGE_INITIALIZING &&
+                  static_cast<int>(vo::Stage::kTracking) == monoquad::VoStatus::STAGE_TRACKING &&
+                  static_cast<int>(vo::Stage::kRelocalizing) == monoquad::VoStatus::STAGE_RELOCALIZING &&
+                  static_cast<int>(vo::Stage::kLost) == monoquad::VoStatus::STAGE_LOST,
+              "vo::Stage must match monoquad/VoStatus");
+
+constexpr std::size_t kMaxQueued = 100;  // frames waiting for their release tick (a stalled estimator)
+
+// One processed frame waiting for its release.
+struct FrameOutput {
+  double stamp = 0;
+  double release = 0;  // [s] stamp + latency
+  vo::FrameResult result;
+  std::vector<ros_nodes::MapPointOut> map;  // keyframes only
+  std::uint32_t frame_count = 0;
+};
+
+class VoNode {
+ public:
+  VoNode() : pnh_("~") {
+    ros_nodes::RosParamSource source(pnh_);
+    common::ParamReader reader(source);
+    settings_ = vo::OdometrySettings::fromParams(reader);
+    settings_.T_SC = ros_nodes::loadAirframeParams(reader).T_S_camera;
+    vo::FrameGateSettings gate;
+    gate.max_orientation_age = reader.getDouble("max_orientation_age", gate.max_orientation_age, common::Range::positive());
+    gate_ = vo::FrameGate(gate);
+    latency_ = reader.getDouble("lockstep/latency", 0.0, common::Range::closed(0.0, 1.0));
+    const std::string vision_frame = reader.requireString("frames/vision");
+    ros_nodes::printParams(reader);
+    if (latency_ > 0 && settings_.mapping_thread) {
+      ROS_WARN("vo: lockstep/latency > 0 with map/mapping_thread true: the depth filter's timing depends on the "
+               "load, so lockstep runs are not repeatable");
+    }
+    publisher_ = std::make_unique<ros_nodes::VoPublisher>(nh_, vision_frame);
+    image_pub_ = nh_.advertise<sensor_msgs::Image>("vo/image", 1);
+    ack_pub_ = nh_.advertise<std_msgs::Header>("lockstep/ack", 10);
+    const auto hints = ros::TransportHints().tcpNoDelay();
+    info_sub_ = nh_.subscribe("camera/camera_info", 10, &VoNode::onCameraInfo, this, hints);
+    imu_sub_ = nh_.subscribe("imu/data", 200, &VoNode::onImu, this, hints);
+    image_sub_ = nh_.subscribe("camera/image_raw", 4, &VoNode::onImage, this, hints);
+    tick_sub_ = nh_.subscribe("fusion/state", 100, &VoNode::onTick, this, hints);
+    reset_srv_ = nh_.advertiseService("vo/reset", &VoNode::onReset, this);
+  }
+
+ private:
+  void log(const vo::Rejection& r) {
+    if (r.first) ROS_WARN_STREAM("vo: dropped " << r.kind << " (" << r.detail << "); further ones are counted only");
+  }
+
+  void onCameraInfo(const sensor_msgs::CameraInfo::ConstPtr& msg) {
+    vo::CameraInfo info;
+    info.width = static_cast<int>(msg->width);
+    info.height = static_cast<int>(msg->height);
+    std::copy(msg->K.begin(), msg->K.end(), info.K.begin());
+    info.distortion_model = msg->distortion_model;
+    info.D = msg->D;
+    if (const auto r = gate_.setCameraInfo(info, msg->header.stamp.toSec())) log(*r);
+  }
+
+  void onImu(const sensor_msgs::Imu::ConstPtr& msg) {
+    const auto& q = msg->orientation;
+    if (const auto r = gate_.addOrientation(msg->header.stamp.toSec(), Eigen::Quaterniond(q.w, q.x, q.y, q.z),
+                                            msg->orientation_covariance[0] >= 0.0)) {
+      log(*r);
+    }
+  }
+
+  void onImage(const sensor_msgs::Image::ConstPtr& msg) {
+    vo::ImageView view;
+    view.stamp = msg->header.stamp.toSec();
+    view.width = static_cast<int>(msg->width);
+    view.height = static_cast<int>(msg->height);
+    view.encoding = msg->encoding;
+    view.step = msg->step;
+    view.data = msg->data.data();
+    view.size = msg->data.size();
+    auto gated = gate_.gate(view);
+    if (const auto* r = std::get_if<vo::Rejection>(&gated)) {
+      log(*r);
+      return;
+    }
+    const vo::GatedFrame& frame = std::get<vo::GatedFrame>(gated);
+    if (frame.restart) {
+      ROS_WARN("vo: image time jumped back to %.3f s (a restart or a replay): new map", frame.stamp);
+      if (odometry_) odometry_->reset();
+      queue_.clear();
+      t_tick_.reset();
+    }
+    if (!odometry_ || odometry_camera_ != gate_.camera()) {
+      if (odometry_) ROS_WARN("vo: camera_info changed: new map on the new camera");
+      odometry_camera_ = gate_.camera();
+      odometry_ = std::make_unique<vo::Odometry>(*odometry_camera_, settings_);
+      ROS_INFO("vo: camera %d x %d, %s", odometry_camera_->width(), odometry_camera_->height(),
+               odometry_camera_->model() == vo::Camera::Model::kEquidistant ? "equidistant" : "plumb_bob");
+    }
+    FrameOutput out;
+    out.stamp = frame.stamp;
+    out.release = frame.stamp + latency_;
+    out.result = odometry_->process(frame.mono8, frame.stamp, frame.q_ES);
+    out.frame_count = ++frame_count_;
+    if (out.result.keyframe) out.map = mapPoints();
+    if (image_pub_.getNumSubscribers() > 0) publishImage(*msg, frame.mono8);
+    if (latency_ <= 0 || tick_sub_.getNumPublishers() == 0) {
+      publish(out);
+      return;
+    }
+    if (queue_.size() >= kMaxQueued && node_rejects_.reject("frame output never released")) {
+      ROS_WARN("vo: %zu frames wait for a fusion/state tick that does not come: dropping the oldest (counted)",
+               queue_.size());
+    }
+    if (queue_.size() >= kMaxQueued) queue_.pop_front();
+    queue_.push_back(std::move(out));
+  }
+
+  // Releases what is due at the tick (the estimator finished this IMU sample), then acks it.
+  void onTick(const monoquad::FusionState::ConstPtr& msg) {
+    const double t = msg->header.stamp.toSec();
+    if (t_tick_ && t <= *t_tick_) return;  // a repeated state (the fuser's IMU watchdog)
+    t_tick_ = t;
+    while (!queue_.empty() && queue_.front().release <= t) {
+      publish(queue_.front());
+      queue_.pop_front();
+    }
+    std_msgs::Header ack;
+    ack.stamp = msg->header.stamp;
+    ack.frame_id = ros::this_node::getName();
+    ack_pub_.publish(ack);
+  }
+
+  std::vector<ros_nodes::MapPointOut> mapPoints() const {
+    std::vector<ros_nodes::MapPointOut> out;
+    for (const auto& p : odometry_->map().points()) {
+      out.push_back({p->id, p->p_V, p->cov, static_cast<std::uint32_t>(p->observations.size())});
+    }
+    return out;
+  }
+
+  void publish(const FrameOutput& out) {
+    const vo::FrameResult& r = out.result;
+    if (r.T_VS) publisher_->publishPose(out.stamp, *r.T_VS, r.covariance);
+    if (r.keyframe) publisher_->publishMap(out.stamp, out.map);
+    monoquad::VoStatus status;
+    status.stage = static_cast<std::uint8_t>(r.stage);
+    status.tracking_quality = static_cast<float>(r.tracking_quality);
+    status.n_tracked_features = static_cast<std::uint32_t>(r.n_tracked);
+    status.n_map_points = static_cast<std::uint32_t>(r.n_map_points);
+    status.n_keyframes = static_cast<std::uint32_t>(r.n_keyframes);
+    status.scene_depth = static_cast<float>(r.scene_depth);
+    status.processing_time = static_cast<float>(r.times.total);
+    status.frame_count = out.frame_count;
+    status.reset_count = r.reset_count;
+    status.rejected_inputs = static_cast<std::uint32_t>(gate_.rejects().total() + node_rejects_.total());
+    publisher_->publishStatus(out.stamp, status);
+  }
+
+  // The frame in colour with its features: green corners and yellow edgelets with a map point,
+  // grey without one.
+  void publishImage(const sensor_msgs::Image& in, const cv::Mat& mono8) {
+    cv::Mat bgr;
+    cv::cvtColor(mono8, bgr, cv::COLOR_GRAY2BGR);
+    if (const auto& frame = odometry_->lastFrame()) {
+      for (const vo::Feature& f : frame->features) {
+        const cv::Point c(static_cast<int>(std::lround(f.px.x())), static_cast<int>(std::lround(f.px.y())));
+        const cv::Scalar colour = !f.point ? cv::Scalar(160, 160, 160)
+                                  : f.type == vo::FeatureType::kCorner ? cv::Scalar(0, 220, 0)
+                                                                       : cv::Scalar(0, 220, 220);
+        cv::circle(bgr, c, 3 << f.level, colour, 1, cv::LINE_AA);
+      }
+    }
+    sensor_msgs::Image msg;
+    msg.header = in.header;
+    msg.height = static_cast<std::uint32_t>(bgr.rows);
+    msg.width = static_cast<std::uint32_t>(bgr.cols);
+    msg.encoding = "bgr8";
+    msg.step = static_cast<std::uint32_t>(bgr.cols * 3);
+    msg.data.assign(bgr.datastart, bgr.dataend);
+    image_pub_.publish(msg);
+  }
+
+  bool onReset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+    if (!odometry_) {
+      res.success = false;
+      res.message = "no camera frame yet";
+      return true;
+    }
+    odometry_->reset();
+    res.success = true;
+    res.message = "new map on the next frame";
+    ROS_INFO_STREAM("vo: reset: " << res.message);
+    return true;
+  }
+
+  ros::NodeHandle nh_;
+  ros::NodeHandle pnh_;
+  vo::OdometrySettings settings_;
+  vo::FrameGate gate_;
+  double latency_ = 0;
+  std::shared_ptr<const vo::Camera> odometry_camera_;
+  std::unique_ptr<vo::Odometry> odometry_;
+  std::deque<FrameOutput> queue_;
+  std::optional<double> t_tick_;
+  std::uint32_t frame_count_ = 0;
+  common::RejectCounter node_rejects_;  // what the gate does not see
+  std::unique_ptr<ros_nodes::VoPublisher> publisher_;
+  ros::Publisher image_pub_, ack_pub_;
+  ros::Subscriber info_sub_, imu_sub_, image_sub_, tick_sub_;
+  ros::ServiceServer reset_srv_;
+};
+
+int body() {
+  VoNode node;
+  ros::spin();
+  return 0;
+}
+
+}  // namespace
+}  // namespace monoquad
+
+int main(int argc, char** argv) { return monoquad::ros_nodes::runNode("vo", argc, argv, monoquad::body); }
