@@ -110,7 +110,7 @@ class ActivePlannerNode {
     ros_nodes::printParams(planner_reader);
     auto camera_src = common::YamlParamSource::fromFile(camera_file);
     common::ParamReader camera_reader(camera_src);
-    camera_ = std::make_unique<planning::LensCamera>(planning::LensCamera::fromParams(camera_reader));
+    camera_ = std::make_unique<vo::Camera>(planning::cameraFromParams(camera_reader));
     planner_ = std::make_unique<planning::Planner>(params, *camera_, airframe.T_S_camera.linear(),
                                                    airframe.T_S_camera.translation());
 
@@ -460,7 +460,7 @@ class ActivePlannerNode {
   double passive_speed_ = 0.3, passive_min_duration_ = 1.0;
   double max_position_std_ = 0.5;
   bool markers_ = true;
-  std::unique_ptr<planning::LensCamera> camera_;
+  std::unique_ptr<vo::Camera> camera_;
   std::unique_ptr<planning::Planner> planner_;
 
   // Inputs.

@@ -1,1 +1,1 @@
-monoquad_module(planning LIBS monoquad_common NODES active_planner=src/nodes/active_planner.cpp)
+monoquad_module(planning LIBS monoquad_common monoquad_vo NODES active_planner=src/nodes/active_planner.cpp)

@@ -47,7 +47,7 @@ const char* fallbackName(Fallback f) {
   return "";
 }
 
-Planner::Planner(const PlannerParams& params, const CameraProjection& camera, const Eigen::Matrix3d& R_SC,
+Planner::Planner(const PlannerParams& params, const vo::Camera& camera, const Eigen::Matrix3d& R_SC,
                  const Eigen::Vector3d& p_SC)
     : params_(params), model_(params.quality, camera, R_SC, p_SC), searcher_(params.hoo, params.budget) {
   active_.reserve(params.max_points);
@@ -95,7 +95,7 @@ void Planner::selectPoints(const VehicleState& s, const std::vector<MapPoint>& m
   const double tilt = std::atan2(a_h, std::max(common::kGravity - params_.a_max, 1e-3));
   const Eigen::Vector3d axis_S = model_.R_SC().col(2);  // optical axis in base_link
   const double mount = std::acos(std::clamp(-axis_S.z(), -1.0, 1.0));
-  const double tan_view = std::tan(std::min(model_.camera().maxViewAngle() + tilt + mount, kMaxCullAngle));
+  const double tan_view = std::tan(std::min(model_.maxViewAngle() + tilt + mount, kMaxCullAngle));
   const Eigen::Vector3d c = s.p_E + model_.p_SC();
   std::size_t kept = 0;
   std::vector<const MapPoint*> in_view;

@@ -55,9 +55,34 @@ double trackProbability(double m, double m_min, double m_max) {
   return s * s;
 }
 
-QualityModel::QualityModel(const QualityParams& params, const CameraProjection& camera,
-                           const Eigen::Matrix3d& R_SC, const Eigen::Vector3d& p_SC)
-    : params_(params), camera_(camera), R_SC_(R_SC), p_SC_(p_SC),
+vo::Camera cameraFromParams(common::ParamReader& reader) {
+  vo::CameraInfo info;
+  info.width = reader.getInt("width", 640, common::Range::closed(16, 4096));
+  info.height = reader.getInt("height", 480, common::Range::closed(16, 4096));
+  const std::vector<double> K = reader.requireDoubleList("K", 9);
+  std::copy(K.begin(), K.end(), info.K.begin());
+  info.distortion_model = reader.getString("distortion_model", "equidistant", {"plumb_bob", "equidistant"});
+  info.D = reader.getDoubleList("D", std::vector<double>(info.distortion_model == "equidistant" ? 4 : 5, 0.0));
+  try {
+    return vo::Camera::fromInfo(info);
+  } catch (const vo::CameraError& e) {
+    throw common::ParamError(reader.prefix() + ": " + e.what());
+  }
+}
+
+double maxViewAngle(const vo::Camera& camera) {
+  double angle = 0.0;
+  for (double u : {-0.5, camera.width() - 0.5}) {
+    for (double v : {-0.5, camera.height() - 0.5}) {
+      angle = std::max(angle, std::acos(std::clamp(camera.unproject({u, v}).z(), -1.0, 1.0)));
+    }
+  }
+  return angle;
+}
+
+QualityModel::QualityModel(const QualityParams& params, const vo::Camera& camera, const Eigen::Matrix3d& R_SC,
+                           const Eigen::Vector3d& p_SC)
+    : params_(params), camera_(camera), max_view_angle_(planning::maxViewAngle(camera)), R_SC_(R_SC), p_SC_(p_SC),
       R_c_(params.pixel_sigma * params.pixel_sigma) {}
 
 CameraPose QualityModel::cameraPose(const Eigen::Matrix3d& R_ES, const Eigen::Vector3d& p_ES) const {
@@ -72,10 +97,10 @@ CameraPose QualityModel::cameraPose(const Eigen::Matrix3d& R_ES, const Eigen::Ve
 // point or on the pixel noise at all; with it, far points (small J) inform less, as they must.
 bool QualityModel::pointInformation(const CameraPose& pose, const MapPoint& point, Eigen::Matrix3d& I_k) const {
   const Eigen::Vector3d l_C = pose.R_EC.transpose() * (point.p_E - pose.p_EC);  // (6.10)
-  Eigen::Vector2d px;
-  Eigen::Matrix<double, 2, 3> J;
-  if (!camera_.project(l_C, params_.image_border, px, J)) return false;
-  const Eigen::Matrix<double, 2, 3> V = J * pose.R_EC.transpose();
+  if (!(l_C.z() > 0)) return false;
+  const std::optional<Eigen::Vector2d> px = camera_.project(l_C);
+  if (!px || !camera_.inImage(*px, params_.image_border)) return false;
+  const Eigen::Matrix<double, 2, 3> V = camera_.projectJacobian(l_C) * pose.R_EC.transpose();
   Eigen::Matrix2d S = V * point.cov_E * V.transpose();
   S(0, 0) += R_c_;
   S(1, 1) += R_c_;

@@ -96,7 +96,7 @@ int main(int argc, char** argv) {
   const PlannerParams params = PlannerParams::fromParams(reader);
   auto cam_src = common::YamlParamSource::fromFile(root + "/config/camera.yaml");
   common::ParamReader cam_reader(cam_src);
-  const LensCamera camera = LensCamera::fromParams(cam_reader);
+  const vo::Camera camera = cameraFromParams(cam_reader);
   const Eigen::Vector3d p_SC(0, 0, -0.03);
 
   std::mt19937 rng(12);

@@ -25,7 +25,7 @@ class PlannerTest : public ::testing::Test {
     }
     EXPECT_TRUE(std::isfinite(plan.cost));
   }
-  LensCamera cam_;
+  vo::Camera cam_;
 };
 
 TEST_F(PlannerTest, EmptyMapGivesTheStraightStep) {

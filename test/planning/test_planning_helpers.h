@@ -3,30 +3,33 @@
 #pragma once
 
 #include <random>
+#include <string>
 #include <vector>
 
 #include <Eigen/Geometry>
 
-#include "monoquad/planning/camera.h"
 #include "monoquad/planning/quality.h"
 
 namespace monoquad {
 namespace planning {
 namespace test {
 
-// config/camera.yaml's lens.
-inline LensCamera defaultFisheye() {
-  LensCamera::Intrinsics in;
-  in.D = {-0.012, 0.018, -0.009, 0.0015};
-  return LensCamera(in);
+inline vo::CameraInfo cameraInfo(const std::string& model, const std::vector<double>& D) {
+  vo::CameraInfo in;
+  in.width = 640;
+  in.height = 480;
+  in.K = {365.0, 0.0, 320.8, 0.0, 365.0, 241.2, 0.0, 0.0, 1.0};
+  in.distortion_model = model;
+  in.D = D;
+  return in;
 }
 
-inline LensCamera plainPinhole() {
-  LensCamera::Intrinsics in;
-  in.distortion_model = "plumb_bob";
-  in.D = {0, 0, 0, 0, 0};
-  return LensCamera(in);
+// config/camera.yaml's lens.
+inline vo::Camera defaultFisheye() {
+  return vo::Camera::fromInfo(cameraInfo("equidistant", {-0.012, 0.018, -0.009, 0.0015}));
 }
+
+inline vo::Camera plainPinhole() { return vo::Camera::fromInfo(cameraInfo("plumb_bob", {0, 0, 0, 0, 0})); }
 
 // config/airframe.urdf camera_joint: xyz 0 0 -0.03, rpy pi 0 -pi/2.
 inline Eigen::Matrix3d mountR_SC() {

@@ -1,5 +1,7 @@
 #include <cmath>
 #include <functional>
+#include <optional>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -16,55 +18,25 @@ using test::defaultFisheye;
 using test::mountP_SC;
 using test::mountR_SC;
 
-bool projectOnly(const LensCamera& cam, const Eigen::Vector3d& p_C, Eigen::Vector2d& px) {
-  Eigen::Matrix<double, 2, 3> J;
-  return cam.project(p_C, 0.0, px, J);
+bool projectOnly(const vo::Camera& cam, const Eigen::Vector3d& p_C, Eigen::Vector2d& px) {
+  const std::optional<Eigen::Vector2d> uv = cam.project(p_C);
+  if (!uv || !cam.inImage(*uv)) return false;
+  px = *uv;
+  return true;
 }
 
-TEST(Camera, JacobianMatchesNumericalDifferentiation) {
-  LensCamera::Intrinsics pb;
-  pb.distortion_model = "plumb_bob";
-  pb.D = {-0.2, 0.05, 0.001, -0.002, 0.0};
-  for (const LensCamera& cam : {defaultFisheye(), LensCamera(pb)}) {
-    for (const Eigen::Vector3d p : {Eigen::Vector3d(0.3, -0.2, 1.0), Eigen::Vector3d(-0.9, 0.5, 1.2),
-                                    Eigen::Vector3d(1e-12, 0.0, 0.8), Eigen::Vector3d(0.05, 0.4, 2.5)}) {
-      Eigen::Vector2d px;
-      Eigen::Matrix<double, 2, 3> J;
-      ASSERT_TRUE(cam.project(p, 0.0, px, J)) << p.transpose();
-      const double h = 1e-6;
-      for (int k = 0; k < 3; ++k) {
-        Eigen::Vector2d a, b;
-        ASSERT_TRUE(projectOnly(cam, p + h * Eigen::Vector3d::Unit(k), a));
-        ASSERT_TRUE(projectOnly(cam, p - h * Eigen::Vector3d::Unit(k), b));
-        EXPECT_NEAR((J.col(k) - (a - b) / (2 * h)).norm(), 0.0, 1e-4 * (1 + J.col(k).norm()));
-      }
-    }
-  }
-}
-
-TEST(Camera, RejectsPointsBehindOrOutsideAndBadIntrinsics) {
-  const LensCamera cam = defaultFisheye();
-  Eigen::Vector2d px;
-  Eigen::Matrix<double, 2, 3> J;
-  EXPECT_FALSE(cam.project({0, 0, -1}, 0, px, J));
-  EXPECT_FALSE(cam.project({5, 0, 1}, 0, px, J));
-  EXPECT_FALSE(cam.project({NAN, 0, 1}, 0, px, J));
-  EXPECT_GT(cam.maxViewAngle(), 50 * common::kDegToRad);  // ~100 deg horizontal, wider diagonal
-  EXPECT_LT(cam.maxViewAngle(), 80 * common::kDegToRad);
-  LensCamera::Intrinsics bad;
-  bad.D = {0.0, 0.0};
-  EXPECT_THROW(LensCamera{bad}, common::ParamError);
-  bad.D = {0, 0, 0, 0};
-  bad.fx = -1;
-  EXPECT_THROW(LensCamera{bad}, common::ParamError);
-}
-
-TEST(Camera, ReadsConfigCameraYaml) {
+// The planner's camera is the VO's (vo::Camera, tested in test_vo): read from config/camera.yaml.
+TEST(Camera, ReadsConfigCameraYamlAndRejectsBadFields) {
   auto src = common::YamlParamSource::fromFile(std::string(MONOQUAD_SOURCE_DIR) + "/config/camera.yaml");
   common::ParamReader reader(src);
-  const LensCamera cam = LensCamera::fromParams(reader);
-  EXPECT_EQ(cam.intrinsics().distortion_model, "equidistant");
-  EXPECT_EQ(cam.intrinsics().width, 640);
+  const vo::Camera cam = cameraFromParams(reader);
+  EXPECT_EQ(cam.model(), vo::Camera::Model::kEquidistant);
+  EXPECT_EQ(cam.width(), 640);
+  EXPECT_GT(maxViewAngle(cam), 50 * common::kDegToRad);  // ~100 deg horizontal, wider diagonal
+  EXPECT_LT(maxViewAngle(cam), 80 * common::kDegToRad);
+  auto bad = common::YamlParamSource::fromString("K: [365.0, 0.0, 320.8, 0.0, -365.0, 241.2, 0.0, 0.0, 1.0]");
+  common::ParamReader bad_reader(bad);
+  EXPECT_THROW(cameraFromParams(bad_reader), common::ParamError);
 }
 
 TEST(Attitude, RequiredAccelerationAndThrustDirection) {
@@ -91,7 +63,7 @@ TEST(Quality, TrackProbabilityIsTheThesisCurve) {
 
 // (6.14) with R_ck against H and V from central differences of the measurement model (6.11).
 TEST(Quality, PointInformationMatchesNumericalDifferentiation) {
-  const LensCamera cam = defaultFisheye();
+  const vo::Camera cam = defaultFisheye();
   QualityParams qp;
   qp.pixel_sigma = 0.8;
   const QualityModel model(qp, cam, mountR_SC(), mountP_SC());
@@ -132,14 +104,14 @@ TEST(Quality, PointInformationMatchesNumericalDifferentiation) {
 //   I_xy = c n a^2 / alpha (1 - beta rho^2 / (2 (alpha + beta rho^2))),  I_z = c n a^2 rho^2 / (alpha + beta rho^2)
 // with a = f / h, alpha = sigma_l^2 a^2 + sigma_c^2, beta = sigma_l^2 a^2, c = p_k, plus the prior.
 TEST(Quality, SymmetricPatternMatchesClosedForm) {
-  const LensCamera cam = test::plainPinhole();
+  const vo::Camera cam = test::plainPinhole();
   QualityParams qp;
   qp.pixel_sigma = 1.5;
   qp.prior_sigma = 2.0;
   qp.m_min = 0.0;
   qp.m_max = 1.0;  // p_t = 1
   const QualityModel model(qp, cam, mountR_SC(), mountP_SC());
-  const double h = 1.2, r = 0.5, sigma_l = 0.01, f = cam.intrinsics().fx;
+  const double h = 1.2, r = 0.5, sigma_l = 0.01, f = cam.fx();
   const int n = 12;
   const Eigen::Vector3d p_ES(0.3, -0.2, h - mountP_SC().z());  // camera centre at height h
   std::vector<MapPoint> ring;
@@ -151,7 +123,7 @@ TEST(Quality, SymmetricPatternMatchesClosedForm) {
     ring.push_back(m);
   }
   // fx = fy needed for the closed form.
-  ASSERT_EQ(cam.intrinsics().fx, cam.intrinsics().fy);
+  ASSERT_EQ(cam.fx(), cam.fy());
   const Quality q = model.evaluate(model.cameraPose(Eigen::Matrix3d::Identity(), p_ES), ring);
   const double a = f / h, rho = r / h;
   const double alpha = sigma_l * sigma_l * a * a + qp.pixel_sigma * qp.pixel_sigma, beta = sigma_l * sigma_l * a * a;
@@ -169,7 +141,7 @@ TEST(Quality, SymmetricPatternMatchesClosedForm) {
 }
 
 TEST(Quality, NoPointsGiveThePrior) {
-  const LensCamera cam = defaultFisheye();
+  const vo::Camera cam = defaultFisheye();
   QualityParams qp;
   const QualityModel model(qp, cam, mountR_SC(), mountP_SC());
   const Quality q = model.evaluate(model.cameraPose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, 1)), {});
@@ -178,7 +150,7 @@ TEST(Quality, NoPointsGiveThePrior) {
 }
 
 TEST(Quality, RecognitionFallsWithViewingAngleAndScale) {
-  const LensCamera cam = defaultFisheye();
+  const vo::Camera cam = defaultFisheye();
   const QualityModel model(QualityParams(), cam, mountR_SC(), mountP_SC());
   MapPoint m;
   m.first_view_E = Eigen::Vector3d(0, 0, 1);
@@ -213,7 +185,7 @@ double spearman(const std::vector<double>& a, const std::vector<double>& b) {
 // Thesis 6.5, figures 6.4 to 6.6, on a synthetic 3 m carpet: the predicted Tr(P*) at the
 // current pose rises past the carpet's edge and with height.
 TEST(Quality, TrendsOfThesisSection6_5) {
-  const LensCamera cam = defaultFisheye();
+  const vo::Camera cam = defaultFisheye();
   QualityParams qp;
   const QualityModel model(qp, cam, mountR_SC(), mountP_SC());
   // Mapped from the flight height: first views 1 m above each point.

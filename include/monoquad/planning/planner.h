@@ -79,7 +79,7 @@ struct Plan {
 
 class Planner {
  public:
-  Planner(const PlannerParams& params, const CameraProjection& camera, const Eigen::Matrix3d& R_SC,
+  Planner(const PlannerParams& params, const vo::Camera& camera, const Eigen::Matrix3d& R_SC,
           const Eigen::Vector3d& p_SC);
 
   // One cycle from `state` toward `goal`. `map` in E [m]; non-finite points are skipped and

@@ -12,7 +12,7 @@
 #include <Eigen/Core>
 
 #include "monoquad/common/params.h"
-#include "monoquad/planning/camera.h"
+#include "monoquad/vo/camera.h"
 
 namespace monoquad {
 namespace planning {
@@ -74,10 +74,17 @@ Eigen::Matrix3d attitudeFor(const Eigen::Vector3d& a_E, double yaw);
 // thesis (6.15) in the expected point count m (continuous, so the search sees a slope).
 double trackProbability(double m, double m_min, double m_max);
 
+// The VO's camera model (the one of the tree) from config/camera.yaml's fields: width, height,
+// K (row-major 3x3), distortion_model, D, as sensor_msgs/CameraInfo. A field the model
+// rejects throws common::ParamError naming it.
+vo::Camera cameraFromParams(common::ParamReader& reader);
+// Largest angle off the optical axis [rad] at which a pixel of the image is seen (its corners).
+double maxViewAngle(const vo::Camera& camera);
+
 class QualityModel {
  public:
   // T_S_C: the camera optical frame in base_link (the URDF camera joint).
-  QualityModel(const QualityParams& params, const CameraProjection& camera,
+  QualityModel(const QualityParams& params, const vo::Camera& camera,
                const Eigen::Matrix3d& R_SC, const Eigen::Vector3d& p_SC);
 
   CameraPose cameraPose(const Eigen::Matrix3d& R_ES, const Eigen::Vector3d& p_ES) const;
@@ -93,13 +100,15 @@ class QualityModel {
   Quality evaluate(const CameraPose& pose, const std::vector<MapPoint>& points, double weight = 1.0) const;
 
   const QualityParams& params() const { return params_; }
-  const CameraProjection& camera() const { return camera_; }
+  const vo::Camera& camera() const { return camera_; }
+  double maxViewAngle() const { return max_view_angle_; }
   const Eigen::Matrix3d& R_SC() const { return R_SC_; }
   const Eigen::Vector3d& p_SC() const { return p_SC_; }
 
  private:
   QualityParams params_;
-  const CameraProjection& camera_;
+  const vo::Camera& camera_;
+  double max_view_angle_;
   Eigen::Matrix3d R_SC_;
   Eigen::Vector3d p_SC_;
   double R_c_ = 1.0;  // pixel variance [px^2]
