@@ -1,4 +1,5 @@
-# Semi-direct monocular VO (monoquad::vo::Odometry; the node src/nodes/vo.cpp is still to come).
+# Semi-direct monocular VO: the node src/nodes/vo.cpp (launch/include/vo.launch) around
+# monoquad::vo::Odometry.
 # Meaning of every value and the measurements behind the defaults: docs/vo.md.
 pyramid_levels: 4              # 640 x 480 -> 80 x 60
 detector:
@@ -45,3 +46,10 @@ map:
   max_keyframes: 12
   keyframe_distance: 0.12      # [scene depths] to every close keyframe
   mapping_thread: true
+# The node
+frames:
+  vision: vision               # frame_id of vo/pose, vo/status, vo/map, vo/points (the VO's world V)
+max_orientation_age: 0.1       # [s] a frame whose newest imu/data orientation is older is dropped (counted)
+lockstep:
+  latency: 0.0                 # [s] > 0 (simulator lockstep, set by vo.launch): outputs released on the
+                               # first fusion/state at or after image stamp + latency; 0: at once

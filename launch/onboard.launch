@@ -5,9 +5,6 @@
 <launch>
   <arg name="bag" default="" doc="record the flight to this path (empty: no recording)"/>
   <arg name="mission" default="" doc="mission YAML; empty: no mission node (setpoints from /setpoint)"/>
-  <!-- The VO node (launch/include/vo.launch) is not in the tree until the VO lands: then vo:=true
-       starts it (and the default becomes true). roslaunch cannot test whether a file exists,
-       so vo:=true without it stops at once, naming the missing launch/include/vo.launch. -->
   <arg name="vo" default="false" doc="true: start the VO node (launch/include/vo.launch); false: without it (no vo/pose: the fuser waits, no odom)"/>
   <param name="robot_description" textfile="$(find monoquad)/config/airframe.urdf"/>
   <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"/>

@@ -9,8 +9,6 @@
   <arg name="bag" default=""/>
   <arg name="record_speed" default="1.0" doc="with bag: the lockstep at most this x real time, so that rosbag record keeps every message"/>
   <arg name="realtime" default="false"/>
-  <!-- vo:=real includes launch/include/vo.launch, which the VO brings; until it lands roslaunch
-       stops at once, before any node starts, with "No such file or directory: .../vo.launch". -->
   <arg name="vo" default="emulated" doc="emulated (vo_emulator) or real (the VO node, launch/include/vo.launch)"/>
   <arg name="gui" default="false"/>
   <arg name="report" default="" doc="write the estimation figures (YAML) to this path"/>
@@ -36,7 +34,9 @@
     <arg name="world" value="$(arg world)"/>
     <arg name="seed" value="$(arg seed)"/>
   </include>
-  <include if="$(eval vo == 'real')" file="$(find monoquad)/launch/include/vo.launch"/>
+  <include if="$(eval vo == 'real')" file="$(find monoquad)/launch/include/vo.launch">
+    <arg name="lockstep" value="$(eval str(realtime).lower() != 'true')"/>
+  </include>
   <include file="$(find monoquad)/launch/include/attitude_filter.launch"/>
   <include file="$(find monoquad)/launch/include/position_fuser.launch"/>
 

@@ -5,13 +5,12 @@
   <arg name="world" default="" doc="world YAML; empty: the scenario's own"/>
   <arg name="active" default="false" doc="active-SLAM planner (docs/planning.md) between mission (goals) and controller"/>
   <arg name="seed" default="1"/>
+  <arg name="mission" default="" doc="config/missions/NAME.yaml; empty: the scenario's own"/>
   <arg name="duration" default="0" doc="[s] sim time; 0: the scenario's own"/>
   <arg name="gui" default="false" doc="rviz"/>
   <arg name="bag" default="" doc="record everything a replay needs to this .bag path"/>
   <arg name="record_speed" default="1.0" doc="with bag: the lockstep at most this x real time, so that rosbag record keeps every message"/>
   <arg name="realtime" default="false" doc="false: lockstep, as fast as the CPU allows"/>
-  <!-- vo:=real includes launch/include/vo.launch, which the VO brings; until it lands roslaunch
-       stops at once, before any node starts, with "No such file or directory: .../vo.launch". -->
   <arg name="vo" default="emulated" doc="emulated (vo_emulator) or real (the VO node, launch/include/vo.launch)"/>
   <arg name="estimator" default="full" doc="full (attitude_filter + position_fuser) or ground_truth"/>
   <arg name="report" default="" doc="write the flight figures (YAML) to this path"/>
@@ -38,7 +37,9 @@
     <arg name="world" value="$(arg world)"/>
     <arg name="seed" value="$(arg seed)"/>
   </include>
-  <include if="$(eval vo == 'real')" file="$(find monoquad)/launch/include/vo.launch"/>
+  <include if="$(eval vo == 'real')" file="$(find monoquad)/launch/include/vo.launch">
+    <arg name="lockstep" value="$(eval str(realtime).lower() != 'true')"/>
+  </include>
 
   <group if="$(eval estimator == 'full')">
     <include file="$(find monoquad)/launch/include/attitude_filter.launch"/>
@@ -48,7 +49,7 @@
 
   <include file="$(find monoquad)/launch/include/controller.launch"/>
   <include file="$(find monoquad)/launch/include/mission.launch">
-    <arg name="mission_file" value="$(find monoquad)/config/missions/$(arg scenario).yaml"/>
+    <arg name="mission_file" value="$(find monoquad)/config/missions/$(eval mission or scenario).yaml"/>
   </include>
   <param name="mission/goal_output" value="$(arg active)"/>
   <include if="$(arg active)" file="$(find monoquad)/launch/include/planner.launch"/>

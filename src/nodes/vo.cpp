@@ -6,13 +6,15 @@
 //        vo/image (the frame with its tracked features, when someone listens); service vo/reset;
 //        lockstep/ack
 // Input checks are vo::FrameGate's: bad input is logged once per kind, counted in
-// VoStatus.rejected_inputs and never reaches the odometry. A rejected image gets no status.
+// VoStatus.rejected_inputs and never reaches the odometry: a rejected image with a new stamp
+// gets a status without a pose.
 // Lockstep (docs/architecture.md "Time and lockstep"): with `lockstep/latency` > 0 and an
 // estimator publishing fusion/state, a frame's outputs are released on the first fusion/state
 // stamped at or after image stamp + latency, as the emulator's, then every tick is acknowledged
 // on lockstep/ack; the depth filter then runs inline (map/mapping_thread false in vo.launch)
 // so a run is a function of its seed. Otherwise (the vehicle, a bag) outputs go out as soon as
 // the frame is processed.
+#include <cmath>
 #include <deque>
 #include <memory>
 #include <optional>
@@ -118,6 +120,14 @@ class VoNode {
     auto gated = gate_.gate(view);
     if (const auto* r = std::get_if<vo::Rejection>(&gated)) {
       log(*r);
+      // Still one status per frame (a lockstep simulator waits for it), without a pose; none
+      // for a stamp that is not new (the consumers drop those).
+      if (std::isfinite(view.stamp) && (!last_stamp_ || view.stamp > *last_stamp_)) {
+        FrameOutput out;
+        out.result.stage = odometry_ ? odometry_->stage() : vo::Stage::kPaused;
+        out.result.reset_count = odometry_ ? odometry_->resetCount() : 0;
+        emit(view.stamp, std::move(out));
+      }
       return;
     }
     const vo::GatedFrame& frame = std::get<vo::GatedFrame>(gated);
@@ -126,6 +136,7 @@ class VoNode {
       if (odometry_) odometry_->reset();
       queue_.clear();
       t_tick_.reset();
+      last_stamp_.reset();
     }
     if (!odometry_ || odometry_camera_ != gate_.camera()) {
       if (odometry_) ROS_WARN("vo: camera_info changed: new map on the new camera");
@@ -135,12 +146,19 @@ class VoNode {
                odometry_camera_->model() == vo::Camera::Model::kEquidistant ? "equidistant" : "plumb_bob");
     }
     FrameOutput out;
-    out.stamp = frame.stamp;
-    out.release = frame.stamp + latency_;
     out.result = odometry_->process(frame.mono8, frame.stamp, frame.q_ES);
-    out.frame_count = ++frame_count_;
+    ++frame_count_;
     if (out.result.keyframe) out.map = mapPoints();
     if (image_pub_.getNumSubscribers() > 0) publishImage(*msg, frame.mono8);
+    emit(frame.stamp, std::move(out));
+  }
+
+  // Publishes a frame's outputs now, or queues them for their lockstep tick.
+  void emit(double stamp, FrameOutput out) {
+    last_stamp_ = stamp;
+    out.stamp = stamp;
+    out.release = stamp + latency_;
+    out.frame_count = frame_count_;
     if (latency_ <= 0 || tick_sub_.getNumPublishers() == 0) {
       publish(out);
       return;
@@ -240,6 +258,7 @@ class VoNode {
   std::unique_ptr<vo::Odometry> odometry_;
   std::deque<FrameOutput> queue_;
   std::optional<double> t_tick_;
+  std::optional<double> last_stamp_;  // of the newest frame given a status
   std::uint32_t frame_count_ = 0;
   common::RejectCounter node_rejects_;  // what the gate does not see
   std::unique_ptr<ros_nodes::VoPublisher> publisher_;

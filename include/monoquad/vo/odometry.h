@@ -95,6 +95,7 @@ class Odometry {
   void reset();
 
   Stage stage() const { return stage_; }
+  std::uint32_t resetCount() const { return reset_count_; }
   const Map& map() const { return map_; }
   const std::shared_ptr<Frame>& lastFrame() const { return last_; }
   const Initializer& initializer() const { return initializer_; }
