@@ -4,29 +4,35 @@ velocity and scale error of /odom and /fusion/state against the simulator's grou
 Publishes the figures (latched estimation/report, YAML) once a second; writes ~report_path.
 Samples are paired by stamp (imu/data and odom with the ground truth of the same stamp, an odom
 sample scored only if the fusion/state of its own stamp is HEALTHY), in whatever order rospy's
-per-topic threads deliver them, on unbounded queues: identical runs give identical figures."""
+per-topic threads deliver them, on unbounded queues: identical runs give identical figures.
+The true scale is each VO map's own (a real VO's, or the emulator's in depth mode, changes at
+every new map): a Sim(3) fit of that map's vo/pose positions to the truth at their stamps; the
+fused scale is scored against the map current at its stamp."""
 import threading
 
 import numpy as np
 import rospy
 import yaml
-from monoquad.msg import FusionState
+from geometry_msgs.msg import PoseWithCovarianceStamped
+from monoquad.msg import FusionState, VoStatus
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu
 from std_msgs.msg import String
 
-from monoquad_eval import align_by_heading, quat_to_matrix, quat_to_rpy, rms, wrap
+from monoquad_eval import (align_by_heading, interpolate_positions, quat_to_matrix, quat_to_rpy, rms, sim3_scale,
+                           wrap)
 
 
 class EstimationMonitor:
     def __init__(self):
-        self.true_scale = rospy.get_param("~true_scale", 1.26)
         self.align_window = rospy.get_param("~align_window", 5.0)
         self.skip = rospy.get_param("~skip", 10.0)  # [s] start-up excluded from the RMS figures
         self.report_path = rospy.get_param("~report_path", "")
         self.lock = threading.Lock()
         self.truth = {}  # stamp [ns] -> (p, v_world, rpy)
         self.fusion = {}  # stamp [ns] -> (scale, phase, origin_reset_count)
+        self.vo_pose = {}  # stamp [ns] -> p_VS [VO units]
+        self.vo_map = {}  # stamp [ns] -> VO reset_count (which map)
         self.imu_waiting = {}  # stamp [ns] -> rpy, until its truth is in
         self.odom_waiting = {}  # stamp [ns] -> (p, v_world, yaw), until its truth and fusion/state are in
         self.att = []  # (t, d_roll, d_pitch, d_yaw)
@@ -36,6 +42,8 @@ class EstimationMonitor:
         rospy.Subscriber("imu/data", Imu, self.on_imu, queue_size=None, tcp_nodelay=True)
         rospy.Subscriber("odom", Odometry, self.on_odom, queue_size=None, tcp_nodelay=True)
         rospy.Subscriber("fusion/state", FusionState, self.on_fusion, queue_size=None, tcp_nodelay=True)
+        rospy.Subscriber("vo/pose", PoseWithCovarianceStamped, self.on_vo_pose, queue_size=None, tcp_nodelay=True)
+        rospy.Subscriber("vo/status", VoStatus, self.on_vo_status, queue_size=None, tcp_nodelay=True)
         rospy.Timer(rospy.Duration(1.0), self.publish)
 
     def on_truth(self, msg):
@@ -68,6 +76,41 @@ class EstimationMonitor:
         with self.lock:
             self.fusion[stamp] = (msg.scale, msg.phase, msg.origin_reset_count)
             self.match(stamp)
+
+    def on_vo_pose(self, msg):
+        p = msg.pose.pose.position
+        with self.lock:
+            self.vo_pose[msg.header.stamp.to_nsec()] = (p.x, p.y, p.z)
+
+    def on_vo_status(self, msg):
+        with self.lock:
+            self.vo_map[msg.header.stamp.to_nsec()] = msg.reset_count
+
+    def map_scales(self):
+        """True scale [VO units/m] per VO map (reset_count) with enough motion to fit it."""
+        if not self.truth or not self.vo_pose:
+            return {}
+        t_truth = sorted(self.truth)
+        p_truth = np.array([self.truth[k][0] for k in t_truth])
+        stamps = sorted(k for k in self.vo_pose if k in self.vo_map)
+        p_true = interpolate_positions(np.array(stamps) * 1e-9, np.array(t_truth) * 1e-9, p_truth)
+        pairs = {}
+        for k, p in zip(stamps, p_true):
+            if np.all(np.isfinite(p)):
+                pairs.setdefault(self.vo_map[k], []).append((p, self.vo_pose[k]))
+        scales = {}
+        for reset, pp in pairs.items():
+            s = sim3_scale([x[0] for x in pp], [x[1] for x in pp])
+            if s is not None:
+                scales[reset] = s
+        return scales
+
+    def true_scale_at(self, scales, map_stamps):
+        """The true scale of the VO map current at a stamp [s] (None if unknown)."""
+        def at(t):
+            i = np.searchsorted(map_stamps[0], t, side="right") - 1
+            return scales.get(map_stamps[1][i]) if i >= 0 else None
+        return at
 
     def match(self, stamp):
         """Scores what the samples of this stamp complete (called with the lock held)."""
@@ -117,13 +160,19 @@ class EstimationMonitor:
             out["position_rms_m"] = rms(p_err)
             out["velocity_rms_mps"] = rms(v_err)
             out["origin_resets"] = int(scale[-1][3]) if scale else 0
-        if scale:
+        scales = self.map_scales()
+        if scale and scales:
+            map_keys = sorted(self.vo_map)
+            true_at = self.true_scale_at(scales, (np.array(map_keys) * 1e-9, [self.vo_map[k] for k in map_keys]))
+            out["vo_maps"] = len(set(self.vo_map.values()))
+            out["true_scale_final"] = true_at(scale[-1][0])
             out["scale_final"] = float(scale[-1][1])
-            out["scale_error_pct"] = float(100.0 * (scale[-1][1] / self.true_scale - 1.0))
-            out.update(self.convergence_figures(scale))
+            if out["true_scale_final"] is not None:
+                out["scale_error_pct"] = float(100.0 * (scale[-1][1] / out["true_scale_final"] - 1.0))
+            out.update(self.convergence_figures(scale, true_at))
         return out
 
-    def convergence_figures(self, scale):
+    def convergence_figures(self, scale, true_at):
         """The first initialisation (from lambda0): when it started, when it became HEALTHY, and
         how long after the start the scale entered 2 % of the truth for good (issue 5: <= 5 s)."""
         first = [x for x in scale if x[3] == 1]
@@ -134,7 +183,7 @@ class EstimationMonitor:
         healthy = [x[0] for x in first if x[2] == FusionState.PHASE_HEALTHY]
         if healthy:
             out["healthy_after_init_s"] = float(healthy[0] - t_init)
-        off = [x[0] for x in first if abs(x[1] / self.true_scale - 1.0) > 0.02]
+        off = [x[0] for x in first if true_at(x[0]) is None or abs(x[1] / true_at(x[0]) - 1.0) > 0.02]
         out["scale_within_2pct_after_init_s"] = float((off[-1] if off else t_init) - t_init)
         return out
 

@@ -38,3 +38,31 @@ def wrap(a):
 def rms(values):
     v = np.asarray(values, dtype=float)
     return float(np.sqrt(np.mean(v ** 2))) if v.size else None
+
+
+def sim3_scale(p_from, p_to, min_spread=0.1):
+    """Scale s of the Sim(3) fit p_to ~= s R p_from + t (Umeyama 1991), or None when the points
+    of p_from spread less than min_spread (RMS distance from their centroid, p_from's units):
+    a VO map's true scale [VO units/m] from the truth (p_from, m) and its poses (p_to)."""
+    a = np.asarray(p_from, dtype=float)
+    b = np.asarray(p_to, dtype=float)
+    if len(a) < 3:
+        return None
+    a_c, b_c = a - a.mean(axis=0), b - b.mean(axis=0)
+    var_a = np.mean(np.sum(a_c ** 2, axis=1))
+    if var_a < min_spread ** 2:
+        return None
+    U, d, Vt = np.linalg.svd(b_c.T @ a_c / len(a))
+    S = np.eye(3)
+    if np.linalg.det(U) * np.linalg.det(Vt) < 0:
+        S[2, 2] = -1.0
+    return float(np.trace(np.diag(d) @ S) / var_a)
+
+
+def interpolate_positions(t_query, t, p):
+    """Positions p (N x 3, at sorted times t) linearly interpolated at t_query; rows outside
+    [t[0], t[-1]] are NaN."""
+    t_query = np.asarray(t_query, dtype=float)
+    out = np.column_stack([np.interp(t_query, t, p[:, i]) for i in range(3)])
+    out[(t_query < t[0]) | (t_query > t[-1])] = np.nan
+    return out
