@@ -6,6 +6,7 @@
   <arg name="active" default="false" doc="active-SLAM planner (docs/planning.md) between mission (goals) and controller"/>
   <arg name="seed" default="1"/>
   <arg name="mission" default="" doc="config/missions/NAME.yaml; empty: the scenario's own"/>
+  <arg name="mission_name" value="$(eval mission or scenario)"/>
   <arg name="duration" default="0" doc="[s] sim time; 0: the scenario's own"/>
   <arg name="gui" default="false" doc="rviz"/>
   <arg name="bag" default="" doc="record everything a replay needs to this .bag path"/>
@@ -49,7 +50,7 @@
 
   <include file="$(find monoquad)/launch/include/controller.launch"/>
   <include file="$(find monoquad)/launch/include/mission.launch">
-    <arg name="mission_file" value="$(find monoquad)/config/missions/$(eval mission or scenario).yaml"/>
+    <arg name="mission_file" value="$(find monoquad)/config/missions/$(arg mission_name).yaml"/>
   </include>
   <param name="mission/goal_output" value="$(arg active)"/>
   <include if="$(arg active)" file="$(find monoquad)/launch/include/planner.launch"/>
