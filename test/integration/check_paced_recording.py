@@ -28,7 +28,7 @@ class PacedRecording(unittest.TestCase):
             bag = os.path.join(tmp, "run.bag")
             start = time.time()
             with cpu_load(timeout) as cores:
-                code, out = roslaunch(["sim_estimation.launch", f"trajectory:={trajectory}", f"duration:={duration}",
+                code, out = roslaunch(["sim_estimation.launch", f"trajectory:={trajectory}", "vo:=emulated", f"duration:={duration}",
                                        f"bag:={bag}", f"record_speed:={speed}"], timeout)
             wall = time.time() - start
             rospy.loginfo(f"{duration} s simulated at record_speed {speed} under {cores} busy loops: {wall:.1f} s wall")
