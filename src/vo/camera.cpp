@@ -94,6 +94,7 @@ Camera Camera::fromInfo(const CameraInfo& info) {
       break;
     }
   }
+  c.tan_max_angle_ = std::tan(c.max_angle_);
   const double r_max = c.model_ == Model::kEquidistant
                            ? fisheyeThetaD(c.d_, c.max_angle_, nullptr)
                            : plumbBob(c.d_, {std::tan(c.max_angle_), 0.0}, nullptr).x();
@@ -140,10 +141,15 @@ Eigen::Vector2d Camera::distortPoint(const Eigen::Vector3d& p, Eigen::Matrix<dou
   return md;
 }
 
-std::optional<Eigen::Vector2d> Camera::project(const Eigen::Vector3d& p_C) const {
+std::optional<Eigen::Vector2d> Camera::project(const Eigen::Vector3d& p_C, Eigen::Matrix<double, 2, 3>* J) const {
+  // The angle off axis exceeds max_angle_ (< 90 deg) where r > z tan(max_angle_).
   const double r = std::sqrt(p_C.x() * p_C.x() + p_C.y() * p_C.y());
-  if (!(p_C.z() > 0) || std::atan2(r, p_C.z()) > max_angle_) return std::nullopt;
-  const Eigen::Vector2d md = distortPoint(p_C, nullptr);
+  if (!(p_C.z() > 0) || r > p_C.z() * tan_max_angle_) return std::nullopt;
+  const Eigen::Vector2d md = distortPoint(p_C, J);
+  if (J) {
+    J->row(0) *= fx_;
+    J->row(1) *= fy_;
+  }
   return Eigen::Vector2d(fx_ * md.x() + cx_, fy_ * md.y() + cy_);
 }
 

@@ -5,6 +5,7 @@
 
 #include "monoquad/vo/geometry.h"
 #include "monoquad/vo/image_util.h"
+#include "monoquad/vo/thread_time.h"
 
 namespace monoquad {
 namespace vo {
@@ -17,6 +18,8 @@ constexpr double kInitialSigmaFraction = 1.0 / 6.0;
 // The epipolar search covers mu -/+ this many sigma.
 constexpr double kSearchSigmas = 2.0;
 constexpr double kMinInverseDepth = 1e-6;
+// Update times kept for takeUpdateTimes (bounded when nobody takes them).
+constexpr std::size_t kKeptUpdateTimes = 256;
 
 double normalPdf(double x, double mu, double sigma) {
   const double d = (x - mu) / sigma;
@@ -158,9 +161,22 @@ void DepthFilter::handle(const Job& job) {
   }
 }
 
+std::vector<double> DepthFilter::takeUpdateTimes() {
+  std::lock_guard<std::mutex> lock(seeds_mutex_);
+  std::vector<double> out;
+  out.swap(update_times_);
+  return out;
+}
+
+std::uint64_t DepthFilter::droppedFrames() const {
+  std::lock_guard<std::mutex> lock(queue_mutex_);
+  return dropped_frames_;
+}
+
 void DepthFilter::processKeyframe(const std::shared_ptr<Frame>& keyframe, double depth_mean, double depth_min) {
+  const double start = threadCpuSeconds();
   // Older seeds first see the keyframe as a measurement.
-  processFrame(*keyframe);
+  update(*keyframe);
   std::lock_guard<std::mutex> lock(seeds_mutex_);
   for (std::size_t i = 0; i < keyframe->features.size(); ++i) {
     if (keyframe->features[i].point) continue;
@@ -172,9 +188,17 @@ void DepthFilter::processKeyframe(const std::shared_ptr<Frame>& keyframe, double
     seed.posterior = initialSeed(depth_mean, depth_min);
     seeds_.push_back(std::move(seed));
   }
+  if (update_times_.size() < kKeptUpdateTimes) update_times_.push_back(threadCpuSeconds() - start);
 }
 
 void DepthFilter::processFrame(const Frame& frame) {
+  const double start = threadCpuSeconds();
+  update(frame);
+  std::lock_guard<std::mutex> lock(seeds_mutex_);
+  if (update_times_.size() < kKeptUpdateTimes) update_times_.push_back(threadCpuSeconds() - start);
+}
+
+void DepthFilter::update(const Frame& frame) {
   // The update runs on a copy so the tracker's takeConverged() never waits for it.
   std::vector<Seed> seeds;
   std::uint64_t epoch;

@@ -1,6 +1,7 @@
 #include "monoquad/vo/feature_alignment.h"
 
 #include <cmath>
+#include <utility>
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
@@ -26,15 +27,22 @@ bool warpPatch(const cv::Mat& ref_img, const Eigen::Matrix2d& A_cur_ref, const E
                int level_ref, int level, float* patch) {
   const Eigen::Matrix2d A_ref_cur = A_cur_ref.inverse();
   if (!A_ref_cur.allFinite()) return false;
-  const Eigen::Vector2d centre = px_ref * std::ldexp(1.0, -level_ref);
   const double scale = std::ldexp(1.0, level);
-  int k = 0;
+  // Reference pixel of the first sample and the steps per current column and row.
+  const Eigen::Vector2d step_c = A_ref_cur.col(0) * scale, step_r = A_ref_cur.col(1) * scale;
+  const double first = 0.5 - kHalfBordered;
+  const Eigen::Vector2d p00 = px_ref * std::ldexp(1.0, -level_ref) + (step_c + step_r) * first;
+  // The warp is affine: every sample is inside the image when the four corner samples are.
+  constexpr int kLast = kBordered - 1;
+  for (const auto& [c, r] : {std::pair{0, 0}, std::pair{kLast, 0}, std::pair{0, kLast}, std::pair{kLast, kLast}}) {
+    const Eigen::Vector2d p = p00 + step_c * c + step_r * r;
+    if (!patchInside(ref_img, static_cast<float>(p.x()), static_cast<float>(p.y()), 0.f)) return false;
+  }
   for (int r = 0; r < kBordered; ++r) {
-    for (int c = 0; c < kBordered; ++c, ++k) {
-      const Eigen::Vector2d o((c - kHalfBordered + 0.5) * scale, (r - kHalfBordered + 0.5) * scale);
-      const Eigen::Vector2d p = centre + A_ref_cur * o;
-      if (!patchInside(ref_img, static_cast<float>(p.x()), static_cast<float>(p.y()), 0.f)) return false;
-      patch[k] = interpolate(ref_img, static_cast<float>(p.x()), static_cast<float>(p.y()));
+    const Eigen::Vector2d p_row = p00 + step_r * r;
+    for (int c = 0; c < kBordered; ++c) {
+      const Eigen::Vector2d p = p_row + step_c * c;
+      patch[r * kBordered + c] = interpolate(ref_img, static_cast<float>(p.x()), static_cast<float>(p.y()));
     }
   }
   return true;
@@ -75,53 +83,84 @@ int searchLevel(const Eigen::Matrix2d& A_cur_ref, int max_level) {
 
 bool FeatureAligner::align(const cv::Mat& img, const float* patch_with_border, Eigen::Vector2d& px,
                            const std::optional<Eigen::Vector2d>& edge_dir) const {
-  // Template and its gradient on the inner 8 x 8.
-  float T[kPatch * kPatch], gx[kPatch * kPatch], gy[kPatch * kPatch];
+  // Model I(px + o) = alpha T(o) + beta, inverse compositional: the residual's Jacobian is
+  // [alpha grad T, -T, -1] (grad T along edge_dir for edgelets), so the normal matrix is built
+  // from sums over the template once, scaled by the current alpha each iteration; an
+  // iteration only samples the image and sums the residual products.
+  constexpr int kArea = kPatch * kPatch;
+  float T[kArea], g0[kArea], g1[kArea];
   for (int r = 0; r < kPatch; ++r) {
     for (int c = 0; c < kPatch; ++c) {
       const float* p = patch_with_border + (r + 1) * kBordered + (c + 1);
       const int k = r * kPatch + c;
       T[k] = p[0];
-      gx[k] = 0.5f * (p[1] - p[-1]);
-      gy[k] = 0.5f * (p[kBordered] - p[-kBordered]);
+      const float gx = 0.5f * (p[1] - p[-1]), gy = 0.5f * (p[kBordered] - p[-kBordered]);
+      if (edge_dir) {
+        g0[k] = static_cast<float>(gx * edge_dir->x() + gy * edge_dir->y());
+        g1[k] = 0.f;
+      } else {
+        g0[k] = gx;
+        g1[k] = gy;
+      }
     }
+  }
+  // Template sums: g g^T, g T, g, T^2, T.
+  double s00 = 0, s01 = 0, s11 = 0, s0T = 0, s1T = 0, s0 = 0, s1 = 0, sTT = 0, sT = 0;
+  for (int k = 0; k < kArea; ++k) {
+    s00 += g0[k] * g0[k];
+    s01 += g0[k] * g1[k];
+    s11 += g1[k] * g1[k];
+    s0T += g0[k] * T[k];
+    s1T += g1[k] * T[k];
+    s0 += g0[k];
+    s1 += g1[k];
+    sTT += T[k] * T[k];
+    sT += T[k];
   }
   const Eigen::Vector2d start = px;
   double alpha = 1.0, beta = 0.0;
-  const int n = edge_dir ? 3 : 4;  // shift (2 or 1), gain, bias
   constexpr float kHalf = 0.5f * kPatch;
+  float I[kArea];
   for (int it = 0; it < settings_.max_iterations; ++it) {
     const float u = static_cast<float>(px.x()), v = static_cast<float>(px.y());
     if (!patchInside(img, u, v, kHalf)) return false;
-    Eigen::Matrix4d H = Eigen::Matrix4d::Zero();
-    Eigen::Vector4d b = Eigen::Vector4d::Zero(), a = Eigen::Vector4d::Zero();
-    double sse = 0;
-    for (int r = 0; r < kPatch; ++r) {
-      for (int c = 0; c < kPatch; ++c) {
-        const int k = r * kPatch + c;
-        const double I = interpolate(img, u + c - kHalf + 0.5f, v + r - kHalf + 0.5f);
-        const double e = I - alpha * T[k] - beta;
-        sse += e * e;
-        // e after the step: e + alpha grad T . d - d_alpha T - d_beta
-        if (edge_dir) {
-          a << alpha * (gx[k] * edge_dir->x() + gy[k] * edge_dir->y()), -T[k], -1.0, 0.0;
-        } else {
-          a << alpha * gx[k], alpha * gy[k], -T[k], -1.0;
-        }
-        H += a * a.transpose();
-        b += e * a;
-      }
+    interpolatePatch<kPatch, kPatch>(img, u - kHalf + 0.5f, v - kHalf + 0.5f, I);
+    const float a = static_cast<float>(alpha), b0 = static_cast<float>(beta);
+    float sse = 0, se0 = 0, se1 = 0, seT = 0, se = 0;
+    for (int k = 0; k < kArea; ++k) {
+      const float e = I[k] - a * T[k] - b0;
+      sse += e * e;
+      se0 += e * g0[k];
+      se1 += e * g1[k];
+      seT += e * T[k];
+      se += e;
     }
-    const Eigen::VectorXd z = -H.topLeftCorner(n, n).ldlt().solve(b.head(n));
-    if (!z.allFinite()) return false;
-    const Eigen::Vector2d d = edge_dir ? Eigen::Vector2d(z[0] * *edge_dir) : Eigen::Vector2d(z[0], z[1]);
+    Eigen::Vector2d d;
+    if (edge_dir) {
+      Eigen::Matrix3d H;
+      H << alpha * alpha * s00, -alpha * s0T, -alpha * s0,  //
+          -alpha * s0T, sTT, sT,                            //
+          -alpha * s0, sT, kArea;
+      const Eigen::Vector3d z = -H.ldlt().solve(Eigen::Vector3d(alpha * se0, -seT, -se));
+      if (!z.allFinite()) return false;
+      d = z[0] * *edge_dir;
+      alpha += z[1];
+      beta += z[2];
+    } else {
+      Eigen::Matrix4d H;
+      H << alpha * alpha * s00, alpha * alpha * s01, -alpha * s0T, -alpha * s0,  //
+          alpha * alpha * s01, alpha * alpha * s11, -alpha * s1T, -alpha * s1,   //
+          -alpha * s0T, -alpha * s1T, sTT, sT,                                   //
+          -alpha * s0, -alpha * s1, sT, kArea;
+      const Eigen::Vector4d z = -H.ldlt().solve(Eigen::Vector4d(alpha * se0, alpha * se1, -seT, -se));
+      if (!z.allFinite()) return false;
+      d = z.head<2>();
+      alpha += z[2];
+      beta += z[3];
+    }
     px += d;
-    alpha += z[n - 2];
-    beta += z[n - 1];
     if ((px - start).norm() > settings_.max_shift) return false;
-    if (d.norm() < settings_.min_step) {
-      return std::sqrt(sse / (kPatch * kPatch)) <= settings_.max_residual;
-    }
+    if (d.norm() < settings_.min_step) return std::sqrt(sse / kArea) <= settings_.max_residual;
   }
   return false;
 }

@@ -10,8 +10,6 @@ namespace monoquad {
 namespace vo {
 
 namespace {
-constexpr double kHuberK = 1.345;
-constexpr double kTukeyC = 4.685;
 constexpr double kMadToSigma = 1.4826;
 }  // namespace
 
@@ -44,18 +42,6 @@ double triangulateDepth(const Eigen::Isometry3d& T_BA, const Eigen::Vector3d& f_
 
 double angleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b));
-}
-
-double huberWeight(double r, double sigma) {
-  const double a = std::abs(r) / sigma;
-  return a <= kHuberK ? 1.0 : kHuberK / a;
-}
-
-double tukeyWeight(double r, double sigma) {
-  const double a = std::abs(r) / (sigma * kTukeyC);
-  if (a >= 1.0) return 0.0;
-  const double b = 1 - a * a;
-  return b * b;
 }
 
 double robustSigma(std::vector<double>& abs_residuals) {

@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <unordered_set>
 
 #include "monoquad/common/rotation.h"
+#include "monoquad/vo/thread_time.h"
 
 namespace monoquad {
 namespace vo {
@@ -14,15 +14,8 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Thread CPU time [s]: the stage costs on a shared machine, without the time others run.
-double threadSeconds() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
 double secondsSince(double& t) {
-  const double now = threadSeconds();
+  const double now = threadCpuSeconds();
   const double s = now - t;
   t = now;
   return s;
@@ -84,11 +77,14 @@ void Odometry::attachConverged() {
   }
 }
 
-void Odometry::addKeyframe(const std::shared_ptr<Frame>& frame, double scene_depth, bool add_observations) {
+void Odometry::addKeyframe(const std::shared_ptr<Frame>& frame, double scene_depth, bool add_observations,
+                           StageTimes& times) {
   double min_depth = scene_depth;
   sceneDepth(*frame, &min_depth);
   const std::size_t matched = frame->features.size();
+  double t = threadCpuSeconds();
   detector_.detect(*frame);  // new features in the empty cells: the depth filter's seeds
+  times.features = secondsSince(t);
   if (add_observations) {
     for (std::size_t i = 0; i < matched; ++i) {
       if (frame->features[i].point) frame->features[i].point->observations.push_back({frame, i});
@@ -105,47 +101,58 @@ void Odometry::addKeyframe(const std::shared_ptr<Frame>& frame, double scene_dep
 }
 
 int Odometry::reproject(Frame& frame) const {
-  // Candidates per grid cell from the close keyframes, most observed first.
+  // Candidates from the close keyframes, grouped by grid cell, most observed first (ties in
+  // the order found).
   struct Candidate {
-    std::shared_ptr<Point> point;
+    int cell;
+    int observations;
+    int order;
+    const std::shared_ptr<Point>* point;  // owned by a close keyframe's feature
     Eigen::Vector2d px;
   };
-  std::vector<std::vector<Candidate>> cells(detector_.cellCount());
-  std::unordered_set<const Point*> seen;
-  for (const auto& kf : map_.closestKeyframes(frame.centre(), settings_.close_keyframes)) {
+  std::vector<Candidate> candidates;
+  const auto keyframes = map_.closestKeyframes(frame.centre(), settings_.close_keyframes);
+  for (const auto& kf : keyframes) {
     for (const Feature& f : kf->features) {
-      if (!f.point || !seen.insert(f.point.get()).second) continue;
+      if (!f.point || f.point->last_projected_frame == frame.id()) continue;
+      f.point->last_projected_frame = frame.id();
       const auto px = frame.visible(f.point->p_V, kAlignBordered);
-      if (px) cells[detector_.cellOf(*px)].push_back({f.point, *px});
+      if (!px) continue;
+      candidates.push_back({detector_.cellOf(*px), static_cast<int>(f.point->observations.size()),
+                            static_cast<int>(candidates.size()), &f.point, *px});
     }
   }
+  std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
+    if (a.cell != b.cell) return a.cell < b.cell;
+    if (a.observations != b.observations) return a.observations > b.observations;
+    return a.order < b.order;
+  });
   frame.features.clear();
   int matched = 0;
-  for (auto& cell : cells) {
-    if (matched >= settings_.max_features) break;
-    std::sort(cell.begin(), cell.end(), [](const Candidate& a, const Candidate& b) {
-      return a.point->observations.size() > b.point->observations.size();
-    });
-    for (Candidate& c : cell) {
-      Eigen::Vector2d px = c.px;
-      auto feature = feature_aligner_.findMatch(*c.point, frame, px);
+  for (std::size_t i = 0; i < candidates.size() && matched < settings_.max_features;) {
+    const int cell = candidates[i].cell;
+    for (; i < candidates.size() && candidates[i].cell == cell; ++i) {
+      const std::shared_ptr<Point>& point = *candidates[i].point;
+      Eigen::Vector2d px = candidates[i].px;
+      auto feature = feature_aligner_.findMatch(*point, frame, px);
       if (!feature) {
-        ++c.point->n_failed;
+        ++point->n_failed;
         continue;
       }
-      ++c.point->n_found;
-      feature->point = c.point;
+      ++point->n_found;
+      feature->point = point;
       frame.features.push_back(std::move(*feature));
       ++matched;
       break;
     }
+    while (i < candidates.size() && candidates[i].cell == cell) ++i;  // one match per cell
   }
   return matched;
 }
 
 std::optional<PoseRefinement> Odometry::track(const std::shared_ptr<Frame>& frame, const std::shared_ptr<Frame>& ref,
                                               StageTimes& times) {
-  double t = threadSeconds();
+  double t = threadCpuSeconds();
   int ref_points = 0;
   for (const Feature& f : ref->features) ref_points += f.point != nullptr;
   if (ref_points < kMinAlignFeatures) return std::nullopt;
@@ -193,7 +200,7 @@ Eigen::Matrix<double, 6, 6> Odometry::poseCovariance(const Frame& frame, const M
 FrameResult Odometry::process(const cv::Mat& image, double stamp, const Eigen::Quaterniond& q_ES) {
   FrameResult result;
   const auto start = Clock::now();
-  double t = threadSeconds();
+  double t = threadCpuSeconds();
   const double cpu_start = t;
   auto frame = std::make_shared<Frame>(camera_, image, stamp, settings_.pyramid_levels);
   const Eigen::Matrix3d R_ES = q_ES.normalized().toRotationMatrix();
@@ -214,13 +221,13 @@ FrameResult Odometry::process(const cv::Mat& image, double stamp, const Eigen::Q
       result.covariance = poseCovariance(*frame, refinement.covariance);
       result.scene_depth = sceneDepth(*frame);
       map_.addKeyframe(initializer_.reference());
-      addKeyframe(frame, result.scene_depth, false);
+      addKeyframe(frame, result.scene_depth, false, result.times);
       initializer_.reset();
       last_ = frame;
       last_motion_ = Eigen::Isometry3d::Identity();
       stage_ = Stage::kTracking;
       result.keyframe = true;
-      result.times.mapping = secondsSince(t);
+      result.times.mapping = secondsSince(t) - result.times.features;
     }
   } else if (stage_ == Stage::kTracking || stage_ == Stage::kRelocalizing) {
     attachConverged();
@@ -232,7 +239,7 @@ FrameResult Odometry::process(const cv::Mat& image, double stamp, const Eigen::Q
     }
     const std::optional<PoseRefinement> refinement =
         ref ? track(frame, ref, result.times) : std::optional<PoseRefinement>();
-    t = threadSeconds();
+    t = threadCpuSeconds();
     if (refinement) {
       result.covariance = poseCovariance(*frame, refinement->covariance);
       const Eigen::Isometry3d T_prev = last_->T_CV;
@@ -245,13 +252,13 @@ FrameResult Odometry::process(const cv::Mat& image, double stamp, const Eigen::Q
         if ((kf->centre() - frame->centre()).norm() < settings_.keyframe_distance * depth) far = false;
       }
       if (far) {
-        addKeyframe(frame, depth, true);
+        addKeyframe(frame, depth, true, result.times);
         result.keyframe = true;
       } else {
         depth_filter_.addFrame(frame);
       }
       last_ = frame;
-      result.times.mapping = secondsSince(t);
+      result.times.mapping = secondsSince(t) - result.times.features;
     } else if (stage_ == Stage::kTracking) {
       stage_ = Stage::kRelocalizing;
       lost_since_ = stamp;
@@ -271,8 +278,10 @@ FrameResult Odometry::process(const cv::Mat& image, double stamp, const Eigen::Q
   result.n_keyframes = static_cast<int>(map_.keyframes().size());
   result.n_map_points = n_map_points_;
   result.reset_count = reset_count_;
+  result.depth_filter_updates = depth_filter_.takeUpdateTimes();
+  result.depth_filter_dropped = depth_filter_.droppedFrames();
   result.times.total = std::chrono::duration<double>(Clock::now() - start).count();
-  result.times.total_cpu = threadSeconds() - cpu_start;
+  result.times.total_cpu = threadCpuSeconds() - cpu_start;
   return result;
 }
 

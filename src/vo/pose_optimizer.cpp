@@ -17,9 +17,9 @@ namespace {
 // error along the gradient and the second with zero) and its Jacobian w.r.t. p_C.
 int residual(const Camera& cam, const Feature& f, const Eigen::Vector3d& p_C, Eigen::Vector2d& r,
              Eigen::Matrix<double, 2, 3>& J) {
-  const auto px = cam.project(p_C);
+  Eigen::Matrix<double, 2, 3> Jp;
+  const auto px = cam.project(p_C, &Jp);
   if (!px) return 0;
-  const Eigen::Matrix<double, 2, 3> Jp = cam.projectJacobian(p_C);
   const Eigen::Vector2d e = f.px - *px;
   if (f.type == FeatureType::kEdgelet) {
     r << f.grad.dot(e), 0.0;
@@ -40,35 +40,40 @@ PoseRefinement refinePose(Frame& frame, const PoseOptimizerSettings& settings) {
   int n_points = 0;
   for (const Feature& f : frame.features) n_points += f.point != nullptr;
   if (n_points < 6) return out;
+  // Residuals and Jacobians at the current pose, once per iteration.
+  struct Measurement {
+    Eigen::Vector2d r;
+    Eigen::Matrix<double, 2, 6> J;
+  };
+  std::vector<Measurement> measurements;
+  measurements.reserve(n_points);
   std::vector<double> abs_r;
+  abs_r.reserve(n_points);
   Matrix6d H;
   for (int it = 0; it < settings.iterations; ++it) {
-    // The scale follows the inliers as the pose converges (from a poor start it is large and
-    // would keep gross outliers in).
+    measurements.clear();
     abs_r.clear();
     for (const Feature& f : frame.features) {
       if (!f.point) continue;
-      Eigen::Vector2d r;
-      Eigen::Matrix<double, 2, 3> J;
-      const int dim = residual(cam, f, frame.T_CV * f.point->p_V, r, J);
-      if (dim > 0) abs_r.push_back(r.head(dim).norm() / std::sqrt(static_cast<double>(dim)));
+      const Eigen::Vector3d p_C = frame.T_CV * f.point->p_V;
+      Measurement m;
+      Eigen::Matrix<double, 2, 3> Jp;
+      const int dim = residual(cam, f, p_C, m.r, Jp);
+      if (dim == 0) continue;
+      m.J.leftCols<3>() = Jp;
+      m.J.rightCols<3>() = -Jp * common::skew(p_C);
+      abs_r.push_back(m.r.head(dim).norm() / std::sqrt(static_cast<double>(dim)));
+      measurements.push_back(m);
     }
+    // The scale follows the inliers as the pose converges (from a poor start it is large and
+    // would keep gross outliers in).
     const double sigma = std::max(robustSigma(abs_r), 0.5 * settings.pixel_sigma);
     H.setZero();
     Vector6d b = Vector6d::Zero();
-    for (const Feature& f : frame.features) {
-      if (!f.point) continue;
-      const Eigen::Vector3d p_C = frame.T_CV * f.point->p_V;
-      Eigen::Vector2d r;
-      Eigen::Matrix<double, 2, 3> Jp;
-      const int dim = residual(cam, f, p_C, r, Jp);
-      if (dim == 0) continue;
-      Eigen::Matrix<double, 2, 6> J;
-      J.leftCols<3>() = Jp;
-      J.rightCols<3>() = -Jp * common::skew(p_C);
-      const double w = tukeyWeight(r.norm(), sigma);
-      H += w * J.transpose() * J;
-      b += w * J.transpose() * r;
+    for (const Measurement& m : measurements) {
+      const double w = tukeyWeight(m.r.norm(), sigma);
+      H += w * m.J.transpose() * m.J;
+      b += w * m.J.transpose() * m.r;
     }
     const Vector6d xi = H.ldlt().solve(b);
     if (!xi.allFinite()) break;

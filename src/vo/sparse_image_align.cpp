@@ -27,38 +27,39 @@ using Matrix8d = Eigen::Matrix<double, kParams, kParams>;
 struct RefPatch {
   Eigen::Vector3d p_ref;                              // point in the reference camera
   float intensity[kPatchArea];                        // reference patch
-  Eigen::Matrix<double, kPatchArea, 6> J;             // d I_ref / d twist per pixel
+  Eigen::Matrix<float, 6, kPatchArea> J;              // d I_ref / d twist per pixel (columns)
 };
 
 // Reference patches and their Jacobians on one level.
-std::vector<RefPatch> referencePatches(const Frame& ref, int level) {
+void referencePatches(const Frame& ref, int level, std::vector<RefPatch>& patches) {
   const cv::Mat& img = ref.pyramid()[level];
   const double scale = std::ldexp(1.0, -level);
-  std::vector<RefPatch> patches;
-  patches.reserve(ref.features.size());
+  patches.clear();
+  constexpr int kBordered = kPatch + 2;
+  float with_border[kBordered * kBordered];
   for (const Feature& f : ref.features) {
     if (!f.point) continue;
     const float u = static_cast<float>(f.px.x() * scale), v = static_cast<float>(f.px.y() * scale);
     if (!patchInside(img, u, v, kBorder)) continue;
-    RefPatch patch;
+    RefPatch& patch = patches.emplace_back();
     // Along the measured bearing, at the point's distance: the patch sits on the feature.
     patch.p_ref = f.f * (ref.T_CV * f.point->p_V).norm();
     Eigen::Matrix<double, 2, 6> J_px;
     J_px.leftCols<3>() = ref.camera().projectJacobian(patch.p_ref) * scale;
     J_px.rightCols<3>() = -J_px.leftCols<3>() * common::skew(patch.p_ref);
+    const Eigen::Matrix<float, 2, 6> J_pxf = J_px.cast<float>();
+    // Pixel offsets -1.5 .. 1.5 around (u, v), with a one-pixel border for the gradient.
+    interpolatePatch<kBordered, kBordered>(img, u - kPatchHalf - 0.5f, v - kPatchHalf - 0.5f, with_border);
     int k = 0;
     for (int r = 0; r < kPatch; ++r) {
       for (int c = 0; c < kPatch; ++c, ++k) {
-        const float x = u + c - kPatchHalf + 0.5f, y = v + r - kPatchHalf + 0.5f;
-        patch.intensity[k] = interpolate(img, x, y);
-        const double gx = 0.5 * (interpolate(img, x + 1, y) - interpolate(img, x - 1, y));
-        const double gy = 0.5 * (interpolate(img, x, y + 1) - interpolate(img, x, y - 1));
-        patch.J.row(k) = gx * J_px.row(0) + gy * J_px.row(1);
+        const float* p = with_border + (r + 1) * kBordered + c + 1;
+        patch.intensity[k] = p[0];
+        const float gx = 0.5f * (p[1] - p[-1]), gy = 0.5f * (p[kBordered] - p[-kBordered]);
+        patch.J.col(k) = (gx * J_pxf.row(0) + gy * J_pxf.row(1)).transpose();
       }
     }
-    patches.push_back(patch);
   }
-  return patches;
 }
 
 struct Residuals {
@@ -74,29 +75,29 @@ void computeResiduals(const std::vector<RefPatch>& patches, const Frame& cur, in
   out.e.clear();
   out.i_cur.clear();
   out.patch.clear();
+  const float a = static_cast<float>(alpha), b = static_cast<float>(beta);
+  float I[kPatchArea];
   for (std::size_t i = 0; i < patches.size(); ++i) {
     const auto px = cur.camera().project(T * patches[i].p_ref);
     if (!px) continue;
     const float u = static_cast<float>(px->x() * scale), v = static_cast<float>(px->y() * scale);
     if (!patchInside(img, u, v, kBorder)) continue;
     out.patch.push_back(static_cast<int>(i));
-    int k = 0;
-    for (int r = 0; r < kPatch; ++r) {
-      for (int c = 0; c < kPatch; ++c, ++k) {
-        const float I = interpolate(img, u + c - kPatchHalf + 0.5f, v + r - kPatchHalf + 0.5f);
-        out.i_cur.push_back(I);
-        out.e.push_back(static_cast<float>(alpha * I + beta) - patches[i].intensity[k]);
-      }
+    interpolatePatch<kPatch, kPatch>(img, u - kPatchHalf + 0.5f, v - kPatchHalf + 0.5f, I);
+    for (int k = 0; k < kPatchArea; ++k) {
+      out.i_cur.push_back(I[k]);
+      out.e.push_back(a * I[k] + b - patches[i].intensity[k]);
     }
   }
 }
 
 double huberCost(const std::vector<float>& e, double sigma) {
+  constexpr float k = kHuberK;
+  const float inv = static_cast<float>(1.0 / sigma);
   double cost = 0;
-  constexpr double k = 1.345;
   for (float r : e) {
-    const double a = std::abs(r) / sigma;
-    cost += a <= k ? 0.5 * a * a : k * (a - 0.5 * k);
+    const float a = std::abs(r) * inv;
+    cost += a <= k ? 0.5f * a * a : k * (a - 0.5f * k);
   }
   return cost / std::max<std::size_t>(1, e.size());
 }
@@ -109,31 +110,29 @@ AlignResult SparseImageAlign::align(const Frame& ref, const Frame& cur, Eigen::I
   double alpha = 1.0, beta = 0.0;
   const int n_params = settings_.estimate_brightness ? kParams : 6;
   Residuals res, res_new;  // current and trial, buffers reused
+  std::vector<RefPatch> patches;
   std::vector<double> abs_e;
+  using PatchVector = Eigen::Matrix<float, kPatchArea, 1>;
   const int top = std::min<int>(settings_.max_level, static_cast<int>(ref.pyramid().size()) - 1);
   for (int level = top; level >= settings_.min_level; --level) {
-    const std::vector<RefPatch> patches = referencePatches(ref, level);
+    referencePatches(ref, level, patches);
     if (patches.empty()) continue;
     computeResiduals(patches, cur, level, T_cur_ref, alpha, beta, res);
     abs_e.assign(res.e.begin(), res.e.end());
     for (double& a : abs_e) a = std::abs(a);
     // The scale of this level's residuals fixes the weights and the cost it is judged by.
     const double sigma = std::max(1.0, robustSigma(abs_e));
+    const float sigma_f = static_cast<float>(sigma);
     double cost = huberCost(res.e, sigma);
     // Inverse compositional: the geometric block of the normal equations depends only on the
     // reference (and the weights, taken from this level's first residuals), so it is built
     // once per level; each iteration only adds the brightness terms and the gradient.
     Matrix6d H_geo = Matrix6d::Zero();
-    {
-      Vector6d jrow;
-      for (std::size_t j = 0; j < res.patch.size(); ++j) {
-        const RefPatch& patch = patches[res.patch[j]];
-        for (int k = 0; k < kPatchArea; ++k) {
-          jrow = patch.J.row(k).transpose();
-          H_geo.selfadjointView<Eigen::Upper>().rankUpdate(jrow, huberWeight(res.e[j * kPatchArea + k], sigma));
-        }
-      }
-      H_geo.triangularView<Eigen::StrictlyLower>() = H_geo.triangularView<Eigen::StrictlyUpper>().transpose();
+    PatchVector w;
+    for (std::size_t j = 0; j < res.patch.size(); ++j) {
+      const RefPatch& patch = patches[res.patch[j]];
+      for (int k = 0; k < kPatchArea; ++k) w[k] = huberWeight(res.e[j * kPatchArea + k], sigma_f);
+      H_geo += (patch.J * w.asDiagonal() * patch.J.transpose()).cast<double>();
     }
     for (int it = 0; it < settings_.max_iterations && !res.patch.empty(); ++it) {
       Matrix8d H = Matrix8d::Zero();
@@ -142,20 +141,17 @@ AlignResult SparseImageAlign::align(const Frame& ref, const Frame& cur, Eigen::I
       double s_ii = 0, s_i = 0, s_w = 0;
       for (std::size_t j = 0; j < res.patch.size(); ++j) {
         const RefPatch& patch = patches[res.patch[j]];
-        for (int k = 0; k < kPatchArea; ++k) {
-          const std::size_t idx = j * kPatchArea + k;
-          const double e = res.e[idx], I = res.i_cur[idx];
-          const double w = huberWeight(e, sigma);
-          const double we = w * e, wI = w * I;
-          b.head<6>() += we * patch.J.row(k).transpose();
-          b[6] -= we * I;
-          b[7] -= we;
-          h_alpha -= wI * patch.J.row(k).transpose();
-          h_beta -= w * patch.J.row(k).transpose();
-          s_ii += wI * I;
-          s_i += wI;
-          s_w += w;
-        }
+        const Eigen::Map<const PatchVector> e(res.e.data() + j * kPatchArea), I(res.i_cur.data() + j * kPatchArea);
+        for (int k = 0; k < kPatchArea; ++k) w[k] = huberWeight(e[k], sigma_f);
+        const PatchVector we = w.cwiseProduct(e), wI = w.cwiseProduct(I);
+        b.head<6>() += (patch.J * we).cast<double>();
+        b[6] -= we.dot(I);
+        b[7] -= we.sum();
+        h_alpha -= (patch.J * wI).cast<double>();
+        h_beta -= (patch.J * w).cast<double>();
+        s_ii += wI.dot(I);
+        s_i += wI.sum();
+        s_w += w.sum();
       }
       H.topLeftCorner<6, 6>() = H_geo;
       H.block<6, 1>(0, 6) = h_alpha;

@@ -4,12 +4,12 @@
 // Prints per-stage timing (median, p99, thread CPU and wall) and accuracy against the truth:
 // ATE RMSE after a Sim(3) alignment per map (% of the distance travelled), rotation error RMS,
 // tracking ratio after initialisation, time to initialise.
-//   bench_vo_odometry [scenario.yaml] [duration s] [camera.yaml] [threaded 0/1]
-// Frames are rendered on the fly (not timed); the IMU orientation given is the truth.
+//   bench_vo_odometry [scenario.yaml] [duration s] [camera.yaml] [threaded 0/1] [frame rate Hz]
+// Frames are rendered on the fly (not timed); the IMU orientation given is the truth. The
+// frame rate defaults to the camera file's render/frame_rate (40 Hz; the uEye ran at up to 80).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <ctime>
 #include <map>
 #include <string>
 #include <vector>
@@ -26,16 +26,11 @@
 #include "monoquad/sim/scenario.h"
 #include "monoquad/sim/trajectory.h"
 #include "monoquad/vo/odometry.h"
+#include "monoquad/vo/thread_time.h"
 
 using namespace monoquad;
 
 namespace {
-
-double threadCpu() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec + ts.tv_nsec * 1e-9;
-}
 
 struct Stats {
   std::vector<double> v;
@@ -324,7 +319,8 @@ int main(int argc, char** argv) {
   const auto cam_src = common::YamlParamSource::fromFile(camera_path);
   common::ParamReader cam_reader(cam_src);
   const sim::CameraModel sim_cam = sim::CameraModel::fromParams(cam_reader);
-  const sim::RenderSettings render_settings = sim::RenderSettings::fromParams(cam_reader);
+  sim::RenderSettings render_settings = sim::RenderSettings::fromParams(cam_reader);
+  if (argc > 5) render_settings.frame_rate = std::stod(argv[5]);
   sim::CameraRenderer renderer(sim_cam, world, render_settings, 1);
   const common::Airframe airframe = common::loadAirframe(root + "/config/airframe.urdf", root + "/config/propulsion.yaml");
   const auto trajectory = sim::makeTrajectory(scenario.motion);
@@ -342,7 +338,9 @@ int main(int argc, char** argv) {
   vo::Odometry odometry(camera, settings);
   OpenCvBaseline baseline(camera);
 
-  Stats pyramid, alignment, feature_alignment, refinement, mapping, total, total_cpu, init_time, base_cpu;
+  Stats pyramid, features, alignment, feature_alignment, refinement, mapping, total, total_cpu, init_time, base_cpu;
+  Stats tracking_cpu, depth_filter;  // TRACKING frames (keyframes included); each depth-filter update
+  std::uint64_t depth_filter_dropped = 0;
   Track vo_track, base_track;
   int lost = 0, keyframes = 0;
   const double dt = 1.0 / render_settings.frame_rate;
@@ -363,6 +361,10 @@ int main(int argc, char** argv) {
     total.add(r.times.total);
     pyramid.add(r.times.pyramid);
     if (r.stage == vo::Stage::kInitializing) init_time.add(r.times.initialization);
+    for (double u : r.depth_filter_updates) depth_filter.add(u);
+    depth_filter_dropped = r.depth_filter_dropped;
+    if (r.T_VS) tracking_cpu.add(r.times.total_cpu);
+    if (r.keyframe) features.add(r.times.features);
     if (r.stage == vo::Stage::kTracking && !r.keyframe) {
       alignment.add(r.times.alignment);
       feature_alignment.add(r.times.feature_alignment);
@@ -388,9 +390,9 @@ int main(int argc, char** argv) {
       odometry.reset();
     }
 
-    const double b0 = threadCpu();
+    const double b0 = vo::threadCpuSeconds();
     const auto T_CW = baseline.process(image);
-    base_cpu.add(threadCpu() - b0);
+    base_cpu.add(vo::threadCpuSeconds() - b0);
     if (base_track.first_track_time >= 0) {
       ++base_track.frames_after_init;
       base_track.tracked_after_init += T_CW.has_value();
@@ -417,11 +419,27 @@ int main(int argc, char** argv) {
   printTiming("reprojection + feature alignment", feature_alignment);
   printTiming("pose + structure refinement", refinement);
   printTiming("keyframe check / depth filter hand-off", mapping);
+  printTiming("features (FAST + edgelets, keyframes)", features);
   printTiming("initialisation frames", init_time);
   printTiming("total (wall, all frames)", total);
   printTiming("total (thread CPU, all frames)", total_cpu);
-  std::printf("  onboard budget (x6, Odroid-class): median %.2f ms\n", 6e3 * total_cpu.quantile(0.5));
+  printTiming("total (thread CPU, TRACKING frames)", tracking_cpu);
+  std::printf("  onboard budget (x6, Odroid-class), TRACKING frames: median %.2f ms, p99 %.2f ms\n",
+              6e3 * tracking_cpu.quantile(0.5), 6e3 * tracking_cpu.quantile(0.99));
   std::printf("  keyframes %d, LOST %d (auto reset)\n", keyframes, lost);
+  // The mapping thread keeps up when its updates take less than a frame period and the
+  // bounded queue dropped no frame.
+  const double period = 1.0 / render_settings.frame_rate;
+  double depth_sum = 0;
+  for (double u : depth_filter.v) depth_sum += u;
+  std::printf("depth filter (%s), thread CPU per update (%zu updates):\n", threaded ? "mapping thread" : "inline",
+              depth_filter.v.size());
+  printTiming("update", depth_filter);
+  std::printf("  load at %.0f Hz: %.1f %% of one core (mean %.3f ms of a %.1f ms period), frames dropped %llu: %s\n",
+              render_settings.frame_rate, 100 * depth_sum / std::max(1, frames) / period,
+              1e3 * depth_sum / std::max<std::size_t>(1, depth_filter.v.size()), 1e3 * period,
+              static_cast<unsigned long long>(depth_filter_dropped),
+              depth_filter_dropped == 0 && depth_filter.quantile(0.99) < period ? "keeps up" : "falls behind");
   std::printf("OpenCV baseline (FAST + KLT + essential / PnP RANSAC):\n");
   printTiming("total (thread CPU)", base_cpu);
   std::printf("  ratio VO / baseline median CPU: %.2f\n", total_cpu.quantile(0.5) / std::max(1e-9, base_cpu.quantile(0.5)));

@@ -42,7 +42,8 @@ class Camera {
   // Pixel of the camera-frame point p_C; nullopt if it lies beyond the largest angle off axis
   // where the lens model is one-to-one (and, for plumb_bob, behind the camera). The pixel may
   // be outside the image: check with inImage().
-  std::optional<Eigen::Vector2d> project(const Eigen::Vector3d& p_C) const;
+  // With J, also d project / d p_C there (one evaluation of the lens model for both).
+  std::optional<Eigen::Vector2d> project(const Eigen::Vector3d& p_C, Eigen::Matrix<double, 2, 3>* J = nullptr) const;
   // d project / d p_C (2 x 3) at p_C (valid wherever project() is).
   Eigen::Matrix<double, 2, 3> projectJacobian(const Eigen::Vector3d& p_C) const;
   // Unit bearing of the ray through px (camera frame).
@@ -72,6 +73,7 @@ class Camera {
   Model model_ = Model::kEquidistant;
   std::array<double, 5> d_{};  // equidistant k1..k4 (d_[4] = 0); plumb_bob k1 k2 p1 p2 k3
   double max_angle_ = 0;
+  double tan_max_angle_ = 0;  // project()'s angle test without an atan2
 };
 
 }  // namespace vo

@@ -92,8 +92,11 @@ class DepthFilter {
   void processFrame(const Frame& frame);
 
   std::vector<ConvergedPoint> takeConverged();
+  // Thread CPU time [s] of each update (frame or keyframe) finished since the last call, in
+  // the thread that ran it (the mapping thread, or the caller's).
+  std::vector<double> takeUpdateTimes();
   std::size_t seedCount() const;
-  std::uint64_t droppedFrames() const { return dropped_frames_; }
+  std::uint64_t droppedFrames() const;
 
   // One epipolar search and sub-pixel match of `seed` in `frame`: the inverse depth measured.
   std::optional<double> measure(const Seed& seed, const Frame& frame, double& tau) const;
@@ -106,14 +109,17 @@ class DepthFilter {
   };
   void run();
   void handle(const Job& job);
+  // Every seed's measurement in `frame`, converged seeds moved out.
+  void update(const Frame& frame);
 
   DepthFilterSettings settings_;
   FeatureAligner aligner_;
   mutable std::mutex seeds_mutex_;
   std::vector<Seed> seeds_;
   std::vector<ConvergedPoint> converged_;
+  std::vector<double> update_times_;
   std::uint64_t epoch_ = 0;  // reset() count: an update started before a reset is discarded
-  std::mutex queue_mutex_;
+  mutable std::mutex queue_mutex_;
   std::condition_variable queue_cv_;
   std::deque<Job> queue_;
   bool running_ = false;

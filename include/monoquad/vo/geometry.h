@@ -2,6 +2,8 @@
 // robust weights.
 #pragma once
 
+#include <cmath>
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <vector>
@@ -25,9 +27,24 @@ double triangulateDepth(const Eigen::Isometry3d& T_BA, const Eigen::Vector3d& f_
 double angleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
 
 // Robust IRLS weights on a residual r with scale sigma: Huber (k = 1.345) and Tukey
-// (c = 4.685, zero beyond), both 1 at r = 0.
-double huberWeight(double r, double sigma);
-double tukeyWeight(double r, double sigma);
+// (c = 4.685, zero beyond), both 1 at r = 0. Inline templates: the photometric inner loops
+// call them per pixel in float.
+constexpr double kHuberK = 1.345;
+constexpr double kTukeyC = 4.685;
+
+template <typename Scalar>
+inline Scalar huberWeight(Scalar r, Scalar sigma) {
+  const Scalar a = std::abs(r) / sigma;
+  return a <= Scalar(kHuberK) ? Scalar(1) : Scalar(kHuberK) / a;
+}
+
+template <typename Scalar>
+inline Scalar tukeyWeight(Scalar r, Scalar sigma) {
+  const Scalar a = std::abs(r) / (sigma * Scalar(kTukeyC));
+  if (a >= Scalar(1)) return Scalar(0);
+  const Scalar b = 1 - a * a;
+  return b * b;
+}
 
 // Robust scale of residuals: 1.4826 median(|r|) (a std for Gaussian inliers); destroys `r`'s order.
 double robustSigma(std::vector<double>& abs_residuals);

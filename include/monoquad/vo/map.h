@@ -31,6 +31,9 @@ struct Point {
   std::vector<Observation> observations;             // keyframes
   int n_found = 0;   // frames where feature alignment found it
   int n_failed = 0;  // frames where it was predicted in view but not found
+  // Id of the last frame whose reprojection considered it (the tracker's own bookkeeping: a
+  // point seen by several close keyframes is projected once per frame).
+  std::optional<std::uint64_t> last_projected_frame;
 
   // The live keyframe observation whose viewing direction to the point is closest to the
   // one from `centre_V` (the reference patch with the least perspective change).

@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -41,7 +42,9 @@ struct StageTimes {
   double alignment = 0;          // sparse image alignment
   double feature_alignment = 0;  // reprojection and feature alignment
   double refinement = 0;         // pose and structure refinement
-  double mapping = 0;            // keyframe detection, hand-over to the depth filter
+  double features = 0;           // FAST corners and edgelets of a new keyframe (keyframes only)
+  double mapping = 0;            // keyframe check, map update, hand-over to the depth filter
+                                 // (with mapping_thread false also the depth filter's update)
   double total_cpu = 0;
   double total = 0;              // wall time (VoStatus processing_time)
 };
@@ -82,6 +85,11 @@ struct FrameResult {
   bool keyframe = false;
   std::uint32_t reset_count = 0;
   StageTimes times;
+  // The depth filter's cost: thread CPU [s] of each update it finished since the last frame
+  // (in the mapping thread, or inline), and the frames its bounded queue has dropped so far
+  // (non-zero: the mapping thread does not keep up with the frame rate).
+  std::vector<double> depth_filter_updates;
+  std::uint64_t depth_filter_dropped = 0;
 };
 
 class Odometry {
@@ -108,7 +116,8 @@ class Odometry {
   void attachConverged();
   // Makes `frame` a keyframe: seeds in its empty cells, observations of its matched points
   // (unless the initializer added them), the map bounded.
-  void addKeyframe(const std::shared_ptr<Frame>& frame, double scene_depth, bool add_observations);
+  void addKeyframe(const std::shared_ptr<Frame>& frame, double scene_depth, bool add_observations,
+                   StageTimes& times);
   Eigen::Matrix<double, 6, 6> poseCovariance(const Frame& frame, const Matrix6d& cov_xi) const;
   static double sceneDepth(const Frame& frame, double* min_depth = nullptr);
 
