@@ -5,7 +5,7 @@
 <launch>
   <arg name="bag" default="" doc="record the flight to this path (empty: no recording)"/>
   <arg name="mission" default="" doc="mission YAML; empty: no mission node (setpoints from /setpoint)"/>
-  <arg name="vo" default="false" doc="true: start the VO node (launch/include/vo.launch); false: without it (no vo/pose: the fuser waits, no odom)"/>
+  <arg name="vo" default="true" doc="true: the VO node (launch/include/vo.launch); false: without it (no vo/pose: the fuser waits, no odom)"/>
   <param name="robot_description" textfile="$(find monoquad)/config/airframe.urdf"/>
   <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"/>
   <include if="$(arg vo)" file="$(find monoquad)/launch/include/vo.launch"/>

@@ -40,15 +40,16 @@ def rms(values):
     return float(np.sqrt(np.mean(v ** 2))) if v.size else None
 
 
-def sim3_scale(p_from, p_to, min_spread=0.1):
-    """Scale s of the Sim(3) fit p_to ~= s R p_from + t (Umeyama 1991), or None when the points
-    of p_from spread less than min_spread (RMS distance from their centroid, p_from's units):
-    a VO map's true scale [VO units/m] from the truth (p_from, m) and its poses (p_to)."""
+def sim3_align(p_from, p_to, min_spread=0.1):
+    """Sim(3) fit p_to ~= s R p_from + t (Umeyama 1991) as (s, R, t), or None when the points of
+    p_from spread less than min_spread (RMS distance from their centroid, p_from's units). With
+    p_from the truth [m] and p_to a VO map's positions, s is the map's true scale [VO units/m]."""
     a = np.asarray(p_from, dtype=float)
     b = np.asarray(p_to, dtype=float)
     if len(a) < 3:
         return None
-    a_c, b_c = a - a.mean(axis=0), b - b.mean(axis=0)
+    mean_a, mean_b = a.mean(axis=0), b.mean(axis=0)
+    a_c, b_c = a - mean_a, b - mean_b
     var_a = np.mean(np.sum(a_c ** 2, axis=1))
     if var_a < min_spread ** 2:
         return None
@@ -56,7 +57,15 @@ def sim3_scale(p_from, p_to, min_spread=0.1):
     S = np.eye(3)
     if np.linalg.det(U) * np.linalg.det(Vt) < 0:
         S[2, 2] = -1.0
-    return float(np.trace(np.diag(d) @ S) / var_a)
+    R = U @ S @ Vt
+    scale = float(np.trace(np.diag(d) @ S) / var_a)
+    return scale, R, mean_b - scale * R @ mean_a
+
+
+def sim3_scale(p_from, p_to, min_spread=0.1):
+    """The scale of sim3_align (None where it is None)."""
+    fit = sim3_align(p_from, p_to, min_spread)
+    return fit[0] if fit else None
 
 
 def interpolate_positions(t_query, t, p):

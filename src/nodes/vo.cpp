@@ -1,7 +1,8 @@
 // vo node: translates topics for monoquad::vo::Odometry (the semi-direct monocular VO,
 // docs/vo.md) behind DESIGN.md's /vo/* contract, the same as the simulator's VO emulator.
 //   in:  camera/image_raw (mono8, bgr8, rgb8, bgra8, rgba8), camera/camera_info, imu/data (the
-//        orientation at each frame: gravity at initialisation, rotation prior while tracking)
+//        orientation at each frame, slerped between the samples around its stamp: gravity at
+//        initialisation, rotation prior while tracking; a frame waits for the sample after it)
 //   out: vo/pose, vo/status (one per accepted frame), vo/map + vo/points (per keyframe),
 //        vo/image (the frame with its tracked features, when someone listens); service vo/reset;
 //        lockstep/ack
@@ -47,6 +48,12 @@ static_assert(static_cast<int>(vo::Stage::kPaused) == monoquad::VoStatus::STAGE_
               "vo::Stage must match monoquad/VoStatus");
 
 constexpr std::size_t kMaxQueued = 100;  // frames waiting for their release tick (a stalled estimator)
+
+// An accepted image waiting for the IMU orientation after its stamp.
+struct WaitingFrame {
+  vo::GatedFrame frame;
+  std_msgs::Header header;
+};
 
 // One processed frame waiting for its release.
 struct FrameOutput {
@@ -106,6 +113,7 @@ class VoNode {
                                             msg->orientation_covariance[0] >= 0.0)) {
       log(*r);
     }
+    processWaiting();
   }
 
   void onImage(const sensor_msgs::Image::ConstPtr& msg) {
@@ -120,24 +128,54 @@ class VoNode {
     auto gated = gate_.gate(view);
     if (const auto* r = std::get_if<vo::Rejection>(&gated)) {
       log(*r);
-      // Still one status per frame (a lockstep simulator waits for it), without a pose; none
-      // for a stamp that is not new (the consumers drop those).
-      if (std::isfinite(view.stamp) && (!last_stamp_ || view.stamp > *last_stamp_)) {
-        FrameOutput out;
-        out.result.stage = odometry_ ? odometry_->stage() : vo::Stage::kPaused;
-        out.result.reset_count = odometry_ ? odometry_->resetCount() : 0;
-        emit(view.stamp, std::move(out));
-      }
+      rejectFrame(view.stamp);
       return;
     }
-    const vo::GatedFrame& frame = std::get<vo::GatedFrame>(gated);
+    vo::GatedFrame& frame = std::get<vo::GatedFrame>(gated);
     if (frame.restart) {
       ROS_WARN("vo: image time jumped back to %.3f s (a restart or a replay): new map", frame.stamp);
       if (odometry_) odometry_->reset();
+      waiting_.clear();
       queue_.clear();
       t_tick_.reset();
       last_stamp_.reset();
     }
+    waiting_.push_back(WaitingFrame{std::move(frame), msg->header});
+    processWaiting();
+  }
+
+  // Processes the frames whose IMU orientation is in, oldest first; gives up on those that
+  // waited too long.
+  void processWaiting() {
+    while (!waiting_.empty()) {
+      WaitingFrame& w = waiting_.front();
+      auto q = gate_.orientationAt(w.frame.stamp);
+      if (std::holds_alternative<vo::WaitForOrientation>(q)) {
+        const auto r = gate_.checkWait(w.frame.stamp, waiting_.back().frame.stamp);
+        if (!r) return;
+        q = *r;
+      }
+      if (const auto* r = std::get_if<vo::Rejection>(&q)) {
+        log(*r);
+        rejectFrame(w.frame.stamp);
+      } else {
+        process(w, std::get<Eigen::Quaterniond>(q));
+      }
+      waiting_.pop_front();
+    }
+  }
+
+  // Still one status per frame (a lockstep simulator waits for it), without a pose; none for
+  // a stamp that is not new (the consumers drop those).
+  void rejectFrame(double stamp) {
+    if (!std::isfinite(stamp) || (last_stamp_ && stamp <= *last_stamp_)) return;
+    FrameOutput out;
+    out.result.stage = odometry_ ? odometry_->stage() : vo::Stage::kPaused;
+    out.result.reset_count = odometry_ ? odometry_->resetCount() : 0;
+    emit(stamp, std::move(out));
+  }
+
+  void process(const WaitingFrame& w, const Eigen::Quaterniond& q_ES) {
     if (!odometry_ || odometry_camera_ != gate_.camera()) {
       if (odometry_) ROS_WARN("vo: camera_info changed: new map on the new camera");
       odometry_camera_ = gate_.camera();
@@ -146,11 +184,11 @@ class VoNode {
                odometry_camera_->model() == vo::Camera::Model::kEquidistant ? "equidistant" : "plumb_bob");
     }
     FrameOutput out;
-    out.result = odometry_->process(frame.mono8, frame.stamp, frame.q_ES);
+    out.result = odometry_->process(w.frame.mono8, w.frame.stamp, q_ES);
     ++frame_count_;
     if (out.result.keyframe) out.map = mapPoints();
-    if (image_pub_.getNumSubscribers() > 0) publishImage(*msg, frame.mono8);
-    emit(frame.stamp, std::move(out));
+    if (image_pub_.getNumSubscribers() > 0) publishImage(w.header, w.frame.mono8);
+    emit(w.frame.stamp, std::move(out));
   }
 
   // Publishes a frame's outputs now, or queues them for their lockstep tick.
@@ -214,7 +252,7 @@ class VoNode {
 
   // The frame in colour with its features: green corners and yellow edgelets with a map point,
   // grey without one.
-  void publishImage(const sensor_msgs::Image& in, const cv::Mat& mono8) {
+  void publishImage(const std_msgs::Header& header, const cv::Mat& mono8) {
     cv::Mat bgr;
     cv::cvtColor(mono8, bgr, cv::COLOR_GRAY2BGR);
     if (const auto& frame = odometry_->lastFrame()) {
@@ -227,7 +265,7 @@ class VoNode {
       }
     }
     sensor_msgs::Image msg;
-    msg.header = in.header;
+    msg.header = header;
     msg.height = static_cast<std::uint32_t>(bgr.rows);
     msg.width = static_cast<std::uint32_t>(bgr.cols);
     msg.encoding = "bgr8";
@@ -256,6 +294,7 @@ class VoNode {
   double latency_ = 0;
   std::shared_ptr<const vo::Camera> odometry_camera_;
   std::unique_ptr<vo::Odometry> odometry_;
+  std::deque<WaitingFrame> waiting_;
   std::deque<FrameOutput> queue_;
   std::optional<double> t_tick_;
   std::optional<double> last_stamp_;  // of the newest frame given a status

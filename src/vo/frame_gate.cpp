@@ -99,14 +99,6 @@ std::variant<GatedFrame, Rejection> FrameGate::gate(const ImageView& image) {
       return reject(image.stamp == *last_image_stamp_ ? "image repeated stamp" : "image time going backwards", at);
     }
   }
-  // Strictly before: in a lockstep simulation the sample of the frame's own stamp can be
-  // published in the same tick as the frame, so whether it is here would depend on the load.
-  const auto q = orientations_.latestAtOrBefore(image.stamp - kSameStamp);
-  if (!q) return reject("image without an imu/data orientation before it", at);
-  if (image.stamp - q->t > settings_.max_orientation_age) {
-    return reject("image with a stale imu/data orientation", "newest orientation " + std::to_string(image.stamp - q->t) +
-                                                                 " s before the image, " + at);
-  }
   // The message's memory is borrowed for the call only: the odometry keeps its frames.
   const cv::Mat view(image.height, image.width, CV_8UC(layout->first), const_cast<std::uint8_t*>(image.data),
                      image.step);
@@ -116,9 +108,27 @@ std::variant<GatedFrame, Rejection> FrameGate::gate(const ImageView& image) {
     cv::cvtColor(view, out.mono8, layout->second);
   }
   out.stamp = image.stamp;
-  out.q_ES = q->value;
   last_image_stamp_ = image.stamp;
   return out;
+}
+
+std::variant<Eigen::Quaterniond, WaitForOrientation, Rejection> FrameGate::orientationAt(double stamp) {
+  const std::string at = stampText(stamp);
+  if (orientations_.empty() || orientations_.newest().t < stamp) return WaitForOrientation{};
+  const auto before = orientations_.latestAtOrBefore(stamp);
+  if (!before) return reject("image before the first imu/data orientation", at);
+  const auto after = orientations_.between(stamp - kSameStamp, orientations_.newest().t);
+  const double gap = (after.empty() ? before->t : after.front().t) - before->t;
+  if (gap > settings_.max_orientation_age) {
+    return reject("image in an imu/data gap", "samples " + std::to_string(gap) + " s apart around it, " + at);
+  }
+  return orientations_.interpolate(stamp).value();
+}
+
+std::optional<Rejection> FrameGate::checkWait(double frame_stamp, double newest_image_stamp) {
+  if (newest_image_stamp - frame_stamp <= settings_.max_orientation_age) return std::nullopt;
+  return reject("image without an imu/data orientation after it",
+                "waited " + std::to_string(newest_image_stamp - frame_stamp) + " s of camera time, " + stampText(frame_stamp));
 }
 
 }  // namespace vo

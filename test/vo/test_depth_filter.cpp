@@ -68,7 +68,7 @@ void runOnFrames(bool threaded) {
   int good = 0;
   double sum2 = 0;
   for (const ConvergedPoint& c : points) {
-    const Eigen::Vector3d truth = test::Scene::groundPoint(T_W_kf, kf->features[c.feature].f);
+    const Eigen::Vector3d truth = test::Scene::groundPoint(T_W_kf, c.feature.f);
     const double depth = (truth - T_W_kf.translation()).norm();
     const double err = (c.point->p_V - truth).norm() / depth;
     sum2 += err * err;

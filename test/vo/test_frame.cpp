@@ -23,6 +23,25 @@ TEST(Frame, PyramidHalvesEachLevel) {
   EXPECT_THROW(Frame(camera(), cv::Mat(100, 100, CV_8UC1), 0.0, 4), std::invalid_argument);
 }
 
+TEST(Frame, PyrDownGivesOpenCvsPixels) {
+  // A rendered floor and random images of even and odd sizes (the borders reflect).
+  test::Scene scene;
+  std::vector<cv::Mat> images{scene.render(test::downwardPose({0.2, -0.1, 1.2}, 0.05, -0.03, 0.3))};
+  cv::RNG rng(3);
+  for (const cv::Size size : {cv::Size(640, 480), cv::Size(37, 23), cv::Size(6, 5)}) {
+    cv::Mat noise(size, CV_8UC1);
+    rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
+    images.push_back(noise);
+  }
+  for (const cv::Mat& img : images) {
+    cv::Mat mine, theirs;
+    pyrDown(img, mine);
+    cv::pyrDown(img, theirs);
+    ASSERT_EQ(mine.size(), theirs.size());
+    EXPECT_EQ(cv::norm(mine, theirs, cv::NORM_INF), 0.0) << img.size();
+  }
+}
+
 TEST(Frame, DetectsCornersInMostCellsOfTheRichFloor) {
   test::Scene scene;
   const auto T_WC = test::downwardPose({0.2, -0.1, 1.2}, 0.05, -0.03, 0.3);

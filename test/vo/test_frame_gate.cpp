@@ -1,5 +1,5 @@
 // FrameGate: every bad input of issue 13 (no CameraInfo, NaN in CameraInfo, wrong encoding,
-// wrong size, short data, time going backwards, repeated frames, no or stale IMU orientation)
+// wrong size, short data, time going backwards, repeated frames, no IMU orientation around it)
 // is rejected with one first-of-kind flag and a count, and never becomes a frame; good input
 // of every supported encoding becomes the same mono8 frame.
 #include <cmath>
@@ -155,20 +155,33 @@ TEST_F(FrameGateTest, OrientationChecks) {
   EXPECT_TRUE(gate_.addOrientation(0.0, Eigen::Quaterniond::Identity()));  // repeated stamp
   EXPECT_TRUE(gate_.addOrientation(-0.5, Eigen::Quaterniond::Identity()));  // backwards
   EXPECT_EQ(gate_.rejects().total(), 5u);
-  // The frame takes the newest orientation before its stamp: neither a later one nor one of
-  // its own stamp (which a lockstep simulation may deliver after the frame).
+  // Slerped between the samples around the stamp.
   const Eigen::Quaterniond q_later(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()));
   ASSERT_FALSE(gate_.addOrientation(0.020, q_later));
-  EXPECT_TRUE(expectAccepted(makeImage(info_, 0.015).view).q_ES.isApprox(Eigen::Quaterniond::Identity()));
-  EXPECT_TRUE(expectAccepted(makeImage(info_, 0.020).view).q_ES.isApprox(Eigen::Quaterniond::Identity()));
-  EXPECT_TRUE(expectAccepted(makeImage(info_, 0.021).view).q_ES.isApprox(q_later));
-  // Stale: the IMU stopped 0.2 s before this frame.
-  expectRejected(makeImage(info_, 0.221).view, "image with a stale imu/data orientation");
-  FrameGate no_imu;
-  ASSERT_FALSE(no_imu.setCameraInfo(info_, 0.0));
-  const auto out = no_imu.gate(makeImage(info_, 0.01).view);
-  ASSERT_TRUE(std::holds_alternative<Rejection>(out));
-  EXPECT_EQ(std::get<Rejection>(out).kind, "image without an imu/data orientation before it");
+  const auto mid = gate_.orientationAt(0.015);
+  ASSERT_TRUE(std::holds_alternative<Eigen::Quaterniond>(mid));
+  EXPECT_TRUE(std::get<Eigen::Quaterniond>(mid).isApprox(Eigen::Quaterniond(Eigen::AngleAxisd(0.225, Eigen::Vector3d::UnitZ())), 1e-12));
+  const auto exact = gate_.orientationAt(0.020);
+  ASSERT_TRUE(std::holds_alternative<Eigen::Quaterniond>(exact));
+  EXPECT_TRUE(std::get<Eigen::Quaterniond>(exact).isApprox(q_later));
+  // After the newest sample: the frame waits, until the camera is max_orientation_age ahead.
+  EXPECT_TRUE(std::holds_alternative<WaitForOrientation>(gate_.orientationAt(0.021)));
+  EXPECT_FALSE(gate_.checkWait(0.021, 0.1));
+  const auto gave_up = gate_.checkWait(0.021, 0.2);
+  ASSERT_TRUE(gave_up);
+  EXPECT_EQ(gave_up->kind, "image without an imu/data orientation after it");
+  // A gap in the IMU stream around the frame.
+  ASSERT_FALSE(gate_.addOrientation(0.3, q_later));
+  const auto in_gap = gate_.orientationAt(0.2);
+  ASSERT_TRUE(std::holds_alternative<Rejection>(in_gap));
+  EXPECT_EQ(std::get<Rejection>(in_gap).kind, "image in an imu/data gap");
+  // Before the first sample.
+  FrameGate late_imu;
+  ASSERT_FALSE(late_imu.addOrientation(1.0, Eigen::Quaterniond::Identity()));
+  const auto early = late_imu.orientationAt(0.5);
+  ASSERT_TRUE(std::holds_alternative<Rejection>(early));
+  EXPECT_EQ(std::get<Rejection>(early).kind, "image before the first imu/data orientation");
+  EXPECT_EQ(gate_.rejects().total(), 7u);
 }
 
 TEST_F(FrameGateTest, EveryEncodingGivesTheSameMono8) {

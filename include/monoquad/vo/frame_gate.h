@@ -1,9 +1,11 @@
 // What stands between the VO node's topics and vo::Odometry: it checks every CameraInfo, IMU
-// orientation and image, turns images into the mono8 frame the odometry takes, and pairs each
-// with the IMU orientation at its stamp. Bad input (no or invalid CameraInfo, an encoding or a
-// size the camera does not have, NaN, time going backwards, a repeated stamp, no recent IMU
-// orientation) is rejected with a kind and a detail, counted, and never reaches the odometry,
-// so it can never give a pose. Plain C++ (no ROS): the node copies the message fields in.
+// orientation and image, turns images into the mono8 frame the odometry takes, and gives the
+// IMU orientation at an image's stamp, interpolated between the samples around it (the caller
+// holds the frame until the sample after it has come: the attitude filter's output may lag the
+// camera). Bad input (no or invalid CameraInfo, an encoding or a size the camera does not have,
+// NaN, time going backwards, a repeated stamp, no IMU orientation around the frame) is
+// rejected with a kind and a detail, counted, and never reaches the odometry, so it can never
+// give a pose. Plain C++ (no ROS): the node copies the message fields in.
 #pragma once
 
 #include <cstddef>
@@ -40,16 +42,18 @@ struct Rejection {
   bool first = false;  // the first of its kind: the caller logs it, later ones are counted only
 };
 
-// An image that passed, ready for Odometry::process.
+// An image that passed: with the orientation at its stamp, ready for Odometry::process.
 struct GatedFrame {
-  cv::Mat mono8;         // the camera's size, CV_8UC1 (may share the message's memory)
+  cv::Mat mono8;         // the camera's size, CV_8UC1, its own pixels
   double stamp = 0;      // [s]
-  Eigen::Quaterniond q_ES;  // IMU orientation: the newest sample before the stamp
   bool restart = false;  // time jumped back (a replayed or restarted run): start a new map
 };
 
+// orientationAt(): the sample after the stamp has not come yet.
+struct WaitForOrientation {};
+
 struct FrameGateSettings {
-  double max_orientation_age = 0.1;  // [s] older IMU orientation at a frame: reject the frame
+  double max_orientation_age = 0.1;  // [s] longest IMU gap around a frame, and longest wait for it
   double clock_restart = 1.0;        // [s] a stamp this far back is a restart, not an error
   double orientation_window = 2.0;   // [s] of IMU orientations kept
 };
@@ -66,6 +70,12 @@ class FrameGate {
   std::optional<Rejection> addOrientation(double stamp, const Eigen::Quaterniond& q_ES, bool valid = true);
   // Checks one image against the camera and the clock; converts it to mono8.
   std::variant<GatedFrame, Rejection> gate(const ImageView& image);
+  // IMU orientation q_ES at `stamp`, slerped between the samples around it. Rejected when no
+  // sample precedes it or the two are more than max_orientation_age apart.
+  std::variant<Eigen::Quaterniond, WaitForOrientation, Rejection> orientationAt(double stamp);
+  // A frame still waiting for its orientation while the camera is `newest_image_stamp`: given
+  // up (rejected) beyond max_orientation_age, the IMU stream having stalled or lagging.
+  std::optional<Rejection> checkWait(double frame_stamp, double newest_image_stamp);
 
   // Nullptr before the first valid CameraInfo.
   const std::shared_ptr<const Camera>& camera() const { return camera_; }
@@ -77,7 +87,12 @@ class FrameGate {
   FrameGateSettings settings_;
   std::shared_ptr<const Camera> camera_;
   CameraInfo info_;  // the fields camera_ was built from
-  common::TimeBuffer<Eigen::Quaterniond> orientations_;
+  struct Slerp {
+    static Eigen::Quaterniond interpolate(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b, double s) {
+      return a.slerp(s, b);
+    }
+  };
+  common::TimeBuffer<Eigen::Quaterniond, Slerp> orientations_;
   std::optional<double> last_image_stamp_;
   common::RejectCounter rejects_;
 };
