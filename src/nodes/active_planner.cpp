@@ -21,7 +21,9 @@
 #include <unordered_map>
 #include <utility>
 
+#include <Eigen/Geometry>
 #include <geometry_msgs/PoseStamped.h>
+#include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 #include <std_msgs/Header.h>
@@ -33,6 +35,7 @@
 #include "monoquad/PlannerStatus.h"
 #include "monoquad/PositionTarget.h"
 #include "monoquad/VoStatus.h"
+#include "monoquad/common/constants.h"
 #include "monoquad/common/input_guard.h"
 #include "monoquad/common/rotation.h"
 #include "monoquad/planning/planner.h"
@@ -46,12 +49,14 @@ using Clock = std::chrono::steady_clock;
 
 constexpr double kSameStamp = 1e-9;     // [s] stamps closer than this are one tick
 constexpr double kReanchor = 0.3;       // [m] reference this far from /odom: plan from /odom
+constexpr double kRotationChange = 1e-3;  // [rad, about] R_EV change that rebuilds the metric map
 constexpr double kMinJerkPeak = 1.875;  // peak / mean speed of a rest-to-rest minimum-jerk move
 constexpr std::size_t kTrailLength = 300;  // past poses drawn with their uncertainty
 constexpr double kTrailSpacing = 0.03;     // [m] between drawn poses
 constexpr double kThicknessPerStd = 0.3;   // marker diameter per sqrt(Tr(P*)) [1]
 constexpr double kMinThickness = 0.01, kMaxThickness = 0.5;  // [m]
 constexpr double kNoDeadline = 1e3;  // [s]
+constexpr std::size_t kOrientationHistory = 400;  // /odom and vo/pose orientations kept to pair by stamp
 
 // Minimum-jerk (quintic) segment from (p0, v0, a0) to rest at p1 over T: a goal that changes
 // while the last segment runs starts the next from the reference's state, so the reference
@@ -113,6 +118,8 @@ class ActivePlannerNode {
     camera_ = std::make_unique<vo::Camera>(planning::cameraFromParams(camera_reader));
     planner_ = std::make_unique<planning::Planner>(params, *camera_, airframe.T_S_camera.linear(),
                                                    airframe.T_S_camera.translation());
+    route_ = std::make_unique<planning::RouteMap>(params.route, *camera_, airframe.T_S_camera.linear());
+    planner_->useTrackShare(route_.get());
 
     const ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
     setpoint_pub_ = nh_.advertise<PositionTarget>("setpoint", 10);
@@ -122,6 +129,7 @@ class ActivePlannerNode {
     subs_.push_back(nh_.subscribe("odom", 400, &ActivePlannerNode::onOdom, this, hints));
     subs_.push_back(nh_.subscribe("vo/map", 5, &ActivePlannerNode::onMap, this, hints));
     subs_.push_back(nh_.subscribe("vo/status", 100, &ActivePlannerNode::onVoStatus, this, hints));
+    subs_.push_back(nh_.subscribe("vo/pose", 100, &ActivePlannerNode::onVoPose, this, hints));
     subs_.push_back(nh_.subscribe("fusion/state", 400, &ActivePlannerNode::onFusion, this, hints));
     tick_sub_ = nh_.subscribe("motor_command", 100, &ActivePlannerNode::onTick, this, hints);
     ROS_INFO("active_planner: %s, dt %.3f s, horizon %d, budget %d (%s)", active_ ? "active" : "passive",
@@ -130,7 +138,7 @@ class ActivePlannerNode {
 
  private:
   // Inputs in stamp order; equal stamps in topic order (the estimate before what uses it).
-  enum Priority { kFusion = 0, kVoStatus, kMap, kGoal, kOdom };
+  enum Priority { kFusion = 0, kVoStatus, kMap, kGoal, kOdom, kVoPose };
   void enqueue(const ros::Time& stamp, Priority prio, std::function<void()> apply) {
     queue_.emplace(std::make_pair(stamp.toSec(), static_cast<int>(prio)), std::move(apply));
     if (tick_sub_.getNumPublishers() == 0) consumeBefore(std::numeric_limits<double>::infinity());
@@ -169,6 +177,31 @@ class ActivePlannerNode {
   void onMap(const MapPoints::ConstPtr& msg) {
     enqueue(msg->header.stamp, kMap, [this, msg] { applyMap(*msg); });
   }
+  void onVoPose(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& msg) {
+    enqueue(msg->header.stamp, kVoPose, [this, msg] {
+      const common::Quat q = ros_conv::toQuat(msg->pose.pose.orientation);
+      if (msg->header.frame_id != vision_frame_ || !q.allFinite() || !(q.norm() > 0.5)) return;
+      pairOrientation(vo_R_, odom_R_, msg->header.stamp.toNSec(), common::quatToRotation(q.normalized()), false);
+    });
+  }
+  // R_EV = R_ES R_VS^T from /odom and vo/pose of the same stamp (as /viz/map_points): the VO
+  // starts aligned with the IMU orientation, but its yaw then drifts from the fuser's.
+  void pairOrientation(std::map<std::uint64_t, Eigen::Matrix3d>& mine, const std::map<std::uint64_t, Eigen::Matrix3d>& other,
+                       std::uint64_t stamp, const Eigen::Matrix3d& R, bool is_odom) {
+    mine[stamp] = R;
+    while (mine.size() > kOrientationHistory) mine.erase(mine.begin());
+    const auto it = other.find(stamp);
+    if (it == other.end()) return;
+    const Eigen::Matrix3d R_EV = is_odom ? R * it->second.transpose() : it->second * R.transpose();
+    if ((R_EV - R_EV_).norm() > kRotationChange) map_dirty_ = true;
+    if (!have_R_EV_) {
+      have_R_EV_ = true;
+      ROS_INFO("active_planner: vision -> world rotation from vo/pose and odom: %.2f deg",
+               Eigen::AngleAxisd(R_EV).angle() / common::kDegToRad);
+    }
+    R_EV_ = R_EV;
+  }
+
   void onVoStatus(const VoStatus::ConstPtr& msg) {
     enqueue(msg->header.stamp, kVoStatus, [this, msg] { vo_stage_ = msg->stage; });
   }
@@ -185,6 +218,7 @@ class ActivePlannerNode {
         // The origin moved: the goal, the reference and the first views were in the old frame.
         // The mission sends its goals again in the new one.
         first_views_.clear();
+        route_->clear();
         reference_.reset();
         goal_.reset();
       }
@@ -234,14 +268,15 @@ class ActivePlannerNode {
     }
     map_vision_ = msg.points;
     map_dirty_ = true;
+    map_new_ = true;
     // First views: the camera centre when an id is first seen (the VO map carries none).
     if (have_odom_) {
       for (const MapPoint& m : map_vision_) first_views_.emplace(m.id, p_camera_E_);
     }
   }
 
-  // vision -> world: p_E = mu R_EV pbar_V with mu = 1 / scale; the VO takes the /imu/data
-  // orientation and the origin at each initialisation, so R_EV is the identity up to drift.
+  // vision -> world: p_E = mu R_EV pbar_V with mu = 1 / scale (thesis 4.26); the VO's origin
+  // is the fuser's (it resets the origin at each VO initialisation).
   void rebuildMap() {
     map_dirty_ = false;
     map_E_.clear();
@@ -249,8 +284,9 @@ class ActivePlannerNode {
     const double mu = 1.0 / *scale_;
     for (const MapPoint& m : map_vision_) {
       planning::MapPoint p;
-      p.p_E = mu * ros_conv::toEigen(m.position);
-      p.cov_E = mu * mu * Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(m.covariance.data());
+      p.p_E = mu * R_EV_ * ros_conv::toEigen(m.position);
+      p.cov_E = mu * mu * R_EV_ * Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(m.covariance.data()) *
+                R_EV_.transpose();
       const auto it = first_views_.find(m.id);
       if (it != first_views_.end()) p.first_view_E = it->second;
       map_E_.push_back(p);
@@ -281,6 +317,7 @@ class ActivePlannerNode {
     p_E_ = p;
     v_E_ = R_ES * v_S;  // nav_msgs/Odometry: twist in the child frame
     R_ES_ = R_ES;
+    pairOrientation(odom_R_, vo_R_, msg.header.stamp.toNSec(), R_ES, true);
     p_camera_E_ = p + R_ES * planner_->model().p_SC();
     const Eigen::Matrix3d P = ros_conv::covarianceBlock(msg.pose.covariance);
     have_covariance_ = P.allFinite() && P.trace() > 0 && std::sqrt(P.trace()) <= max_position_std_;
@@ -297,6 +334,10 @@ class ActivePlannerNode {
     const bool map_fresh = vo_stage_ == VoStatus::STAGE_TRACKING;
     static const std::vector<planning::MapPoint> kNoMap;
     const std::vector<planning::MapPoint>& map = map_fresh ? map_E_ : kNoMap;
+    // A new map is what the VO maps from about here: its cells become textured, the rest of the
+    // view bare.
+    if (map_new_ && map_fresh && !map.empty()) route_->observe(planner_->model().cameraPose(R_ES_, p_E_), map);
+    map_new_ = false;
 
     PlannerStatus status;
     status.header.stamp = stamp;
@@ -306,6 +347,7 @@ class ActivePlannerNode {
     status.current_trace_cov = quality.trace;
     trail(p_E_, status.current_trace_cov);
     status.expected_points = quality.expected_points;
+    status.view_share = route_->trackShareAt(p_E_.head<2>()).value_or(-1.0);
     // Nothing to fly to, or an estimate not fit to plan from: the status only, no setpoint (the
     // controller holds or flies open loop on its own, as without a planner).
     if (!goal_ || !healthy_) {
@@ -332,7 +374,8 @@ class ActivePlannerNode {
       // toward the goal (a straight step there carried the vehicle over the bare floor).
       const bool relocalizing = vo_stage_ == VoStatus::STAGE_RELOCALIZING;
       const auto t0 = Clock::now();
-      const planning::Plan plan = planner_->plan(s, relocalizing ? p_ref : *goal_, map, have_covariance_);
+      route_plan_ = route_->plan(p_ref, *goal_, goal_yaw_);
+      const planning::Plan plan = planner_->plan(s, relocalizing ? p_ref : route_plan_.carrot, map, have_covariance_);
       status.plan_time = std::chrono::duration<double>(Clock::now() - t0).count();
       if (plan.steps.empty()) {
         reject("plan_empty", "no plan from a non-finite reference: setpoint not updated");
@@ -348,6 +391,8 @@ class ActivePlannerNode {
       status.predicted_trace_cov = plan.steps[0].trace_cov;
       status.trace_term = plan.trace_term;
       status.goal_term = plan.goal_term;
+      status.route_target = ros_conv::toPointMsg(route_plan_.carrot);
+      status.route_length = route_plan_.length;
       status.iterations = plan.evaluations;
       status.points_used = plan.points_used;
       status.deadline_hit = plan.deadline_hit;
@@ -439,6 +484,17 @@ class ActivePlannerNode {
     steps.points.push_back(ros_conv::toPointMsg(p_E_));
     for (const auto& s : plan.steps) steps.points.push_back(ros_conv::toPointMsg(s.p_E));
     array.markers.push_back(steps);
+
+    visualization_msgs::Marker route = base;
+    route.ns = "route";
+    route.type = visualization_msgs::Marker::LINE_STRIP;
+    route.scale.x = 0.02;
+    route.color.r = route.color.g = 1.0f;
+    route.color.a = 0.8f;
+    for (const Eigen::Vector2d& p : route_plan_.points) {
+      route.points.push_back(ros_conv::toPointMsg(Eigen::Vector3d(p.x(), p.y(), route_plan_.carrot.z())));
+    }
+    array.markers.push_back(route);
     marker_pub_.publish(array);
   }
 
@@ -462,18 +518,25 @@ class ActivePlannerNode {
   bool markers_ = true;
   std::unique_ptr<vo::Camera> camera_;
   std::unique_ptr<planning::Planner> planner_;
+  std::unique_ptr<planning::RouteMap> route_;
+  planning::Route route_plan_;
 
   // Inputs.
   bool have_odom_ = false, have_covariance_ = false;
   double t_odom_ = -std::numeric_limits<double>::infinity();
   Eigen::Vector3d p_E_ = Eigen::Vector3d::Zero(), v_E_ = Eigen::Vector3d::Zero(), p_camera_E_ = Eigen::Vector3d::Zero();
   Eigen::Matrix3d R_ES_ = Eigen::Matrix3d::Identity();
+  // vision -> world rotation; the identity until a vo/pose pairs with an /odom.
+  Eigen::Matrix3d R_EV_ = Eigen::Matrix3d::Identity();
+  std::map<std::uint64_t, Eigen::Matrix3d> odom_R_, vo_R_;  // by stamp [ns]
+  bool have_R_EV_ = false;
   std::optional<double> scale_;
   std::uint32_t origin_count_ = 0;
   bool healthy_ = false;  // the fuser's /odom is fit for control
   std::uint8_t vo_stage_ = VoStatus::STAGE_PAUSED;
   std::vector<MapPoint> map_vision_;
   bool map_dirty_ = false;
+  bool map_new_ = false;  // a vo/map the route has not observed yet
   std::vector<planning::MapPoint> map_E_;
   std::unordered_map<std::uint64_t, Eigen::Vector3d> first_views_;
   std::optional<Eigen::Vector3d> goal_;

@@ -34,6 +34,7 @@ PlannerParams PlannerParams::fromParams(common::ParamReader& reader) {
   p.seed = static_cast<std::uint32_t>(reader.getInt("seed", static_cast<int>(p.seed), common::Range::nonNegative()));
   p.hoo = HooParams::fromParams(reader, "hoo/");
   p.quality = QualityParams::fromParams(reader, "quality/");
+  p.route = RouteParams::fromParams(reader, "route/");
   return p;
 }
 
@@ -82,7 +83,8 @@ PlanStep Planner::straightStep(const VehicleState& s, const Eigen::Vector3d& goa
 
 Quality Planner::qualityAt(const Eigen::Matrix3d& R_ES, const Eigen::Vector3d& p_ES,
                            const std::vector<MapPoint>& map) const {
-  return model_.evaluate(model_.cameraPose(R_ES, p_ES), map);
+  return model_.evaluate(model_.cameraPose(R_ES, p_ES), map, 1.0,
+                         share_source_ ? share_source_->trackShareAt(p_ES.head<2>()) : std::nullopt);
 }
 
 void Planner::selectPoints(const VehicleState& s, const std::vector<MapPoint>& map) {
@@ -145,7 +147,9 @@ double Planner::rollout(const VehicleState& s0, const Eigen::Vector3d& goal, con
       step.trace_cov = 3.0 * params_.quality.prior_sigma * params_.quality.prior_sigma;
     } else {
       const CameraPose pose = model_.cameraPose(attitudeFor(step.a_E, s.yaw), step.p_E);
-      step.trace_cov = model_.evaluate(pose, active_, weight_).trace;
+      const std::optional<double> share =
+          share_source_ ? share_source_->trackShareAt(step.p_E.head<2>()) : std::nullopt;
+      step.trace_cov = model_.evaluate(pose, active_, weight_, share).trace;
     }
     trace_sum += step.trace_cov;
     goal_sum += goalTerm(step, goal);

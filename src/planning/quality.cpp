@@ -21,6 +21,11 @@ QualityParams QualityParams::fromParams(common::ParamReader& reader, const std::
   p.m_max = reader.getDouble(prefix + "m_max", p.m_max, common::Range::positive());
   if (!(p.m_max > p.m_min)) throw common::ParamError(reader.prefix() + "/" + prefix + "m_max: must exceed m_min");
   p.track_mixture = reader.getBool(prefix + "track_mixture", p.track_mixture);
+  const std::string model = reader.getString(prefix + "track_model", p.track_share ? "share" : "points", {"share", "points"});
+  p.track_share = model == "share";
+  p.share_min = reader.getDouble(prefix + "share_min", p.share_min, common::Range::unit());
+  p.share_max = reader.getDouble(prefix + "share_max", p.share_max, common::Range::unit());
+  if (!(p.share_max > p.share_min)) throw common::ParamError(reader.prefix() + "/" + prefix + "share_max: must exceed share_min");
   p.angle_sigma = reader.getDouble(prefix + "angle_sigma", p.angle_sigma, common::Range::positive());
   p.scale_sigma = reader.getDouble(prefix + "scale_sigma", p.scale_sigma, common::Range::positive());
   return p;
@@ -129,7 +134,8 @@ double QualityModel::recognitionProbability(const MapPoint& point, const Eigen::
 }
 
 // thesis (6.15), (6.16)
-Quality QualityModel::evaluate(const CameraPose& pose, const std::vector<MapPoint>& points, double weight) const {
+Quality QualityModel::evaluate(const CameraPose& pose, const std::vector<MapPoint>& points, double weight,
+                               std::optional<double> view_share) const {
   Quality q;
   Eigen::Matrix3d info_sum = Eigen::Matrix3d::Zero();
   Eigen::Matrix3d I_k;
@@ -141,7 +147,9 @@ Quality QualityModel::evaluate(const CameraPose& pose, const std::vector<MapPoin
     ++q.n_active;
   }
   q.expected_points *= weight;
-  q.p_track = trackProbability(q.expected_points, params_.m_min, params_.m_max);
+  q.p_track = params_.track_share && view_share
+                  ? trackProbability(*view_share, params_.share_min, params_.share_max)
+                  : trackProbability(q.expected_points, params_.m_min, params_.m_max);
   const double prior_var = params_.prior_sigma * params_.prior_sigma;
   Eigen::Matrix3d info = ((params_.track_mixture ? 1.0 : q.p_track) * weight) * info_sum;
   info.diagonal().array() += 1.0 / prior_var;

@@ -54,7 +54,7 @@ class QualityTrend(unittest.TestCase):
                 return
             p = truth["p"]
             x = max(abs(p.x), abs(p.y)) - 1.5 if mode == "edge" else p.z
-            pairs.append((x, m.current_trace_cov))
+            pairs.append((x, m.current_trace_cov, p.x, p.y, p.z))
 
         rospy.Subscriber("ground_truth/odom", Odometry, on_truth)
         rospy.Subscriber("planner/status", PlannerStatus, on_status)
@@ -65,12 +65,12 @@ class QualityTrend(unittest.TestCase):
                 break
             time.sleep(0.5)
         self.assertGreater(len(pairs), 50, "too few planner/status samples")
-        self.assertTrue(all(math.isfinite(t) for _, t in pairs), "non-finite Tr(P*)")
+        self.assertTrue(all(math.isfinite(s[1]) for s in pairs), "non-finite Tr(P*)")
         dump = rospy.get_param("~dump", "")
         if dump:
             with open(dump, "w") as f:
-                f.writelines("%.4f %.6g\n" % xt for xt in pairs)
-        rho = spearman([x for x, _ in pairs], [t for _, t in pairs])
+                f.writelines("%.4f %.6g %.4f %.4f %.4f\n" % s for s in pairs)
+        rho = spearman([s[0] for s in pairs], [s[1] for s in pairs])
         rospy.loginfo("quality trend %s: Spearman rho %.3f over %d samples", mode, rho, len(pairs))
         print("quality trend %s: Spearman rho %.3f over %d samples" % (mode, rho, len(pairs)))
         self.assertGreaterEqual(rho, min_rho)

@@ -61,6 +61,24 @@ TEST(Quality, TrackProbabilityIsTheThesisCurve) {
   EXPECT_NEAR(trackProbability(20, 10, 30), 0.25, 1e-12);
 }
 
+// track_model "share": p_t from the textured share of the view where the caller knows it, the
+// point count otherwise.
+TEST(Quality, TrackProbabilityFromTheViewShare) {
+  const vo::Camera cam = defaultFisheye();
+  QualityParams qp;
+  const QualityModel model(qp, cam, mountR_SC(), mountP_SC());
+  const std::vector<MapPoint> map = test::floorPatch(-1.5, 1.5, -1.5, 1.5, 0.15, 0.01);
+  const CameraPose pose = model.cameraPose(Eigen::Matrix3d::Identity(), {0, 0, 1.5});
+  const Quality by_points = model.evaluate(pose, map);
+  EXPECT_EQ(by_points.p_track, trackProbability(by_points.expected_points, qp.m_min, qp.m_max));
+  const double mid = 0.5 * (qp.share_min + qp.share_max);
+  EXPECT_NEAR(model.evaluate(pose, map, 1.0, mid).p_track, 0.25, 1e-12);
+  const Quality lost = model.evaluate(pose, map, 1.0, qp.share_min);
+  EXPECT_EQ(lost.p_track, 0.0);
+  EXPECT_NEAR(lost.trace, 3 * qp.prior_sigma * qp.prior_sigma, 1e-9);
+  EXPECT_EQ(model.evaluate(pose, map, 1.0, 1.0).p_track, 1.0);
+}
+
 // (6.14) with R_ck against H and V from central differences of the measurement model (6.11).
 TEST(Quality, PointInformationMatchesNumericalDifferentiation) {
   const vo::Camera cam = defaultFisheye();

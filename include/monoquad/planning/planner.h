@@ -17,6 +17,7 @@
 
 #include "monoquad/common/params.h"
 #include "monoquad/planning/quality.h"
+#include "monoquad/planning/route.h"
 #include "monoquad/planning/search.h"
 
 namespace monoquad {
@@ -38,6 +39,7 @@ struct PlannerParams {
   int max_points = 400;      // map points per cycle at most (a thinned map is weighted up)
   std::uint32_t seed = 1;    // HOO / random sampling, reseeded every cycle (reproducible)
   QualityParams quality;
+  RouteParams route;         // the global route the node's local goal follows (route.h)
 
   static PlannerParams fromParams(common::ParamReader& reader);
 };
@@ -100,6 +102,10 @@ class Planner {
   // w (||p* - w*||^2 + ||p_stop - w*||^2) / 2 at the end of a step (the goal term of 6.2).
   double goalTerm(const PlanStep& step, const Eigen::Vector3d& goal) const;
 
+  // The share of the view on mapped texture at a candidate point comes from `route`'s last
+  // plan() (quality/track_model "share"); nullptr: from the map's point count.
+  void useTrackShare(const RouteMap* route) { share_source_ = route; }
+
   const PlannerParams& params() const { return params_; }
   const QualityModel& model() const { return model_; }
   std::uint64_t rejectedPoints() const { return rejected_points_; }
@@ -121,6 +127,7 @@ class Planner {
   std::vector<MapPoint> active_;  // this cycle's points
   double weight_ = 1.0;           // information weight of the thinned points
   std::uint64_t rejected_points_ = 0;
+  const RouteMap* share_source_ = nullptr;
 };
 
 }  // namespace planning

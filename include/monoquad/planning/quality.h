@@ -41,6 +41,14 @@ struct QualityParams {
   // p_t falls below 1. false: the thesis' (6.15), I = p_t sum p_k I_k, whose inverse stays
   // tiny until p_t is ~1e-5, so the planner rides the very edge of losing track.
   bool track_mixture = true;
+  // Keep-track model: "share" takes p_t of (6.15) in the share of the view on mapped texture
+  // (the VO's own criterion, the same at any height) between share_min and share_max, where
+  // the caller knows it (the route's coverage grid); "points" (and without a share) in the
+  // expected point count m between m_min and m_max (tuned at one height: m grows with the
+  // view, and p_k falls with the scale change against the points' first, lower views).
+  bool track_share = true;
+  double share_min = 0.35;
+  double share_max = 0.5;
   // Recognition probability p_k = exp(-(1 - cos a) / angle_sigma^2 - ln(s)^2 / (2 scale_sigma^2))
   // (~ a Gaussian in a for small a), a the change of viewing angle, s the ratio of distances
   // against the first view.
@@ -97,7 +105,8 @@ class QualityModel {
 
   // thesis (6.15), (6.16) (see track_mixture): P* from all points; `weight` multiplies every point's information
   // and count (a thinned map stands for the whole one).
-  Quality evaluate(const CameraPose& pose, const std::vector<MapPoint>& points, double weight = 1.0) const;
+  Quality evaluate(const CameraPose& pose, const std::vector<MapPoint>& points, double weight = 1.0,
+                   std::optional<double> view_share = std::nullopt) const;
 
   const QualityParams& params() const { return params_; }
   const vo::Camera& camera() const { return camera_; }
