@@ -69,6 +69,8 @@ void PositionFuser::stopFilter(bool keep_inertial) {
   consecutive_rejects_ = 0;
 }
 
+bool PositionFuser::voSilent(double t) const { return vo_ && t - vo_->last > params_.vo_loss_timeout; }
+
 void PositionFuser::requestVoReset() {
   reset_requested_ = true;
   waiting_for_vo_reset_ = true;
@@ -190,7 +192,13 @@ void PositionFuser::addVoStatus(double t, VoStage stage, std::uint32_t reset_cou
   if (vo_reinitialised) handover_.newMap();
   if (scene_depth > 0.0) handover_.addSceneDepth(t, scene_depth);
   const double since = vo_ && stage == vo_->stage ? vo_->since : t;
-  vo_ = VoState{stage, since, reset_count};
+  const bool gave_up = stage == VoStage::Lost && since == t;
+  vo_ = VoState{stage, since, reset_count, t};
+  // The VO's relocalisation failed (thesis 5.2.3): a new map now rather than at the next retry.
+  if (gave_up && phase_ == Phase::Lost && !waiting_for_vo_reset_) {
+    log_.push_back("VO reports LOST: vo/reset");
+    requestVoReset();
+  }
   if (stage != VoStage::Tracking) initialiser_.clear();
   if (vo_reinitialised) {
     waiting_for_vo_reset_ = false;
@@ -385,7 +393,10 @@ void PositionFuser::checkHealth() {
     if (since_vo > params_.vo_loss_timeout) {
       std::ostringstream why;
       why << "no good VO for " << since_vo << " s";
-      enterLost(why.str(), true, true);
+      // A VO that may still relocalise into its map keeps it: vo/reset once it reports LOST.
+      const bool may_relocalise = voSilent(t) || (vo_ && vo_->stage == VoStage::Relocalizing);
+      if (may_relocalise) why << " (the VO keeps its map: it may relocalise)";
+      enterLost(why.str(), !may_relocalise, true);
       return;
     }
     const double lambda = kf.scale();
@@ -412,7 +423,8 @@ void PositionFuser::checkHealth() {
   // hover the VO waits for the drift to give it enough), and not before it has been in its
   // present stage for vo_reset_retry: a VO that has just started tracking has sent no pose yet.
   const bool retry_due = !vo_reset_request_t_ || t - *vo_reset_request_t_ > params_.vo_reset_retry;
-  const bool vo_settled = !vo_ || (vo_->stage != VoStage::Initializing && t - vo_->since > params_.vo_reset_retry);
+  const bool vo_settled =
+      !vo_ || (vo_->stage != VoStage::Initializing && t - vo_->since > params_.vo_reset_retry && !voSilent(t));
   if (phase_ == Phase::Lost && retry_due && vo_settled && initialiser_.count() == 0) {
     std::ostringstream why;
     why << "no good VO";

@@ -151,7 +151,10 @@ TEST(PositionFuser, DropoutDetectedReinitialisedReconverged) {
   // The last frame before the dropout has stamp 7.975 s.
   EXPECT_GT(t_lost, 8.0);
   EXPECT_LT(t_lost - 8.0, 0.6);
-  EXPECT_NEAR(t_reset_request, t_lost, 1e-9);
+  // The VO keeps its map while it relocalises: vo/reset when it reports LOST (its
+  // relocalize_timeout after the last good frame), not at the fuser's own loss.
+  EXPECT_GE(t_reset_request, t_lost);
+  EXPECT_LT(t_reset_request - 8.0, 0.6);
   EXPECT_GT(t_reinit, 10.0);
   EXPECT_LT(last_bad_scale - 10.0, 2.0);
   EXPECT_GT(t_back_healthy, 10.0);

@@ -109,6 +109,7 @@ class PositionFuser {
     VoStage stage;
     double since;                  // stamp of the status that entered `stage` [s]
     std::uint32_t reset_count;
+    double last;                   // stamp of the newest status [s]
   };
   // The HEALTHY criterion holds since `t`, at scale `scale`.
   struct Convergence {
@@ -121,6 +122,8 @@ class PositionFuser {
   // Stops the filter (keeping the IMU-only propagation if asked and possible).
   void stopFilter(bool keep_inertial);
   void requestVoReset();
+  // No VO status for vo_loss_timeout: no camera frames (a blackout), not a failed VO.
+  bool voSilent(double t) const;
   void enterLost(const std::string& reason, bool request_vo_reset, bool keep_inertial);
   void processPendingVo();
   void processVo(const VoSample& vo);
