@@ -2,6 +2,7 @@
 // lambda0 = 10, accuracy, dropout and re-initialisation, latency from stamps, bad input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -162,6 +163,31 @@ TEST(PositionFuser, DropoutDetectedReinitialisedReconverged) {
   EXPECT_EQ(fuser.status().origin_reset_count, origin_count_before + 1);
   ASSERT_GT(n, 0);
   EXPECT_LT(std::sqrt(se_p / n), 0.02);  // relative to the new origin
+}
+
+// A camera blackout (no frames, so no VO pose or status) leaves the VO its map: the fuser goes
+// LOST but asks for no vo/reset while the VO is silent, and re-initialises on the same map
+// when the VO tracks again.
+TEST(PositionFuser, SilentVoKeepsItsMap) {
+  SimConfig c;
+  c.duration = 14.0;
+  SimData data = generate(c);
+  data.events.erase(std::remove_if(data.events.begin(), data.events.end(),
+                                   [](const Event& e) { return e.kind != Event::kImu && e.vo.t >= 8.0 && e.vo.t < 9.0; }),
+                    data.events.end());
+  PositionFuser fuser;
+  bool reset_requested = false;
+  double t_lost = -1.0, t_back_healthy = -1.0;
+  run(fuser, data, [&](const Record& r) {
+    if (fuser.takeVoResetRequest()) reset_requested = true;
+    if (r.t >= 8.0 && r.phase == Phase::Lost && t_lost < 0.0) t_lost = r.t;
+    if (t_lost > 0.0 && r.phase == Phase::Healthy && t_back_healthy < 0.0) t_back_healthy = r.t;
+  });
+  EXPECT_FALSE(reset_requested);
+  EXPECT_GT(t_lost, 8.0);
+  EXPECT_LT(t_lost - 8.0, 0.6);
+  EXPECT_GT(t_back_healthy, 9.0);
+  EXPECT_LT(t_back_healthy - 9.0, 2.0);
 }
 
 namespace {
