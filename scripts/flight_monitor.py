@@ -23,7 +23,7 @@ import time
 import numpy as np
 import rospy
 import yaml
-from monoquad.msg import ControllerStatus, FusionState, PositionTarget, SimContact
+from monoquad.msg import ControllerStatus, FusionState, PositionTarget, SimContact, VoStatus
 from nav_msgs.msg import Odometry
 from std_msgs.msg import String
 
@@ -48,6 +48,7 @@ class FlightMonitor:
         self.decimation = rospy.get_param("~decimation", 4)  # score every n-th truth sample (100 Hz)
         self.report_path = rospy.get_param("~report_path", "")
         self.pushes = rospy.get_param("~scenario/pushes", [])  # [{start, duration, force}]
+        self.blackouts = rospy.get_param("~scenario/camera_blackouts", [])  # [{start, duration}]
         self.lock = threading.Lock()
         self.write_lock = threading.Lock()
         self.final_written = False
@@ -57,6 +58,7 @@ class FlightMonitor:
         self.odom = {}  # stamp [ns] -> (p_est, yaw_est)
         self.fusion = {}  # stamp [ns] -> (phase, origin reset count)
         self.contacts = []  # (stamp [ns], event, impact speed)
+        self.vo = {}  # stamp [ns] -> (stage, reset_count) of vo/status
         self.newest_fusion_ns = -1
         self.end_ns = None  # stamp of the end of the scored window, once the truth reached it
         self.pub = rospy.Publisher("flight/report", String, queue_size=1, latch=True)
@@ -67,6 +69,7 @@ class FlightMonitor:
         rospy.Subscriber("controller/status", ControllerStatus, self.on_status, queue_size=None, tcp_nodelay=True)
         rospy.Subscriber("fusion/state", FusionState, self.on_fusion, queue_size=None, tcp_nodelay=True)
         rospy.Subscriber("sim/contact", SimContact, self.on_contact, queue_size=None)
+        rospy.Subscriber("vo/status", VoStatus, self.on_vo, queue_size=None, tcp_nodelay=True)
         rospy.Timer(rospy.Duration(rospy.get_param("~report_period", 5.0)), self.publish)
 
     def on_truth(self, msg):
@@ -100,6 +103,10 @@ class FlightMonitor:
             self.fusion[stamp] = (msg.phase, msg.origin_reset_count)
             self.newest_fusion_ns = max(self.newest_fusion_ns, stamp)
 
+    def on_vo(self, msg):
+        with self.lock:
+            self.vo[msg.header.stamp.to_nsec()] = (msg.stage, msg.reset_count)
+
     def on_contact(self, msg):
         with self.lock:
             self.contacts.append((msg.header.stamp.to_nsec(), msg.event, float(msg.impact_speed)))
@@ -112,6 +119,7 @@ class FlightMonitor:
         snap.setpoints = {k: v for k, v in self.setpoints.items() if k * 1e9 <= end + 1}
         snap.states = [x for x in self.states if x[0] * 1e9 <= end + 1]
         snap.contacts = [x for x in self.contacts if x[0] <= end]
+        snap.vo = {k: v for k, v in self.vo.items() if k <= end}
         fusion = {k: v for k, v in self.fusion.items() if k <= end}
         snap.origin_resets = int(fusion[max(fusion)][1]) if fusion else 0
         # (stamp [ns], origin reset count, p_est, yaw_est) of /odom while its own fusion/state was HEALTHY
@@ -187,6 +195,7 @@ class FlightMonitor:
             starts = [p["start"] for p in self.pushes[1:]] + [float("inf")]
             out["pushes"] = [self.push_recovery(errs, p, until) for p, until in zip(self.pushes, starts)]
         out.update(self.open_loop_figures())
+        out["vo_after_blackouts"] = [self.vo_after_blackout(b) for b in self.blackouts]
         out["origin_resets"] = int(self.origin_resets)
         out["crashes"] = self.crashes
         out["touchdown_speeds_mps"] = self.touchdowns
@@ -217,6 +226,21 @@ class FlightMonitor:
                 drift = max(drift, float(np.linalg.norm(inside - inside[0], axis=1).max()))
         return {"open_loop_periods": periods, "open_loop_drift_max_m": drift, "open_loop_longest_s": longest,
                 "resumed_hold_after_loss": resumed}
+
+    def vo_after_blackout(self, blackout):
+        """After a scripted camera blackout: how long from the first frame back until the VO
+        reported TRACKING again, and whether in the map it had before (relocalised, same scale)
+        or in a new one (reset_count changed)."""
+        start_ns = blackout["start"] * 1e9
+        end_ns = (blackout["start"] + blackout["duration"]) * 1e9
+        stamps = sorted(self.vo)
+        before = [self.vo[k] for k in stamps if k < start_ns]
+        after = [k for k in stamps if k >= end_ns]
+        tracking = [k for k in after if self.vo[k][0] == VoStatus.STAGE_TRACKING]
+        if not before or not after or not tracking:
+            return {"start": blackout["start"], "tracking_after_s": None, "same_map": None}
+        return {"start": blackout["start"], "tracking_after_s": float((tracking[0] - after[0]) * 1e-9),
+                "same_map": bool(self.vo[tracking[0]][1] == before[-1][1])}
 
     @staticmethod
     def push_recovery(errs, push, until):
