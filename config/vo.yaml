@@ -18,13 +18,15 @@ init:
   klt_window: 21               # [px]
   klt_levels: 3
 align:                         # sparse image alignment
-  max_level: 3                 # coarsest pyramid level
+  max_level: 2                 # coarsest pyramid level (160 x 120)
   min_level: 1                 # finest (feature alignment refines below)
   max_iterations: 15           # per level
+  min_step: 1.0e-4             # [rad, VO units] a smaller twist step ends a level
   estimate_brightness: true    # affine gain and bias per frame
   rotation_prior_sigma_deg: 0.2  # weight of the IMU rotation between frames
 feature_align:
   max_iterations: 10
+  min_step: 0.01               # [px at the search level] a smaller shift has converged
   max_residual: 12.0           # [DN] RMS after gain and bias: larger is no match
   floor_patches: true          # patches on the level floor, not on spheres (docs/vo.md)
 pose:

@@ -73,7 +73,8 @@ double inverseDepthSigma(const Eigen::Vector3d& t_ref_cur, const Eigen::Vector3d
   return 0.5 * (1.0 / std::max(z - tau, kMinInverseDepth) - 1.0 / (z + tau));
 }
 
-DepthFilter::DepthFilter(const DepthFilterSettings& settings) : settings_(settings), aligner_(FeatureAlignSettings{}) {}
+DepthFilter::DepthFilter(const DepthFilterSettings& settings, std::optional<FeatureDetector> detector)
+    : settings_(settings), aligner_(FeatureAlignSettings{}), detector_(std::move(detector)) {}
 
 DepthFilter::~DepthFilter() { stop(); }
 
@@ -101,12 +102,23 @@ void DepthFilter::addKeyframe(const std::shared_ptr<Frame>& keyframe, double dep
   {
     std::lock_guard<std::mutex> lock(queue_mutex_);
     if (running_) {
-      queue_.push_back({keyframe, true, depth_mean, depth_min});
+      queue_.push_back(keyframeJob(keyframe, depth_mean, depth_min));
       queue_cv_.notify_one();
       return;
     }
   }
   processKeyframe(keyframe, depth_mean, depth_min);
+}
+
+DepthFilter::Job DepthFilter::keyframeJob(const std::shared_ptr<Frame>& keyframe, double depth_mean,
+                                          double depth_min) const {
+  Job job{keyframe, true, depth_mean, depth_min, {}};
+  // Read in the caller's (the tracker's) thread: only it writes keyframe features.
+  if (detector_) {
+    job.occupied.reserve(keyframe->features.size());
+    for (const Feature& f : keyframe->features) job.occupied.push_back(f.px);
+  }
+  return job;
 }
 
 void DepthFilter::addFrame(const std::shared_ptr<Frame>& frame) {
@@ -120,7 +132,7 @@ void DepthFilter::addFrame(const std::shared_ptr<Frame>& frame) {
         queue_.erase(oldest);
         ++dropped_frames_;
       }
-      queue_.push_back({frame, false, 0, 0});
+      queue_.push_back({frame, false, 0, 0, {}});
       queue_cv_.notify_one();
       return;
     }
@@ -155,15 +167,15 @@ void DepthFilter::run() {
 
 void DepthFilter::handle(const Job& job) {
   if (job.keyframe) {
-    processKeyframe(job.frame, job.depth_mean, job.depth_min);
+    seedKeyframe(job);
   } else {
     processFrame(*job.frame);
   }
 }
 
-std::vector<double> DepthFilter::takeUpdateTimes() {
+std::vector<DepthFilterUpdate> DepthFilter::takeUpdateTimes() {
   std::lock_guard<std::mutex> lock(seeds_mutex_);
-  std::vector<double> out;
+  std::vector<DepthFilterUpdate> out;
   out.swap(update_times_);
   return out;
 }
@@ -174,28 +186,52 @@ std::uint64_t DepthFilter::droppedFrames() const {
 }
 
 void DepthFilter::processKeyframe(const std::shared_ptr<Frame>& keyframe, double depth_mean, double depth_min) {
+  seedKeyframe(keyframeJob(keyframe, depth_mean, depth_min));
+}
+
+void DepthFilter::seedKeyframe(const Job& job) {
   const double start = threadCpuSeconds();
-  // Older seeds first see the keyframe as a measurement.
-  update(*keyframe);
-  std::lock_guard<std::mutex> lock(seeds_mutex_);
-  for (std::size_t i = 0; i < keyframe->features.size(); ++i) {
-    if (keyframe->features[i].point) continue;
-    Seed seed;
-    seed.keyframe = keyframe;
-    seed.feature = i;
-    seed.ref = keyframe->features[i];
-    seed.ref.point.reset();
-    seed.posterior = initialSeed(depth_mean, depth_min);
-    seeds_.push_back(std::move(seed));
+  std::uint64_t epoch;
+  {
+    std::lock_guard<std::mutex> lock(seeds_mutex_);
+    epoch = epoch_;
   }
-  if (update_times_.size() < kKeptUpdateTimes) update_times_.push_back(threadCpuSeconds() - start);
+  const Frame& keyframe = *job.frame;
+  // Older seeds first see the keyframe as a measurement.
+  update(keyframe);
+  DepthFilterUpdate cost;
+  cost.keyframe = true;
+  std::vector<Seed> fresh;
+  auto addSeed = [&](const Feature& f, std::optional<std::size_t> index) {
+    Seed& seed = fresh.emplace_back();
+    seed.keyframe = job.frame;
+    seed.feature = index;
+    seed.ref = f;
+    seed.ref.point.reset();
+    seed.posterior = initialSeed(job.depth_mean, job.depth_min);
+  };
+  if (detector_) {
+    const double t = threadCpuSeconds();
+    for (const Feature& f : detector_->detect(keyframe, job.occupied)) addSeed(f, std::nullopt);
+    cost.detection = threadCpuSeconds() - t;
+  } else {
+    for (std::size_t i = 0; i < keyframe.features.size(); ++i) {
+      if (!keyframe.features[i].point) addSeed(keyframe.features[i], i);
+    }
+  }
+  std::lock_guard<std::mutex> lock(seeds_mutex_);
+  if (epoch == epoch_) {  // else a reset() came meanwhile: the keyframe belongs to the old map
+    seeds_.insert(seeds_.end(), std::make_move_iterator(fresh.begin()), std::make_move_iterator(fresh.end()));
+  }
+  cost.total = threadCpuSeconds() - start;
+  if (update_times_.size() < kKeptUpdateTimes) update_times_.push_back(cost);
 }
 
 void DepthFilter::processFrame(const Frame& frame) {
   const double start = threadCpuSeconds();
   update(frame);
   std::lock_guard<std::mutex> lock(seeds_mutex_);
-  if (update_times_.size() < kKeptUpdateTimes) update_times_.push_back(threadCpuSeconds() - start);
+  if (update_times_.size() < kKeptUpdateTimes) update_times_.push_back({false, threadCpuSeconds() - start, 0.0});
 }
 
 void DepthFilter::update(const Frame& frame) {
@@ -240,7 +276,7 @@ void DepthFilter::update(const Frame& frame) {
       const Eigen::Matrix3d R_VC = seed.keyframe->T_VC().linear();
       auto point = std::make_shared<Point>(seed.keyframe->T_VC() * (f * z));
       point->cov = R_VC * cov_C * R_VC.transpose();
-      converged.push_back({seed.keyframe, seed.feature, point});
+      converged.push_back({seed.keyframe, seed.feature, seed.ref, point});
       continue;
     }
     kept.push_back(std::move(seed));

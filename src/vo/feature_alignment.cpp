@@ -38,12 +38,11 @@ bool warpPatch(const cv::Mat& ref_img, const Eigen::Matrix2d& A_cur_ref, const E
     const Eigen::Vector2d p = p00 + step_c * c + step_r * r;
     if (!patchInside(ref_img, static_cast<float>(p.x()), static_cast<float>(p.y()), 0.f)) return false;
   }
+  const float cx = static_cast<float>(step_c.x()), cy = static_cast<float>(step_c.y());
   for (int r = 0; r < kBordered; ++r) {
     const Eigen::Vector2d p_row = p00 + step_r * r;
-    for (int c = 0; c < kBordered; ++c) {
-      const Eigen::Vector2d p = p_row + step_c * c;
-      patch[r * kBordered + c] = interpolate(ref_img, static_cast<float>(p.x()), static_cast<float>(p.y()));
-    }
+    const float x0 = static_cast<float>(p_row.x()), y0 = static_cast<float>(p_row.y());
+    for (int c = 0; c < kBordered; ++c) patch[r * kBordered + c] = interpolate(ref_img, x0 + cx * c, y0 + cy * c);
   }
   return true;
 }
@@ -105,7 +104,7 @@ bool FeatureAligner::align(const cv::Mat& img, const float* patch_with_border, E
     }
   }
   // Template sums: g g^T, g T, g, T^2, T.
-  double s00 = 0, s01 = 0, s11 = 0, s0T = 0, s1T = 0, s0 = 0, s1 = 0, sTT = 0, sT = 0;
+  float s00 = 0, s01 = 0, s11 = 0, s0T = 0, s1T = 0, s0 = 0, s1 = 0, sTT = 0, sT = 0;
   for (int k = 0; k < kArea; ++k) {
     s00 += g0[k] * g0[k];
     s01 += g0[k] * g1[k];
@@ -141,8 +140,9 @@ bool FeatureAligner::align(const cv::Mat& img, const float* patch_with_border, E
       H << alpha * alpha * s00, -alpha * s0T, -alpha * s0,  //
           -alpha * s0T, sTT, sT,                            //
           -alpha * s0, sT, kArea;
-      const Eigen::Vector3d z = -H.ldlt().solve(Eigen::Vector3d(alpha * se0, -seT, -se));
-      if (!z.allFinite()) return false;
+      const Eigen::LLT<Eigen::Matrix3d> llt(H);
+      if (llt.info() != Eigen::Success) return false;
+      const Eigen::Vector3d z = -llt.solve(Eigen::Vector3d(alpha * se0, -seT, -se));
       d = z[0] * *edge_dir;
       alpha += z[1];
       beta += z[2];
@@ -152,8 +152,9 @@ bool FeatureAligner::align(const cv::Mat& img, const float* patch_with_border, E
           alpha * alpha * s01, alpha * alpha * s11, -alpha * s1T, -alpha * s1,   //
           -alpha * s0T, -alpha * s1T, sTT, sT,                                   //
           -alpha * s0, -alpha * s1, sT, kArea;
-      const Eigen::Vector4d z = -H.ldlt().solve(Eigen::Vector4d(alpha * se0, alpha * se1, -seT, -se));
-      if (!z.allFinite()) return false;
+      const Eigen::LLT<Eigen::Matrix4d> llt(H);
+      if (llt.info() != Eigen::Success) return false;
+      const Eigen::Vector4d z = -llt.solve(Eigen::Vector4d(alpha * se0, alpha * se1, -seT, -se));
       d = z.head<2>();
       alpha += z[2];
       beta += z[3];

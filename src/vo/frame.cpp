@@ -1,6 +1,7 @@
 #include "monoquad/vo/frame.h"
 
 #include <atomic>
+#include <cstdint>
 #include <cmath>
 #include <stdexcept>
 
@@ -12,12 +13,52 @@ namespace vo {
 
 namespace {
 std::atomic<std::uint64_t> next_frame_id{0};
+
+// Border index of cv::BORDER_REFLECT_101 (...2 1 | 0 1 2 ... n-1 | n-2 n-3...).
+int reflect101(int i, int n) { return i < 0 ? -i : (i >= n ? 2 * n - 2 - i : i); }
+
 }  // namespace
+
+void pyrDown(const cv::Mat& src, cv::Mat& dst) {
+  const int w = src.cols, h = src.rows, dw = (w + 1) / 2;
+  dst.create((h + 1) / 2, dw, CV_8UC1);
+  // Column sums of the five source rows, split into even and odd columns (unit-stride loops
+  // below), one reflected column padded on either side of each.
+  std::vector<std::uint16_t> buffer(3 * (dw + 2) + w);
+  std::uint16_t* __restrict v = buffer.data();
+  std::uint16_t* __restrict even = v + w + 1;          // even[j] = v[2j], j = -1 .. dw
+  std::uint16_t* __restrict odd = even + dw + 2 + 1;   // odd[j] = v[2j + 1], j = -1 .. dw
+  for (int y = 0; y < dst.rows; ++y) {
+    const std::uint8_t* __restrict r0 = src.ptr<std::uint8_t>(reflect101(2 * y - 2, h));
+    const std::uint8_t* __restrict r1 = src.ptr<std::uint8_t>(reflect101(2 * y - 1, h));
+    const std::uint8_t* __restrict r2 = src.ptr<std::uint8_t>(2 * y);
+    const std::uint8_t* __restrict r3 = src.ptr<std::uint8_t>(reflect101(2 * y + 1, h));
+    const std::uint8_t* __restrict r4 = src.ptr<std::uint8_t>(reflect101(2 * y + 2, h));
+    for (int x = 0; x < w; ++x) {
+      v[x] = static_cast<std::uint16_t>(r0[x] + r4[x] + 4 * (r1[x] + r3[x]) + 6 * r2[x]);
+    }
+    for (int j = 0; j < dw; ++j) even[j] = v[2 * j];
+    for (int j = 0; 2 * j + 1 < w; ++j) odd[j] = v[2 * j + 1];
+    // Reflected borders: v[-1] = v[1], v[-2] = v[2], v[w] = v[w - 2], v[w + 1] = v[w - 3].
+    odd[-1] = v[1];
+    even[-1] = v[2];
+    if (w % 2 == 0) {
+      even[dw] = v[w - 2];
+    } else {
+      odd[dw - 1] = v[w - 2];
+      even[dw] = v[w - 3];
+    }
+    std::uint8_t* __restrict out = dst.ptr<std::uint8_t>(y);
+    for (int j = 0; j < dw; ++j) {
+      out[j] = static_cast<std::uint8_t>((even[j - 1] + even[j + 1] + 4 * (odd[j - 1] + odd[j]) + 6 * even[j] + 128) >> 8);
+    }
+  }
+}
 
 std::vector<cv::Mat> buildPyramid(const cv::Mat& image_u8, int levels) {
   std::vector<cv::Mat> pyramid(levels);
   pyramid[0] = image_u8;
-  for (int k = 1; k < levels; ++k) cv::pyrDown(pyramid[k - 1], pyramid[k]);
+  for (int k = 1; k < levels; ++k) pyrDown(pyramid[k - 1], pyramid[k]);
   return pyramid;
 }
 
@@ -48,8 +89,15 @@ int FeatureDetector::cellOf(const Eigen::Vector2d& px) const {
 }
 
 void FeatureDetector::detect(Frame& frame) const {
+  std::vector<Eigen::Vector2d> occupied;
+  occupied.reserve(frame.features.size());
+  for (const Feature& f : frame.features) occupied.push_back(f.px);
+  for (Feature& f : detect(static_cast<const Frame&>(frame), occupied)) frame.features.push_back(std::move(f));
+}
+
+std::vector<Feature> FeatureDetector::detect(const Frame& frame, const std::vector<Eigen::Vector2d>& occupied_px) const {
   std::vector<bool> occupied(cellCount(), false);
-  for (const Feature& f : frame.features) occupied[cellOf(f.px)] = true;
+  for (const Eigen::Vector2d& px : occupied_px) occupied[cellOf(px)] = true;
 
   std::vector<Feature> best(cellCount());
   std::vector<cv::KeyPoint> keypoints;
@@ -111,11 +159,13 @@ void FeatureDetector::detect(Frame& frame) const {
     f.grad = Eigen::Vector2d(gx_best, gy_best) / f.score;
   }
 
+  std::vector<Feature> out;
   for (Feature& f : best) {
     if (f.score <= 0) continue;
     f.f = frame.camera().unproject(f.px);
-    frame.features.push_back(std::move(f));
+    out.push_back(std::move(f));
   }
+  return out;
 }
 
 }  // namespace vo

@@ -39,7 +39,7 @@ Odometry::Odometry(const Camera& camera, const OdometrySettings& settings)
       align_(settings.align),
       feature_aligner_(settings.feature_align),
       detector_(settings.detector, camera.width(), camera.height()),
-      depth_filter_(settings.depth_filter),
+      depth_filter_(settings.depth_filter, detector_),
       map_(settings.max_keyframes) {
   if (settings_.mapping_thread) depth_filter_.start();
 }
@@ -71,22 +71,27 @@ void Odometry::attachConverged() {
   std::unordered_set<const Frame*> live;
   for (const auto& kf : map_.keyframes()) live.insert(kf.get());
   for (ConvergedPoint& c : depth_filter_.takeConverged()) {
-    if (!live.count(c.keyframe.get()) || c.keyframe->features[c.feature].point) continue;
-    attach(c.keyframe, c.feature, c.point);
+    if (!live.count(c.keyframe.get())) continue;
+    std::size_t index;
+    if (c.index) {
+      index = *c.index;
+      if (c.keyframe->features[index].point) continue;
+    } else {
+      // A feature the filter detected: the keyframe takes it now (only this thread writes
+      // keyframe features).
+      index = c.keyframe->features.size();
+      c.keyframe->features.push_back(std::move(c.feature));
+    }
+    attach(c.keyframe, index, c.point);
     ++n_map_points_;
   }
 }
 
-void Odometry::addKeyframe(const std::shared_ptr<Frame>& frame, double scene_depth, bool add_observations,
-                           StageTimes& times) {
+void Odometry::addKeyframe(const std::shared_ptr<Frame>& frame, double scene_depth, bool add_observations) {
   double min_depth = scene_depth;
   sceneDepth(*frame, &min_depth);
-  const std::size_t matched = frame->features.size();
-  double t = threadCpuSeconds();
-  detector_.detect(*frame);  // new features in the empty cells: the depth filter's seeds
-  times.features = secondsSince(t);
   if (add_observations) {
-    for (std::size_t i = 0; i < matched; ++i) {
+    for (std::size_t i = 0; i < frame->features.size(); ++i) {
       if (frame->features[i].point) frame->features[i].point->observations.push_back({frame, i});
     }
   }
@@ -221,13 +226,13 @@ FrameResult Odometry::process(const cv::Mat& image, double stamp, const Eigen::Q
       result.covariance = poseCovariance(*frame, refinement.covariance);
       result.scene_depth = sceneDepth(*frame);
       map_.addKeyframe(initializer_.reference());
-      addKeyframe(frame, result.scene_depth, false, result.times);
+      addKeyframe(frame, result.scene_depth, false);
       initializer_.reset();
       last_ = frame;
       last_motion_ = Eigen::Isometry3d::Identity();
       stage_ = Stage::kTracking;
       result.keyframe = true;
-      result.times.mapping = secondsSince(t) - result.times.features;
+      result.times.mapping = secondsSince(t);
     }
   } else if (stage_ == Stage::kTracking || stage_ == Stage::kRelocalizing) {
     attachConverged();
@@ -252,13 +257,13 @@ FrameResult Odometry::process(const cv::Mat& image, double stamp, const Eigen::Q
         if ((kf->centre() - frame->centre()).norm() < settings_.keyframe_distance * depth) far = false;
       }
       if (far) {
-        addKeyframe(frame, depth, true, result.times);
+        addKeyframe(frame, depth, true);
         result.keyframe = true;
       } else {
         depth_filter_.addFrame(frame);
       }
       last_ = frame;
-      result.times.mapping = secondsSince(t) - result.times.features;
+      result.times.mapping = secondsSince(t);
     } else if (stage_ == Stage::kTracking) {
       stage_ = Stage::kRelocalizing;
       lost_since_ = stamp;

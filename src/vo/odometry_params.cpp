@@ -28,11 +28,13 @@ OdometrySettings OdometrySettings::fromParams(common::ParamReader& r) {
   s.align.min_level = r.getInt("align/min_level", s.align.min_level, Range::closed(0, 5));
   if (s.align.min_level > s.align.max_level) throw common::ParamError(r.prefix() + "/align/min_level: must be <= align/max_level");
   s.align.max_iterations = r.getInt("align/max_iterations", s.align.max_iterations, Range::closed(1, 100));
+  s.align.min_step = r.getDouble("align/min_step", s.align.min_step, Range::positive());
   s.align.estimate_brightness = r.getBool("align/estimate_brightness", s.align.estimate_brightness);
   s.align.rotation_prior_sigma =
       r.getDouble("align/rotation_prior_sigma_deg", s.align.rotation_prior_sigma * 180 / M_PI, Range::positive()) * M_PI / 180;
 
   s.feature_align.max_iterations = r.getInt("feature_align/max_iterations", s.feature_align.max_iterations, Range::closed(1, 100));
+  s.feature_align.min_step = r.getDouble("feature_align/min_step", s.feature_align.min_step, Range::positive());
   s.feature_align.max_residual = r.getDouble("feature_align/max_residual", s.feature_align.max_residual, Range::positive());
   s.feature_align.floor_patches = r.getBool("feature_align/floor_patches", s.feature_align.floor_patches);
 

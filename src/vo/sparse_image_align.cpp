@@ -21,6 +21,10 @@ constexpr int kParams = 8;                    // twist (6), alpha, beta
 // Patches whose projected centre comes closer to the border than this are skipped [px].
 constexpr float kBorder = kPatchHalf + 1.f;
 
+// Brightness steps below which the gain and the bias have converged [1, DN].
+constexpr double kMinGainStep = 1e-4;
+constexpr double kMinBiasStep = 0.01;
+
 using Vector8d = Eigen::Matrix<double, kParams, 1>;
 using Matrix8d = Eigen::Matrix<double, kParams, kParams>;
 
@@ -76,19 +80,22 @@ void computeResiduals(const std::vector<RefPatch>& patches, const Frame& cur, in
   out.i_cur.clear();
   out.patch.clear();
   const float a = static_cast<float>(alpha), b = static_cast<float>(beta);
-  float I[kPatchArea];
+  out.e.resize(patches.size() * kPatchArea);
+  out.i_cur.resize(patches.size() * kPatchArea);
   for (std::size_t i = 0; i < patches.size(); ++i) {
     const auto px = cur.camera().project(T * patches[i].p_ref);
     if (!px) continue;
     const float u = static_cast<float>(px->x() * scale), v = static_cast<float>(px->y() * scale);
     if (!patchInside(img, u, v, kBorder)) continue;
+    const std::size_t offset = out.patch.size() * kPatchArea;
     out.patch.push_back(static_cast<int>(i));
+    float* I = out.i_cur.data() + offset;
+    float* e = out.e.data() + offset;
     interpolatePatch<kPatch, kPatch>(img, u - kPatchHalf + 0.5f, v - kPatchHalf + 0.5f, I);
-    for (int k = 0; k < kPatchArea; ++k) {
-      out.i_cur.push_back(I[k]);
-      out.e.push_back(a * I[k] + b - patches[i].intensity[k]);
-    }
+    for (int k = 0; k < kPatchArea; ++k) e[k] = a * I[k] + b - patches[i].intensity[k];
   }
+  out.e.resize(out.patch.size() * kPatchArea);
+  out.i_cur.resize(out.patch.size() * kPatchArea);
 }
 
 double huberCost(const std::vector<float>& e, double sigma) {
@@ -132,7 +139,8 @@ AlignResult SparseImageAlign::align(const Frame& ref, const Frame& cur, Eigen::I
     for (std::size_t j = 0; j < res.patch.size(); ++j) {
       const RefPatch& patch = patches[res.patch[j]];
       for (int k = 0; k < kPatchArea; ++k) w[k] = huberWeight(res.e[j * kPatchArea + k], sigma_f);
-      H_geo += (patch.J * w.asDiagonal() * patch.J.transpose()).cast<double>();
+      const Eigen::Matrix<float, 6, kPatchArea> Jw = patch.J * w.asDiagonal();
+      H_geo += Jw.lazyProduct(patch.J.transpose()).cast<double>();
     }
     for (int it = 0; it < settings_.max_iterations && !res.patch.empty(); ++it) {
       Matrix8d H = Matrix8d::Zero();
@@ -142,16 +150,22 @@ AlignResult SparseImageAlign::align(const Frame& ref, const Frame& cur, Eigen::I
       for (std::size_t j = 0; j < res.patch.size(); ++j) {
         const RefPatch& patch = patches[res.patch[j]];
         const Eigen::Map<const PatchVector> e(res.e.data() + j * kPatchArea), I(res.i_cur.data() + j * kPatchArea);
-        for (int k = 0; k < kPatchArea; ++k) w[k] = huberWeight(e[k], sigma_f);
-        const PatchVector we = w.cwiseProduct(e), wI = w.cwiseProduct(I);
-        b.head<6>() += (patch.J * we).cast<double>();
-        b[6] -= we.dot(I);
-        b[7] -= we.sum();
-        h_alpha -= (patch.J * wI).cast<double>();
-        h_beta -= (patch.J * w).cast<double>();
-        s_ii += wI.dot(I);
-        s_i += wI.sum();
-        s_w += w.sum();
+        Eigen::Matrix<float, kPatchArea, 3> W;  // columns w e, w I, w
+        for (int k = 0; k < kPatchArea; ++k) {
+          const float wk = huberWeight(e[k], sigma_f);
+          W(k, 0) = wk * e[k];
+          W(k, 1) = wk * I[k];
+          W(k, 2) = wk;
+        }
+        const Eigen::Matrix<float, 6, 3> JW = patch.J.lazyProduct(W);
+        b.head<6>() += JW.col(0).cast<double>();
+        h_alpha -= JW.col(1).cast<double>();
+        h_beta -= JW.col(2).cast<double>();
+        b[6] -= W.col(0).dot(I);
+        b[7] -= W.col(0).sum();
+        s_ii += W.col(1).dot(I);
+        s_i += W.col(1).sum();
+        s_w += W.col(2).sum();
       }
       H.topLeftCorner<6, 6>() = H_geo;
       H.block<6, 1>(0, 6) = h_alpha;
@@ -184,7 +198,8 @@ AlignResult SparseImageAlign::align(const Frame& ref, const Frame& cur, Eigen::I
       beta = beta_new;
       std::swap(res, res_new);
       cost = cost_new;
-      if (z.head<6>().norm() < settings_.min_step) break;
+      // Converged when neither the pose nor the brightness moves any more.
+      if (z.head<6>().norm() < settings_.min_step && std::abs(z[6]) < kMinGainStep && std::abs(z[7]) < kMinBiasStep) break;
     }
     result.n_features = static_cast<int>(res.patch.size());
     abs_e.assign(res.e.begin(), res.e.end());

@@ -4,7 +4,9 @@
 // Prints per-stage timing (median, p99, thread CPU and wall) and accuracy against the truth:
 // ATE RMSE after a Sim(3) alignment per map (% of the distance travelled), rotation error RMS,
 // tracking ratio after initialisation, time to initialise.
-//   bench_vo_odometry [scenario.yaml] [duration s] [camera.yaml] [threaded 0/1] [frame rate Hz]
+//   bench_vo_odometry [scenario.yaml] [duration s] [camera.yaml] [threaded 0/1] [frame rate Hz] [vo.yaml]
+// The VO runs with vo.yaml's parameters (config/vo.yaml by default), the threaded argument
+// overriding map/mapping_thread.
 // Frames are rendered on the fly (not timed); the IMU orientation given is the truth. The
 // frame rate defaults to the camera file's render/frame_rate (40 Hz; the uEye ran at up to 80).
 #include <algorithm>
@@ -332,14 +334,17 @@ int main(int argc, char** argv) {
   info.distortion_model = sim_cam.distortion_model;
   info.D = sim_cam.D;
   const vo::Camera camera = vo::Camera::fromInfo(info);
-  vo::OdometrySettings settings;
+  const std::string vo_path = argc > 6 ? argv[6] : root + "/config/vo.yaml";
+  const auto vo_src = common::YamlParamSource::fromFile(vo_path);
+  common::ParamReader vo_reader(vo_src);
+  vo::OdometrySettings settings = vo::OdometrySettings::fromParams(vo_reader);
   settings.T_SC = airframe.T_S_camera;
   settings.mapping_thread = threaded;
   vo::Odometry odometry(camera, settings);
   OpenCvBaseline baseline(camera);
 
   Stats pyramid, features, alignment, feature_alignment, refinement, mapping, total, total_cpu, init_time, base_cpu;
-  Stats tracking_cpu, depth_filter;  // TRACKING frames (keyframes included); each depth-filter update
+  Stats tracking_cpu, depth_filter, depth_filter_kf;  // TRACKING frames (keyframes included); depth-filter updates
   std::uint64_t depth_filter_dropped = 0;
   Track vo_track, base_track;
   int lost = 0, keyframes = 0;
@@ -361,10 +366,16 @@ int main(int argc, char** argv) {
     total.add(r.times.total);
     pyramid.add(r.times.pyramid);
     if (r.stage == vo::Stage::kInitializing) init_time.add(r.times.initialization);
-    for (double u : r.depth_filter_updates) depth_filter.add(u);
+    for (const vo::DepthFilterUpdate& u : r.depth_filter_updates) {
+      if (u.keyframe) {
+        depth_filter_kf.add(u.total);
+        features.add(u.detection);
+      } else {
+        depth_filter.add(u.total);
+      }
+    }
     depth_filter_dropped = r.depth_filter_dropped;
     if (r.T_VS) tracking_cpu.add(r.times.total_cpu);
-    if (r.keyframe) features.add(r.times.features);
     if (r.stage == vo::Stage::kTracking && !r.keyframe) {
       alignment.add(r.times.alignment);
       feature_alignment.add(r.times.feature_alignment);
@@ -419,7 +430,6 @@ int main(int argc, char** argv) {
   printTiming("reprojection + feature alignment", feature_alignment);
   printTiming("pose + structure refinement", refinement);
   printTiming("keyframe check / depth filter hand-off", mapping);
-  printTiming("features (FAST + edgelets, keyframes)", features);
   printTiming("initialisation frames", init_time);
   printTiming("total (wall, all frames)", total);
   printTiming("total (thread CPU, all frames)", total_cpu);
@@ -431,13 +441,16 @@ int main(int argc, char** argv) {
   // bounded queue dropped no frame.
   const double period = 1.0 / render_settings.frame_rate;
   double depth_sum = 0;
-  for (double u : depth_filter.v) depth_sum += u;
-  std::printf("depth filter (%s), thread CPU per update (%zu updates):\n", threaded ? "mapping thread" : "inline",
-              depth_filter.v.size());
-  printTiming("update", depth_filter);
+  for (const Stats* st : {&depth_filter, &depth_filter_kf}) {
+    for (double u : st->v) depth_sum += u;
+  }
+  std::printf("mapping (%s), thread CPU per update:\n", threaded ? "mapping thread" : "inline in the tracking thread");
+  printTiming("depth filter, per frame", depth_filter);
+  printTiming("new keyframe: seeds and depth filter", depth_filter_kf);
+  printTiming("  of which features (FAST + edgelets)", features);
   std::printf("  load at %.0f Hz: %.1f %% of one core (mean %.3f ms of a %.1f ms period), frames dropped %llu: %s\n",
               render_settings.frame_rate, 100 * depth_sum / std::max(1, frames) / period,
-              1e3 * depth_sum / std::max<std::size_t>(1, depth_filter.v.size()), 1e3 * period,
+              1e3 * depth_sum / std::max<std::size_t>(1, depth_filter.v.size() + depth_filter_kf.v.size()), 1e3 * period,
               static_cast<unsigned long long>(depth_filter_dropped),
               depth_filter_dropped == 0 && depth_filter.quantile(0.99) < period ? "keeps up" : "falls behind");
   std::printf("OpenCV baseline (FAST + KLT + essential / PnP RANSAC):\n");

@@ -62,7 +62,9 @@ struct DepthFilterSettings {
 
 struct Seed {
   std::shared_ptr<Frame> keyframe;  // reference
-  std::size_t feature = 0;          // index into keyframe->features
+  // Index of the feature in keyframe->features; none for a feature the filter detected itself
+  // (not in keyframe->features until its point converges).
+  std::optional<std::size_t> feature;
   Feature ref;                      // copy of the feature (the mapping side reads only this)
   SeedPosterior posterior;
   int frames = 0;                   // updates tried
@@ -70,13 +72,25 @@ struct Seed {
 
 struct ConvergedPoint {
   std::shared_ptr<Frame> keyframe;
-  std::size_t feature = 0;
+  std::optional<std::size_t> index;  // the seed's feature in keyframe->features; none: append `feature`
+  Feature feature;                   // the seed's feature (point not set)
   std::shared_ptr<Point> point;
+};
+
+// Cost of one update of the filter [s of the thread CPU time that ran it].
+struct DepthFilterUpdate {
+  bool keyframe = false;
+  double total = 0;
+  double detection = 0;  // FAST corners and edgelets of a new keyframe (with a detector)
 };
 
 class DepthFilter {
  public:
-  explicit DepthFilter(const DepthFilterSettings& settings);
+  // With a detector, a new keyframe's seeds are the features it detects in the keyframe's
+  // empty cells, in the filter's thread (SVO's choice: FAST on a keyframe is the costliest
+  // step of a frame and the tracker does not need it); without, the keyframe's features that
+  // have no point.
+  explicit DepthFilter(const DepthFilterSettings& settings, std::optional<FeatureDetector> detector = std::nullopt);
   ~DepthFilter();
 
   // Thread mode.
@@ -94,7 +108,7 @@ class DepthFilter {
   std::vector<ConvergedPoint> takeConverged();
   // Thread CPU time [s] of each update (frame or keyframe) finished since the last call, in
   // the thread that ran it (the mapping thread, or the caller's).
-  std::vector<double> takeUpdateTimes();
+  std::vector<DepthFilterUpdate> takeUpdateTimes();
   std::size_t seedCount() const;
   std::uint64_t droppedFrames() const;
 
@@ -106,18 +120,22 @@ class DepthFilter {
     std::shared_ptr<Frame> frame;
     bool keyframe = false;
     double depth_mean = 0, depth_min = 0;
+    std::vector<Eigen::Vector2d> occupied;  // keyframe feature pixels when it was handed over
   };
   void run();
   void handle(const Job& job);
+  void seedKeyframe(const Job& job);
+  Job keyframeJob(const std::shared_ptr<Frame>& keyframe, double depth_mean, double depth_min) const;
   // Every seed's measurement in `frame`, converged seeds moved out.
   void update(const Frame& frame);
 
   DepthFilterSettings settings_;
   FeatureAligner aligner_;
+  std::optional<FeatureDetector> detector_;
   mutable std::mutex seeds_mutex_;
   std::vector<Seed> seeds_;
   std::vector<ConvergedPoint> converged_;
-  std::vector<double> update_times_;
+  std::vector<DepthFilterUpdate> update_times_;
   std::uint64_t epoch_ = 0;  // reset() count: an update started before a reset is discarded
   mutable std::mutex queue_mutex_;
   std::condition_variable queue_cv_;

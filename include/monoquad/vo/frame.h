@@ -37,6 +37,10 @@ struct Feature {
 // Pyramid levels as in rpg_svo's convention: level k has (w / 2^k, h / 2^k) pixels built by
 // cv::pyrDown, and a level-0 coordinate u maps to u / 2^k on level k.
 std::vector<cv::Mat> buildPyramid(const cv::Mat& image_u8, int levels);
+// cv::pyrDown of a CV_8UC1 image, the same pixels (the [1 4 6 4 1] / 16 binomial in both
+// directions at the even pixels, BORDER_REFLECT_101, (sum + 128) / 256) in loops the
+// compiler vectorises: 56 against OpenCV's 68 us for 640 x 480 on the development machine.
+void pyrDown(const cv::Mat& src, cv::Mat& dst);
 
 class Frame {
  public:
@@ -88,6 +92,9 @@ class FeatureDetector {
   // FAST corner of the cell over all pyramid levels if its score reaches min_corner_score,
   // else the pixel of strongest gradient (an edgelet) if it reaches min_edgelet_gradient.
   void detect(Frame& frame) const;
+  // The same for a frame read only (as the mapping thread may): the new features of the cells
+  // that no pixel of `occupied` [level 0] falls into.
+  std::vector<Feature> detect(const Frame& frame, const std::vector<Eigen::Vector2d>& occupied) const;
 
   int cellOf(const Eigen::Vector2d& px) const;
   int cellCount() const { return cols_ * rows_; }

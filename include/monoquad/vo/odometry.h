@@ -42,7 +42,6 @@ struct StageTimes {
   double alignment = 0;          // sparse image alignment
   double feature_alignment = 0;  // reprojection and feature alignment
   double refinement = 0;         // pose and structure refinement
-  double features = 0;           // FAST corners and edgelets of a new keyframe (keyframes only)
   double mapping = 0;            // keyframe check, map update, hand-over to the depth filter
                                  // (with mapping_thread false also the depth filter's update)
   double total_cpu = 0;
@@ -88,7 +87,7 @@ struct FrameResult {
   // The depth filter's cost: thread CPU [s] of each update it finished since the last frame
   // (in the mapping thread, or inline), and the frames its bounded queue has dropped so far
   // (non-zero: the mapping thread does not keep up with the frame rate).
-  std::vector<double> depth_filter_updates;
+  std::vector<DepthFilterUpdate> depth_filter_updates;
   std::uint64_t depth_filter_dropped = 0;
 };
 
@@ -114,10 +113,9 @@ class Odometry {
                                       StageTimes& times);
   int reproject(Frame& frame) const;
   void attachConverged();
-  // Makes `frame` a keyframe: seeds in its empty cells, observations of its matched points
-  // (unless the initializer added them), the map bounded.
-  void addKeyframe(const std::shared_ptr<Frame>& frame, double scene_depth, bool add_observations,
-                   StageTimes& times);
+  // Makes `frame` a keyframe: observations of its matched points (unless the initializer added
+  // them), the map bounded, and the depth filter seeds its empty cells.
+  void addKeyframe(const std::shared_ptr<Frame>& frame, double scene_depth, bool add_observations);
   Eigen::Matrix<double, 6, 6> poseCovariance(const Frame& frame, const Matrix6d& cov_xi) const;
   static double sceneDepth(const Frame& frame, double* min_depth = nullptr);
 

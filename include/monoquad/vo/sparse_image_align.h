@@ -19,10 +19,12 @@ namespace monoquad {
 namespace vo {
 
 struct AlignSettings {
-  int max_level = 3;          // coarsest pyramid level aligned
+  // Coarsest pyramid level aligned: level 2 (160 x 120) takes the ~5 px per frame of 1 m/s at
+  // 1.2 m and 40 Hz within its 4 x 4 patches, given the IMU rotation and the last translation.
+  int max_level = 2;
   int min_level = 1;          // finest (feature alignment refines below it)
   int max_iterations = 15;    // per level
-  double min_step = 1e-5;     // stop when the twist step is smaller [rad, VO units]
+  double min_step = 1e-4;     // stop when the twist step is smaller [rad, VO units] (0.025 px at the centre)
   bool estimate_brightness = true;
   double rotation_prior_sigma = 0.2 * 3.14159265358979323846 / 180.0;  // [rad] of the IMU rotation prior
 };
