@@ -19,8 +19,7 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu
 from std_msgs.msg import String
 
-from monoquad_eval import (align_by_heading, interpolate_positions, quat_to_matrix, quat_to_rpy, rms, sim3_scale,
-                           wrap)
+from monoquad_eval import align_by_heading, interpolate_positions, quat_to_matrix, quat_to_rpy, rms, sim3_align, wrap
 
 
 class EstimationMonitor:
@@ -33,6 +32,7 @@ class EstimationMonitor:
         self.fusion = {}  # stamp [ns] -> (scale, phase, origin_reset_count)
         self.vo_pose = {}  # stamp [ns] -> p_VS [VO units]
         self.vo_map = {}  # stamp [ns] -> VO reset_count (which map)
+        self.vo_status = {}  # stamp [ns] -> VO stage
         self.imu_waiting = {}  # stamp [ns] -> rpy, until its truth is in
         self.odom_waiting = {}  # stamp [ns] -> (p, v_world, yaw), until its truth and fusion/state are in
         self.att = []  # (t, d_roll, d_pitch, d_yaw)
@@ -85,25 +85,46 @@ class EstimationMonitor:
     def on_vo_status(self, msg):
         with self.lock:
             self.vo_map[msg.header.stamp.to_nsec()] = msg.reset_count
+            self.vo_status[msg.header.stamp.to_nsec()] = msg.stage
 
-    def map_scales(self):
-        """True scale [VO units/m] per VO map (reset_count) with enough motion to fit it."""
+    def map_fits(self):
+        """Per VO map (reset_count) with enough motion: its Sim(3) fit to the truth (scale [VO
+        units/m], R_VE, t) and its (stamp [ns], p_true, p_VS) samples."""
         if not self.truth or not self.vo_pose:
             return {}
         t_truth = sorted(self.truth)
         p_truth = np.array([self.truth[k][0] for k in t_truth])
         stamps = sorted(k for k in self.vo_pose if k in self.vo_map)
         p_true = interpolate_positions(np.array(stamps) * 1e-9, np.array(t_truth) * 1e-9, p_truth)
-        pairs = {}
+        samples = {}
         for k, p in zip(stamps, p_true):
             if np.all(np.isfinite(p)):
-                pairs.setdefault(self.vo_map[k], []).append((p, self.vo_pose[k]))
-        scales = {}
-        for reset, pp in pairs.items():
-            s = sim3_scale([x[0] for x in pp], [x[1] for x in pp])
-            if s is not None:
-                scales[reset] = s
-        return scales
+                samples.setdefault(self.vo_map[k], []).append((k, p, np.array(self.vo_pose[k])))
+        fits = {}
+        for reset, ss in samples.items():
+            fit = sim3_align([x[1] for x in ss], [x[2] for x in ss])
+            if fit is not None:
+                fits[reset] = (fit, ss)
+        return fits
+
+    def vo_figures(self, fits):
+        """The VO's own figures: share of frames with a pose after its first TRACKING status,
+        and the largest error of the motion between consecutive poses of one map while it
+        tracked (after its scale: issue 13's "honest quality", <= 2 cm)."""
+        out = {}
+        statuses = sorted(self.vo_status)
+        tracking = [k for k in statuses if self.vo_status[k] == VoStatus.STAGE_TRACKING]
+        if tracking:
+            after = [k for k in statuses if k >= tracking[0]]
+            out["vo_tracked_pct"] = float(100.0 * sum(1 for k in after if k in self.vo_pose) / len(after))
+        steps = []
+        for (scale, R_VE, t_VE), ss in fits.values():
+            p_est = (np.array([x[2] for x in ss]) - t_VE) @ R_VE / scale
+            p_true = np.array([x[1] for x in ss])
+            steps.extend(np.linalg.norm(np.diff(p_est, axis=0) - np.diff(p_true, axis=0), axis=1))
+        if steps:
+            out["vo_step_error_max_m"] = float(np.max(steps))
+        return out
 
     def true_scale_at(self, scales, map_stamps):
         """The true scale of the VO map current at a stamp [s] (None if unknown)."""
@@ -160,7 +181,8 @@ class EstimationMonitor:
             out["position_rms_m"] = rms(p_err)
             out["velocity_rms_mps"] = rms(v_err)
             out["origin_resets"] = int(scale[-1][3]) if scale else 0
-        scales = self.map_scales()
+        fits = self.map_fits()
+        scales = {reset: fit[0][0] for reset, fit in fits.items()}
         if scale and scales:
             map_keys = sorted(self.vo_map)
             true_at = self.true_scale_at(scales, (np.array(map_keys) * 1e-9, [self.vo_map[k] for k in map_keys]))
@@ -170,6 +192,7 @@ class EstimationMonitor:
             if out["true_scale_final"] is not None:
                 out["scale_error_pct"] = float(100.0 * (scale[-1][1] / out["true_scale_final"] - 1.0))
             out.update(self.convergence_figures(scale, true_at))
+        out.update(self.vo_figures(fits))
         return out
 
     def convergence_figures(self, scale, true_at):

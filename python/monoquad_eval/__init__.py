@@ -62,12 +62,6 @@ def sim3_align(p_from, p_to, min_spread=0.1):
     return scale, R, mean_b - scale * R @ mean_a
 
 
-def sim3_scale(p_from, p_to, min_spread=0.1):
-    """The scale of sim3_align (None where it is None)."""
-    fit = sim3_align(p_from, p_to, min_spread)
-    return fit[0] if fit else None
-
-
 def interpolate_positions(t_query, t, p):
     """Positions p (N x 3, at sorted times t) linearly interpolated at t_query; rows outside
     [t[0], t[-1]] are NaN."""
