@@ -39,18 +39,19 @@ planner:
     m_max: 90.0
     track_mixture: true   # P* = p_t P_track + (1 - p_t) P_prior (false: thesis' I = p_t sum)
     track_model: share    # p_t in the share of the view on mapped texture (route grid); points: in m (m_min, m_max)
-    share_min: 0.35       # (6.15) in the textured share of the view: p_t = 0 at and below
-    share_max: 0.5        # p_t = 1 at and above
+    share_min: 0.3        # (6.15) in the textured share of the view: p_t = 0 at and below
+    share_max: 0.4        # p_t = 1 at and above
     angle_sigma: 0.6      # [rad] recognition vs change of viewing angle
     scale_sigma: 0.5      # [ln] recognition vs change of scale
   route:                  # global route the local search follows (docs/planning.md)
     enabled: true
     cell: 0.3             # [m] coverage grid
     margin: 3.0           # [m] searched around the vehicle and the goal
-    unknown_share: 0.45   # expected textured share of ground never seen
-    min_share: 0.45       # predicted textured share of the view: below, block_cost per metre
-    good_share: 0.6       # at and above: 1 per metre
-    share_cost: 10.0      # extra cost per metre at min_share
+    unknown_share: 0.5    # expected textured share of ground never seen
+    min_share: 0.4        # predicted textured share of the view: below, block_cost per metre
+    good_share: 0.52      # at and above: 1 per metre
+    share_cost: 3.0       # extra cost per metre at min_share
     block_cost: 50.0
     lookahead: 1.0        # [m] along the route: the local search's goal
     border: 10.0          # [px] inside the part of the image the VO maps (learned from its maps)
+    view_samples: 5       # rays per side of the predicted view (5: the VO emulator's sampling)

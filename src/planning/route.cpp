@@ -39,6 +39,7 @@ RouteParams RouteParams::fromParams(common::ParamReader& reader, const std::stri
   p.block_cost = reader.getDouble(prefix + "block_cost", p.block_cost, common::Range::closed(1.0, 1e6));
   p.lookahead = reader.getDouble(prefix + "lookahead", p.lookahead, common::Range::positive());
   p.border = reader.getDouble(prefix + "border", p.border, common::Range::nonNegative());
+  p.view_samples = reader.getInt(prefix + "view_samples", p.view_samples, common::Range::closed(1, 100));
   return p;
 }
 
@@ -147,13 +148,20 @@ void RouteMap::observe(const CameraPose& pose, const std::vector<MapPoint>& map)
 
 std::vector<RouteMap::Index> RouteMap::footprint(double height, double yaw) const {
   const Eigen::Matrix3d R_EC = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R_SC_;
-  const double reach = height * std::tan(std::min(max_view_angle_, kMaxRayAngle)) + params_.cell;
-  const int n = static_cast<int>(std::ceil(reach / params_.cell));
+  const Eigen::Vector2d half =
+      extent_.isZero() ? Eigen::Vector2d(0.5 * camera_.width(), 0.5 * camera_.height()) : extent_;
+  const Eigen::Vector2d c(camera_.cx(), camera_.cy());
+  const int n = params_.view_samples;
   std::vector<Index> offsets;
-  for (int ix = -n; ix <= n; ++ix) {
-    for (int iy = -n; iy <= n; ++iy) {
-      const Eigen::Vector3d d(ix * params_.cell, iy * params_.cell, -height);
-      if (mapped(R_EC.transpose() * d)) offsets.emplace_back(ix, iy);
+  offsets.reserve(n * n);
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      const Eigen::Vector2d f((i + 0.5) / n * 2.0 - 1.0, (j + 0.5) / n * 2.0 - 1.0);
+      const Eigen::Vector3d ray = R_EC * camera_.unproject(c + f.cwiseProduct(half));
+      if (!(ray.z() < -std::cos(kMaxRayAngle))) continue;  // toward the ground, not near the horizon
+      const Eigen::Vector2d g = ray.head<2>() * (height / -ray.z());
+      offsets.emplace_back(static_cast<int>(std::lround(g.x() / params_.cell)),
+                           static_cast<int>(std::lround(g.y() / params_.cell)));
     }
   }
   return offsets;

@@ -47,8 +47,8 @@ struct QualityParams {
   // expected point count m between m_min and m_max (tuned at one height: m grows with the
   // view, and p_k falls with the scale change against the points' first, lower views).
   bool track_share = true;
-  double share_min = 0.35;
-  double share_max = 0.5;
+  double share_min = 0.3;
+  double share_max = 0.4;
   // Recognition probability p_k = exp(-(1 - cos a) / angle_sigma^2 - ln(s)^2 / (2 scale_sigma^2))
   // (~ a Gaussian in a for small a), a the change of viewing angle, s the ratio of distances
   // against the first view.

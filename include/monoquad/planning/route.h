@@ -28,19 +28,22 @@ struct RouteParams {
   double margin = 3.0;         // [m] the grid searched: the box of vehicle and goal, this much larger
   // Expected textured share of ground never seen: between bare (0) and carpet (1), so the
   // route explores toward the goal until the camera shows what is there.
-  double unknown_share = 0.45;
+  double unknown_share = 0.5;
   // Predicted share of the view on texture: at or above good_share a metre costs 1; below it
   // 1 + share_cost ((good_share - s) / (good_share - min_share))^2; below min_share block_cost
   // (finite: the route always exists, crossing bad ground by its shortest stretch).
-  double min_share = 0.45;
-  double good_share = 0.6;
-  double share_cost = 10.0;
+  double min_share = 0.4;
+  double good_share = 0.52;
+  double share_cost = 3.0;
   double block_cost = 50.0;
   double lookahead = 1.0;      // [m] along the route: the local search's goal
   // [px] inside the part of the image where the VO maps points (learned from its maps: the
   // emulator maps a pinhole footprint, a fisheye VO few points near the rim): ground seen
   // there without a point is bare, and the predicted view covers it.
   double border = 10.0;
+  // The predicted view: view_samples x view_samples rays through a pixel grid over the mapped
+  // part of the image (5: the VO emulator's own sampling of the view's texture).
+  int view_samples = 5;
 
   // Names under `prefix` ("route/").
   static RouteParams fromParams(common::ParamReader& reader, const std::string& prefix);
@@ -87,7 +90,8 @@ class RouteMap {
   double value(const Index& i) const;
   // Whether px (of the camera model) lies in the part of the image the VO maps.
   bool mapped(const Eigen::Vector3d& l_C) const;
-  // Cell offsets of the ground a level camera `height` up sees in the mapped part of the image.
+  // Cell offsets of the ground a level camera `height` up sees through the view_samples^2 rays
+  // of the mapped part of the image (repeated where rays share a cell).
   std::vector<Index> footprint(double height, double yaw) const;
   double costPerMetre(double share) const;
 
