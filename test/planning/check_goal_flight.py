@@ -60,8 +60,8 @@ class GoalFlight(unittest.TestCase):
         def on_odom(m):
             t, p = m.header.stamp.to_sec(), xyz(m.pose.pose.position)
             s["odom"].append((t, p))
-            st = s["status"]
-            if st is not None and s["truth"] and (not s["rows"] or t - s["rows"][-1][0] >= 0.1):
+            st = s["status"] or PlannerStatus(fallback="no_planner", view_share=-1.0)  # passive: no planner
+            if s["truth"] and (not s["rows"] or t - s["rows"][-1][0] >= 0.1):
                 s["rows"].append((t,) + p + s["truth"][-1][1] + xyz(st.chosen_point) + xyz(st.goal) +
                                  (st.predicted_trace_cov, st.current_trace_cov, s["stage"], st.fallback, st.view_share) +
                                  xyz(st.route_target) + (st.route_length,))
