@@ -13,6 +13,13 @@ K: [365.0, 0.0, 320.8,
     0.0, 0.0, 1.0]
 D: [-0.012, 0.018, -0.009, 0.0015]
 
+# What camera_info and the stamps say against the lens above (a real calibration's leftovers;
+# config/camera_realistic.yaml sets them). Ideal by default: camera_info is the lens exactly.
+calibration_error:
+  focal_scale: 1.0          # published fx, fy = K's times this (0.9..1.1)
+  D_offset: []              # added to the published D: [] or one value per D coefficient
+time_offset: 0.0            # [s] image stamp - true middle of the exposure (+ = stamped late), |.| <= 0.05
+
 render:
   frame_rate: 40.0          # [Hz] up to 80 (the uEye of thesis 4.5 ran at up to 80 fps)
   exposure_time: 0.004      # [s] at exposure scale 1; motion blur spans it

@@ -4,6 +4,7 @@
 <launch>
   <arg name="trajectory" default="figure8" doc="figure8, cube, handheld, spiral, helix"/>
   <arg name="world" default="" doc="world YAML; empty: the scenario's own"/>
+  <arg name="camera" default="default" doc="camera profile: default (config/camera.yaml) or realistic (config/camera_realistic.yaml: docs/sim_camera.md)"/>
   <arg name="seed" default="1"/>
   <arg name="duration" default="0" doc="[s] sim time; 0: the scenario's own"/>
   <arg name="bag" default=""/>
@@ -22,6 +23,7 @@
     <arg name="world" value="$(arg world)"/>
     <arg name="seed" value="$(arg seed)"/>
     <arg name="duration" value="$(arg duration)"/>
+    <arg name="camera" value="$(arg camera)"/>
     <arg name="realtime" value="$(arg realtime)"/>
     <arg name="max_speed" value="$(eval 0 if bag == '' else record_speed)"/>
     <arg name="render" value="$(eval vo == 'real')"/>

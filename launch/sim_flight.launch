@@ -3,6 +3,7 @@
 <launch>
   <arg name="scenario" default="hover" doc="hover, square, circle, figure8, disturbance, vo_dropout, low_contrast, dead_imu_nan, dead_imu_stall"/>
   <arg name="world" default="" doc="world YAML; empty: the scenario's own"/>
+  <arg name="camera" default="default" doc="camera profile: default (config/camera.yaml) or realistic (config/camera_realistic.yaml: docs/sim_camera.md)"/>
   <arg name="active" default="false" doc="active-SLAM planner (docs/planning.md) between mission (goals) and controller"/>
   <arg name="seed" default="1"/>
   <arg name="mission" default="" doc="config/missions/NAME.yaml; empty: the scenario's own"/>
@@ -25,6 +26,7 @@
     <arg name="world" value="$(arg world)"/>
     <arg name="seed" value="$(arg seed)"/>
     <arg name="duration" value="$(arg duration)"/>
+    <arg name="camera" value="$(arg camera)"/>
     <arg name="realtime" value="$(arg realtime)"/>
     <arg name="max_speed" value="$(eval 0 if bag == '' else record_speed)"/>
     <arg name="render" value="$(eval vo == 'real')"/>

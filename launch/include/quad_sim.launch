@@ -2,6 +2,7 @@
 <launch>
   <arg name="scenario_file" doc="config/sim_scenarios/NAME.yaml (absolute path)"/>
   <arg name="world" default="" doc="world YAML; empty: the scenario's own"/>
+  <arg name="camera" default="default" doc="camera profile NAME: default = config/camera.yaml, else config/camera_NAME.yaml (realistic)"/>
   <arg name="seed" default="1"/>
   <arg name="duration" default="0" doc="[s] sim time; 0: the scenario's own"/>
   <arg name="realtime" default="false" doc="true: wall-clock pacing; false: lockstep"/>
@@ -12,7 +13,8 @@
   <arg name="expect_nodes" default="" doc="space-separated node names to wait for before time starts"/>
   <node pkg="monoquad" type="quad_sim" name="quad_sim" output="screen" required="true">
     <rosparam command="load" file="$(find monoquad)/config/quad_sim.yaml"/>
-    <rosparam command="load" file="$(find monoquad)/config/camera.yaml" ns="camera"/>
+    <rosparam command="load" ns="camera"
+              file="$(eval find('monoquad') + '/config/camera' + ('' if camera == 'default' else '_' + camera) + '.yaml')"/>
     <param name="scenario_file" value="$(arg scenario_file)"/>
     <param name="world" value="$(arg world)"/>
     <param name="seed" value="$(arg seed)"/>

@@ -69,7 +69,8 @@ struct SimNodeConfig {
   std::uint64_t seed = 1;
   bool render = true;
   sim::SimulationParams params;
-  sim::CameraModel camera;
+  sim::CameraModel camera;             // the lens the images are rendered with
+  sim::PublishedCamera published;      // camera_info and the stamps: the calibration's view
   sim::RenderSettings render_settings;
   bool expect_command = false, expect_vo = false;
   std::string expect_nodes;  // space-separated node names (resolved in this node's namespace)
@@ -118,6 +119,7 @@ class QuadSimNode {
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_;
   std::unique_ptr<sim::CameraRenderer> renderer_;
   sensor_msgs::CameraInfo camera_info_;
+  sim::PublishedCamera published_camera_;
   sensor_msgs::Imu imu_msg_;
   common::RejectCounter rejects_;
   double pace_ = 0.0;  // sim seconds per wall second at most (0: unpaced lockstep)
@@ -127,7 +129,7 @@ class QuadSimNode {
   std::optional<double> last_frame_stamp_;  // of the last frame published
   std::map<std::string, double> acks_;  // lockstep/ack publisher -> newest stamp
   std::optional<bool> pending_button_;  // sent after the command of the next IMU sample
-  std::optional<double> pending_frame_;  // stamp of the frame waiting for the end of its exposure
+  std::optional<double> pending_frame_;  // true exposure middle of the frame waiting to be sent
   std::uint64_t status_count_ = 0;
   std::uint64_t status_every_ = 40;  // IMU samples per /sim/status (10 Hz)
   std::uint64_t disarmed_ = 0, lockstep_timeouts_ = 0;
@@ -234,12 +236,14 @@ void QuadSimNode::publishImu(const sim::StepEvents& e) {
   tf_->sendTransform(tf);
 }
 
+// t: the true middle of the exposure; the messages carry the published stamp (time_offset).
 void QuadSimNode::publishCamera(double t) {
   // Lockstep: frame j + 1 waits for the VO's status of frame j.
   if (wait_vo_ && last_frame_stamp_) {
     waitFor(vo_sub_, [&] { return last_vo_stamp_ >= *last_frame_stamp_ - kSameStamp; });
   }
-  const ros::Time stamp(t);
+  const double stamp_s = published_camera_.stamp(t);
+  const ros::Time stamp(stamp_s);
   camera_info_.header.stamp = stamp;
   if (renderer_) {
     std::vector<Eigen::Isometry3d> T_E_C;
@@ -264,7 +268,7 @@ void QuadSimNode::publishCamera(double t) {
     image_pub_.publish(msg);
   }
   info_pub_.publish(camera_info_);
-  last_frame_stamp_ = t;
+  last_frame_stamp_ = stamp_s;
 }
 
 void QuadSimNode::publishStatus(double t) {
@@ -323,6 +327,7 @@ SimNodeConfig QuadSimNode::loadParams() {
   c.params.imu = sim::ImuParams::fromParams(imu_reader);
   ParamReader cam_reader(source, "camera");
   c.camera = sim::CameraModel::fromParams(cam_reader);
+  c.published = sim::PublishedCamera::fromParams(cam_reader, c.camera);
   c.render_settings = sim::RenderSettings::fromParams(cam_reader);
   c.params.camera_rate = c.render_settings.frame_rate;
   for (const ParamReader* r : {&reader, &dyn_reader, &imu_reader, &cam_reader}) ros_nodes::printParams(*r);
@@ -342,7 +347,8 @@ bool QuadSimNode::build(const SimNodeConfig& c) {
     ROS_FATAL_STREAM("quad_sim: " << e.what());
     return false;
   }
-  camera_info_ = cameraInfo(c.camera, frames_.camera);
+  published_camera_ = c.published;
+  camera_info_ = cameraInfo(c.published.info, frames_.camera);
   status_every_ = std::max(1, c.params.imu.rate / kStatusRate);
   imu_msg_.header.frame_id = frames_.imu;
   imu_msg_.orientation_covariance[0] = -1.0;  // no orientation
@@ -452,8 +458,10 @@ void QuadSimNode::stepAll() {
     if (e.contact) publishContact(*e.contact);
     if (e.button) pending_button_ = *e.button;
     if (e.camera_time) pending_frame_ = *e.camera_time;
-    // A frame is published once the physics has passed the end of its exposure.
-    if (pending_frame_ && (!renderer_ || t >= renderer_->subframeTimes(*pending_frame_).back() - kSameStamp)) {
+    // A frame is published once the physics has passed the end of its exposure and its stamp
+    // (a late stamp is the time the image arrives).
+    if (pending_frame_ && t >= published_camera_.stamp(*pending_frame_) - kSameStamp &&
+        (!renderer_ || t >= renderer_->subframeTimes(*pending_frame_).back() - kSameStamp)) {
       publishCamera(*pending_frame_);
       pending_frame_.reset();
     }

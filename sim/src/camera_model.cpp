@@ -70,6 +70,32 @@ CameraModel CameraModel::fromParams(common::ParamReader& reader) {
   return c;
 }
 
+PublishedCamera PublishedCamera::fromParams(common::ParamReader& reader, const CameraModel& truth) {
+  // A 10 % focal error or 50 ms of offset is no calibration any more: a typo.
+  constexpr double kMaxFocalError = 0.1, kMaxTimeOffset = 0.05;
+  PublishedCamera p;
+  p.info = truth;
+  const double scale = reader.getDouble("calibration_error/focal_scale", 1.0,
+                                        common::Range::closed(1.0 - kMaxFocalError, 1.0 + kMaxFocalError));
+  p.info.fx *= scale;
+  p.info.fy *= scale;
+  const std::vector<double> offset = reader.getDoubleList("calibration_error/D_offset", {});
+  if (!offset.empty()) {
+    if (offset.size() != truth.D.size()) {
+      throw ParamError(reader.prefix() + "/calibration_error/D_offset: needs " + std::to_string(truth.D.size()) +
+                       " values (one per D coefficient) or none, got " + std::to_string(offset.size()));
+    }
+    for (std::size_t i = 0; i < offset.size(); ++i) p.info.D[i] += offset[i];
+  }
+  try {
+    p.info.validate();
+  } catch (const ParamError& e) {
+    throw ParamError(reader.prefix() + "/calibration_error/D_offset: the published camera is invalid: " + e.what());
+  }
+  p.time_offset = reader.getDouble("time_offset", 0.0, common::Range::closed(-kMaxTimeOffset, kMaxTimeOffset));
+  return p;
+}
+
 void CameraModel::validate() {
   if (width < 1 || height < 1) throw ParamError("width/height: must be positive");
   if (!(fx > 0 && fy > 0 && std::isfinite(fx) && std::isfinite(fy))) {

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
+#include <optional>
 #include <stdexcept>
 
 namespace monoquad {
@@ -85,7 +87,106 @@ void exposeBlock(const float* __restrict radiance, const float* __restrict vigne
 
 #pragma GCC pop_options
 
+// Box sides receive less light than the tops (light from above): the edges show.
+constexpr float kSideShade = 0.7f;
+constexpr float kShadowMargin = 2.f;  // [texels] around a box's floor shadow
+constexpr int kTopFace = 2;           // axis of the face a ray hits: 0, 1 sides, 2 the top
+
+struct BoxHit {
+  double range = 0;  // [m] along the unit ray
+  int axis = kTopFace;
+  Eigen::Vector3d point;
+};
+
+// First hit of the ray p + s d (s > 0) on the box [min, max] x [0, height] (slab method).
+std::optional<BoxHit> rayBox(const Eigen::Vector3d& p, const Eigen::Vector3d& d, const FloorBox& b) {
+  const Eigen::Vector3d lo(b.min().x(), b.min().y(), 0.0), hi(b.max().x(), b.max().y(), b.height);
+  double near = -std::numeric_limits<double>::infinity(), far = std::numeric_limits<double>::infinity();
+  int axis = -1;
+  for (int k = 0; k < 3; ++k) {
+    if (d(k) == 0.0) {
+      if (p(k) < lo(k) || p(k) > hi(k)) return std::nullopt;
+      continue;
+    }
+    double t1 = (lo(k) - p(k)) / d(k), t2 = (hi(k) - p(k)) / d(k);
+    if (t1 > t2) std::swap(t1, t2);
+    if (t1 > near) {
+      near = t1;
+      axis = k;
+    }
+    far = std::min(far, t2);
+  }
+  if (axis < 0 || !(near > 0) || near > far) return std::nullopt;  // missed, or the camera is inside
+  return BoxHit{near, axis, p + near * d};
+}
+
 }  // namespace
+
+// The floor region whose rays from camera position p can hit box b: its base and its top's
+// corners projected from p onto z = 0, as a texel rectangle around the floor hit (U, V).
+std::vector<CameraRenderer::BoxShadow> CameraRenderer::boxShadows(const Eigen::Vector3d& p) const {
+  std::vector<BoxShadow> out;
+  const double mpp = world_->metresPerPixel();
+  const Eigen::Vector2d tl = world_->topLeft();
+  for (const FloorBox& b : world_->boxes()) {
+    BoxShadow s;
+    s.box = &b;
+    if (b.height >= p.z()) {  // level with the camera: any ray may hit it
+      s.any_ray = true;
+      out.push_back(s);
+      continue;
+    }
+    Eigen::Vector2d lo = b.min(), hi = b.max();
+    const double stretch = p.z() / (p.z() - b.height);
+    for (const Eigen::Vector2d& c : {b.min(), b.max(), Eigen::Vector2d(b.min().x(), b.max().y()),
+                                     Eigen::Vector2d(b.max().x(), b.min().y())}) {
+      const Eigen::Vector2d shadow = p.head<2>() + (c - p.head<2>()) * stretch;
+      lo = lo.cwiseMin(shadow);
+      hi = hi.cwiseMax(shadow);
+    }
+    s.u_min = static_cast<float>((lo.x() - tl.x()) / mpp - 0.5) - kShadowMargin;
+    s.u_max = static_cast<float>((hi.x() - tl.x()) / mpp - 0.5) + kShadowMargin;
+    s.v_min = static_cast<float>((tl.y() - hi.y()) / mpp - 0.5) - kShadowMargin;
+    s.v_max = static_cast<float>((tl.y() - lo.y()) / mpp - 0.5) + kShadowMargin;
+    out.push_back(s);
+  }
+  return out;
+}
+
+// Radiance of pixel `pixel` (ray p + s d) if it sees a box: the nearest box surface, its
+// texture at the shifted point (or its grey), the pyramid level from the footprint
+// 0.5 log2(solid angle) + log2(range / mpp) - 0.5 log2(cos incidence), sides shaded.
+std::optional<float> CameraRenderer::boxRadiance(const std::vector<BoxShadow>& shadows, const Eigen::Vector3d& p,
+                                                 const Eigen::Matrix3d& R, std::size_t pixel, float U,
+                                                 float V) const {
+  std::optional<BoxHit> nearest;
+  const FloorBox* box = nullptr;
+  for (const BoxShadow& s : shadows) {
+    if (!s.any_ray && !(U >= s.u_min && U <= s.u_max && V >= s.v_min && V <= s.v_max)) continue;
+    const Eigen::Vector3d d = R * Eigen::Vector3d(bearing_x_[pixel], bearing_y_[pixel], bearing_z_[pixel]);
+    const std::optional<BoxHit> hit = rayBox(p, d, *s.box);
+    if (hit && (!nearest || hit->range < nearest->range)) {
+      nearest = hit;
+      box = s.box;
+    }
+  }
+  if (!nearest) return std::nullopt;
+  const float shade = nearest->axis == kTopFace ? 1.f : kSideShade;
+  if (box->grey) return shade * static_cast<float>(*box->grey);
+  const Eigen::Vector3d& q = nearest->point;
+  const Eigen::Vector2d surface = nearest->axis == kTopFace ? q.head<2>()
+                                  : nearest->axis == 0     ? Eigen::Vector2d(q.y(), q.z())
+                                                           : Eigen::Vector2d(q.x(), q.z());
+  const Eigen::Vector2d texel = world_->toTexture(surface.x() + box->texture_offset.x(),
+                                                  surface.y() + box->texture_offset.y());
+  const Eigen::Vector3d d = R * Eigen::Vector3d(bearing_x_[pixel], bearing_y_[pixel], bearing_z_[pixel]);
+  const double incidence = std::max(1e-6, std::abs(d(nearest->axis)));
+  const float level = static_cast<float>(log2_footprint_[pixel] + std::log2(nearest->range / world_->metresPerPixel()) -
+                                         0.5 * std::log2(incidence) + settings_.lod_bias);
+  const float u = static_cast<float>(texel.x()), v = static_cast<float>(texel.y());
+  const float blend = static_cast<float>(settings_.level_blend);
+  return shade * (blend > 0.f ? pyramid_.sampleBlended(u, v, level, blend) : pyramid_.sampleNearest(u, v, level));
+}
 
 RenderSettings RenderSettings::fromParams(common::ParamReader& r) {
   RenderSettings s;
@@ -226,6 +327,9 @@ void CameraRenderer::accumulateRows(const Eigen::Isometry3d& T_E_C, int row_begi
   // so level = 0.5 log2(solid angle) + log2(p_z / mpp) - 1.5 log2|w|.
   M.level_offset = static_cast<float>(std::log2(p.z() / mpp) + settings_.lod_bias);
   const float blend = static_cast<float>(settings_.level_blend);
+  // Boxes on the floor: rays landing in a box's floor shadow are tested against it exactly.
+  const std::vector<BoxShadow> shadows = boxShadows(p);
+  std::vector<BoxShadow> in_block;
   // Per block: the geometry (vectorised), then the texture reads.
   constexpr std::size_t kBlock = 256;
   float U[kBlock], V[kBlock], L[kBlock];
@@ -235,7 +339,33 @@ void CameraRenderer::accumulateRows(const Eigen::Isometry3d& T_E_C, int row_begi
     mapBlock(M, bearing_x_.data() + p0, bearing_y_.data() + p0, bearing_z_.data() + p0,
              log2_footprint_.data() + p0, m, U, V, L);
     float* o = out + start;
-    if (blend > 0.f) {
+    // The boxes whose shadow overlaps this block's floor hits (the sky rays' U is kOffTexture).
+    in_block.clear();
+    if (!shadows.empty()) {
+      float u_lo = std::numeric_limits<float>::infinity(), u_hi = -u_lo, v_lo = u_lo, v_hi = -u_lo;
+      for (std::size_t j = 0; j < m; ++j) {
+        if (U[j] == kOffTexture) continue;
+        u_lo = std::min(u_lo, U[j]);
+        u_hi = std::max(u_hi, U[j]);
+        v_lo = std::min(v_lo, V[j]);
+        v_hi = std::max(v_hi, V[j]);
+      }
+      for (const BoxShadow& s : shadows) {
+        if (s.any_ray || !(s.u_max < u_lo || s.u_min > u_hi || s.v_max < v_lo || s.v_min > v_hi)) {
+          in_block.push_back(s);
+        }
+      }
+    }
+    if (!in_block.empty()) {
+      for (std::size_t j = 0; j < m; ++j) {
+        const std::optional<float> box = boxRadiance(in_block, p, R, p0 + j, U[j], V[j]);
+        if (box) {
+          o[j] += *box;
+        } else {
+          o[j] += blend > 0.f ? pyramid_.sampleBlended(U[j], V[j], L[j], blend) : pyramid_.sampleNearest(U[j], V[j], L[j]);
+        }
+      }
+    } else if (blend > 0.f) {
       for (std::size_t j = 0; j < m; ++j) o[j] += pyramid_.sampleBlended(U[j], V[j], L[j], blend);
     } else {
       for (std::size_t j = 0; j < m; ++j) o[j] += pyramid_.sampleNearest(U[j], V[j], L[j]);

@@ -49,6 +49,7 @@ struct World::Impl {
   double mpp = 0.005;
   Eigen::Vector2d top_left = Eigen::Vector2d::Zero();
   std::vector<LightingEvent> lighting;
+  std::vector<FloorBox> boxes;
   QualitySettings quality;
   cv::Mat quality_grid;  // CV_32F, cell (i, j) centred at top_left + ((j + 0.5), -(i + 0.5)) cell
 };
@@ -247,6 +248,31 @@ void readLighting(const YAML::Node& lighting, const Fields& f, World::Impl& w) {
   }
 }
 
+void readBoxes(const YAML::Node& boxes, const Fields& f, World::Impl& w) {
+  if (!boxes.IsDefined() || boxes.IsNull()) return;
+  if (!boxes.IsSequence()) f.fail("boxes", "must be a list of boxes");
+  for (std::size_t i = 0; i < boxes.size(); ++i) {
+    const YAML::Node n = boxes[i];
+    const std::string name = "boxes[" + std::to_string(i) + "]";
+    if (!n.IsMap()) f.fail(name, "must be a map {centre, size, height, texture_offset or grey}");
+    FloorBox b;
+    b.centre = f.pair(child(n, "centre"), name + "/centre");
+    b.size = f.pair(child(n, "size"), name + "/size");
+    if (!(b.size.x() > 0 && b.size.y() > 0)) f.fail(name + "/size", "must be positive");
+    if (!child(n, "height").IsDefined()) f.fail(name + "/height", "missing");
+    b.height = f.positive(n, "height", name + "/height", 0.0);
+    if (child(n, "texture_offset").IsDefined()) {
+      b.texture_offset = f.pair(child(n, "texture_offset"), name + "/texture_offset");
+    }
+    if (child(n, "grey").IsDefined()) {
+      if (child(n, "texture_offset").IsDefined()) f.fail(name, "has both grey and texture_offset");
+      b.grey = f.number(child(n, "grey"), name + "/grey");
+      if (*b.grey < 0 || *b.grey > 255) f.fail(name + "/grey", "must be in [0, 255]");
+    }
+    w.boxes.push_back(b);
+  }
+}
+
 // Quality grid: per cell the smaller eigenvalue of the mean gradient structure tensor
 // (Shi-Tomasi: high only where gradients point in two directions, as a corner tracker needs),
 // measured on the texture resampled to `scale`, mapped to [0, 1] by a smoothstep in log energy.
@@ -307,6 +333,7 @@ std::shared_ptr<const World> build(const YAML::Node& root, const Fields& f, cons
   impl->top_left = {centre.x() - 0.5 * size_m.x(), centre.y() + 0.5 * size_m.y()};
   paintRegions(child(root, "regions"), f, *impl);
   readLighting(child(root, "lighting"), f, *impl);
+  readBoxes(child(root, "boxes"), f, *impl);
   readQuality(child(root, "feature_quality"), f, impl->quality);
   computeQuality(*impl);
   return std::make_shared<const World>(std::move(impl));
@@ -378,6 +405,8 @@ double World::featureQuality(double x, double y) const {
   };
   return (1 - b) * ((1 - a) * at(i, j) + a * at(i, j + 1)) + b * ((1 - a) * at(i + 1, j) + a * at(i + 1, j + 1));
 }
+
+const std::vector<FloorBox>& World::boxes() const { return impl_->boxes; }
 
 double World::lightingGain(double t) const {
   double g = 1.0;

@@ -50,5 +50,25 @@ struct CameraModel {
   double horizontalFov() const;
 };
 
+// What quad_sim publishes about a camera that renders with `truth`: a calibration as a real one
+// is, off from the lens (config/camera.yaml calibration_error/..., time_offset; the defaults
+// are the ideal camera). The VO then meets the errors a calibrated real camera leaves.
+struct PublishedCamera {
+  // Intrinsics of camera_info: the truth with fx, fy times calibration_error/focal_scale and
+  // calibration_error/D_offset added to D (validated: a fold inside the image names D_offset).
+  CameraModel info;
+  // [s] image stamp minus the true middle of the exposure (the IMU's clock): positive = the
+  // image is stamped late, as a driver that stamps on arrival does. Kalibr's timeshift_cam_imu
+  // (t_imu = t_cam + shift) is -time_offset.
+  double time_offset = 0.0;
+
+  // Reads calibration_error/focal_scale, calibration_error/D_offset and time_offset from the
+  // reader (quad_sim's "camera/" namespace); throws common::ParamError naming the parameter.
+  static PublishedCamera fromParams(common::ParamReader& reader, const CameraModel& truth);
+
+  // Stamp of the frame whose exposure is centred on t_true [s].
+  double stamp(double t_true) const { return t_true + time_offset; }
+};
+
 }  // namespace sim
 }  // namespace monoquad

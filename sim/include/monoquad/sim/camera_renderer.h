@@ -1,11 +1,12 @@
-// Synthetic downward camera: renders the textured ground plane z = 0 of a World as a mono8
-// image, with exact lens distortion, footprint-filtered (texture pyramid, blended levels) sampling,
+// Synthetic downward camera: renders the textured ground plane z = 0 of a World (and the low
+// boxes standing on it) as a mono8 image, with exact lens distortion, footprint-filtered (texture pyramid, blended levels) sampling,
 // motion blur, exposure, gain, vignetting and sensor noise. Parameters and model in
 // docs/sim_camera.md.
 #pragma once
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -84,6 +85,19 @@ class CameraRenderer {
   std::uint64_t skippedPoses() const { return skipped_poses_; }
 
  private:
+  // A box and the texel rectangle of the floor where rays that can hit it land (any_ray: the
+  // camera is not above the box, every ray is tested).
+  struct BoxShadow {
+    const FloorBox* box = nullptr;
+    float u_min = 0, u_max = 0, v_min = 0, v_max = 0;
+    bool any_ray = false;
+  };
+  std::vector<BoxShadow> boxShadows(const Eigen::Vector3d& p_EC) const;
+  // Radiance of a pixel whose ray (from p_EC, rotation R_EC, floor hit at texel (U, V)) hits a
+  // box; nothing if it sees the floor.
+  std::optional<float> boxRadiance(const std::vector<BoxShadow>& shadows, const Eigen::Vector3d& p_EC,
+                                   const Eigen::Matrix3d& R_EC, std::size_t pixel, float U, float V) const;
+
   // Pose at time t, linear in position and slerp in rotation between the sampled poses.
   static Eigen::Isometry3d interpolatePose(const std::vector<Eigen::Isometry3d>& T_E_C,
                                            const std::vector<double>& times, double t);

@@ -1,11 +1,12 @@
 // The simulated world: a textured ground plane z = 0 described by a world YAML
 // (config/worlds/*.yaml, format in docs/sim_camera.md): texture image or generated texture, metres
-// per pixel, painted regions (uniform, low contrast), lighting events.
+// per pixel, painted regions (uniform, low contrast), lighting events, low boxes on the floor.
 //
 // Interface shared by the camera renderer and the VO emulator; implemented in sim/src/world.cpp.
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -19,6 +20,21 @@ namespace sim {
 class WorldError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+};
+
+// A low axis-aligned box standing on the floor, seen by the camera renderer only (no
+// collision: the vehicle flies above them). Its top and sides show the floor texture at the
+// surface point shifted by texture_offset (top: (x, y); a side: (along the side, z)), or a
+// uniform grey.
+struct FloorBox {
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();  // [m] x, y
+  Eigen::Vector2d size = Eigen::Vector2d::Zero();    // [m] along x, y
+  double height = 0.0;                               // [m]
+  Eigen::Vector2d texture_offset = Eigen::Vector2d::Zero();  // [m]
+  std::optional<double> grey;                        // [DN] uniform instead of the texture
+
+  Eigen::Vector2d min() const { return centre - 0.5 * size; }
+  Eigen::Vector2d max() const { return centre + 0.5 * size; }
 };
 
 class World {
@@ -51,6 +67,9 @@ class World {
   // feature-rich floor, near 0 on uniform or low-contrast regions. Used by the VO emulator
   // to lose tracking where a real VO would.
   double featureQuality(double x, double y) const;
+
+  // The boxes on the floor (world key `boxes`; none in the shipped default worlds).
+  const std::vector<FloorBox>& boxes() const;
 
   // Multiplier of the scene brightness at time t [s] from the lighting events (1 = nominal).
   double lightingGain(double t) const;
