@@ -21,6 +21,15 @@ constexpr double kMinInverseDepth = 1e-6;
 // Update times kept for takeUpdateTimes (bounded when nobody takes them).
 constexpr std::size_t kKeptUpdateTimes = 256;
 
+// The contents of a vector that another thread fills, leaving it empty.
+template <typename T>
+std::vector<T> takeAll(std::mutex& mutex, std::vector<T>& v) {
+  std::lock_guard<std::mutex> lock(mutex);
+  std::vector<T> out;
+  out.swap(v);
+  return out;
+}
+
 double normalPdf(double x, double mu, double sigma) {
   const double d = (x - mu) / sigma;
   return std::exp(-0.5 * d * d) / (sigma * std::sqrt(2 * kPi));
@@ -171,13 +180,6 @@ void DepthFilter::handle(const Job& job) {
   } else {
     processFrame(*job.frame);
   }
-}
-
-std::vector<DepthFilterUpdate> DepthFilter::takeUpdateTimes() {
-  std::lock_guard<std::mutex> lock(seeds_mutex_);
-  std::vector<DepthFilterUpdate> out;
-  out.swap(update_times_);
-  return out;
 }
 
 std::uint64_t DepthFilter::droppedFrames() const {
@@ -358,12 +360,9 @@ std::optional<double> DepthFilter::measure(const Seed& seed, const Frame& frame,
   return 1.0 / z;
 }
 
-std::vector<ConvergedPoint> DepthFilter::takeConverged() {
-  std::lock_guard<std::mutex> lock(seeds_mutex_);
-  std::vector<ConvergedPoint> out;
-  out.swap(converged_);
-  return out;
-}
+std::vector<ConvergedPoint> DepthFilter::takeConverged() { return takeAll(seeds_mutex_, converged_); }
+
+std::vector<DepthFilterUpdate> DepthFilter::takeUpdateTimes() { return takeAll(seeds_mutex_, update_times_); }
 
 std::size_t DepthFilter::seedCount() const {
   std::lock_guard<std::mutex> lock(seeds_mutex_);
