@@ -8,8 +8,11 @@
 
 #include "monoquad/common/params.h"
 #include "monoquad/sim/camera_renderer.h"
+#include "render_test_util.h"
 
 using namespace monoquad::sim;
+using monoquad::sim::testing::cleanSettings;
+using monoquad::sim::testing::pinhole;
 using monoquad::common::ParamError;
 using monoquad::common::ParamReader;
 using monoquad::common::YamlParamSource;
@@ -17,27 +20,6 @@ using monoquad::common::YamlParamSource;
 namespace {
 
 const std::string kConfig = std::string(MONOQUAD_SOURCE_DIR) + "/config/";
-
-CameraModel pinhole(int w, int h, double f) {
-  CameraModel c;
-  c.width = w;
-  c.height = h;
-  c.fx = c.fy = f;
-  c.cx = (w - 1) / 2.0;
-  c.cy = (h - 1) / 2.0;
-  c.distortion_model = "plumb_bob";
-  c.D = {0, 0, 0, 0, 0};
-  c.validate();
-  return c;
-}
-
-RenderSettings cleanSettings() {
-  RenderSettings s;
-  s.read_noise = 0;
-  s.shot_noise = 0;
-  s.vignetting_exponent = 0;
-  return s;
-}
 
 // Looking straight down from p, optical x along world x (y_C = -y_E, z_C = -z_E).
 Eigen::Isometry3d downward(const Eigen::Vector3d& p) {

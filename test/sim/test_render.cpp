@@ -11,9 +11,12 @@
 #include "monoquad/common/params.h"
 #include "monoquad/common/rotation.h"
 #include "monoquad/sim/camera_renderer.h"
+#include "render_test_util.h"
 #include "monoquad/sim/texture.h"
 
 using namespace monoquad::sim;
+using monoquad::sim::testing::cleanSettings;
+using monoquad::sim::testing::pinhole;
 using monoquad::common::kDegToRad;
 
 namespace {
@@ -22,29 +25,6 @@ CameraModel defaultCamera() {
   const auto src = monoquad::common::YamlParamSource::fromFile(std::string(MONOQUAD_SOURCE_DIR) + "/config/camera.yaml");
   monoquad::common::ParamReader reader(src);
   return CameraModel::fromParams(reader);
-}
-
-CameraModel pinhole(int w, int h, double f) {
-  CameraModel c;
-  c.width = w;
-  c.height = h;
-  c.fx = c.fy = f;
-  c.cx = (w - 1) / 2.0;
-  c.cy = (h - 1) / 2.0;
-  c.distortion_model = "plumb_bob";
-  c.D = {0, 0, 0, 0, 0};
-  c.validate();
-  return c;
-}
-
-// Noise, vignetting and blur off: the image is the radiance.
-RenderSettings cleanSettings() {
-  RenderSettings s;
-  s.read_noise = 0;
-  s.shot_noise = 0;
-  s.vignetting_exponent = 0;
-  s.subframes = 1;
-  return s;
 }
 
 // Looking straight down from (x, y, h) with yaw psi: optical z = -z_E, x_C = x_E rotated.
