@@ -23,10 +23,10 @@
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Imu.h>
-#include <std_msgs/Header.h>
 #include <std_srvs/Trigger.h>
 
 #include "monoquad/ros/ros_conversions.h"
+#include "monoquad/ros/lockstep.h"
 #include "monoquad/ros/ros_params.h"
 #include "monoquad/ros/vo_publisher.h"
 #include "monoquad/common/input_guard.h"
@@ -84,7 +84,7 @@ class VoEmulatorNode {
       quality_ = [world](double x, double y) { return world->featureQuality(x, y); };
     }
     vo_pub_ = std::make_unique<ros_nodes::VoPublisher>(nh_, vision_frame_);
-    ack_pub_ = nh_.advertise<std_msgs::Header>("lockstep/ack", 10);
+    lockstep_ = std::make_unique<ros_nodes::LockstepAck>(nh_);
     const auto hints = ros::TransportHints().tcpNoDelay();
     odom_sub_ = nh_.subscribe("ground_truth/odom", 1000, &VoEmulatorNode::onTruth, this, hints);
     imu_sub_ = nh_.subscribe("imu/data", 100, &VoEmulatorNode::onImu, this, hints);
@@ -102,22 +102,13 @@ class VoEmulatorNode {
 
   void onTruth(const nav_msgs::Odometry::ConstPtr& msg) {
     addTruth(*msg);
-    if (tick_sub_.getNumPublishers() == 0) ack(msg->header.stamp);
+    if (tick_sub_.getNumPublishers() == 0) lockstep_->ack(msg->header.stamp);
   }
 
   void onTick(const monoquad::FusionState::ConstPtr& msg) {
-    const double t = msg->header.stamp.toSec();
-    if (t <= t_tick_) return;  // a repeated state (the fuser's IMU watchdog)
-    t_tick_ = t;
-    for (const sim::VoOutput& out : queue_.popDue(t)) publish(out);
-    ack(msg->header.stamp);
-  }
-
-  void ack(const ros::Time& stamp) {
-    std_msgs::Header m;
-    m.stamp = stamp;
-    m.frame_id = ros::this_node::getName();
-    ack_pub_.publish(m);
+    if (!lockstep_->accept(msg->header.stamp)) return;  // a repeated state (the fuser's IMU watchdog)
+    for (const sim::VoOutput& out : queue_.popDue(msg->header.stamp.toSec())) publish(out);
+    lockstep_->ack(msg->header.stamp);
   }
 
   void addTruth(const nav_msgs::Odometry& m) {
@@ -238,7 +229,7 @@ class VoEmulatorNode {
     pending_.clear();
     queue_.clear();
     last_frame_t_.reset();
-    t_tick_ = -INFINITY;
+    lockstep_->restart();
     emulator_.reset();
   }
 
@@ -297,9 +288,8 @@ class VoEmulatorNode {
   bool warned_fallback_ = false;
   bool warned_latency_ = false;
   std::unique_ptr<ros_nodes::VoPublisher> vo_pub_;
-  ros::Publisher ack_pub_;
+  std::unique_ptr<ros_nodes::LockstepAck> lockstep_;
   ros::Subscriber odom_sub_, imu_sub_, info_sub_, tick_sub_;
-  double t_tick_ = -INFINITY;
   ros::ServiceServer reset_srv_;
 };
 

@@ -12,11 +12,11 @@
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <memory>
 
 #include <geometry_msgs/PoseStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
-#include <std_msgs/Header.h>
 #include <std_msgs/String.h>
 
 #include "monoquad/ControllerStatus.h"
@@ -25,6 +25,7 @@
 #include "monoquad/common/input_guard.h"
 #include "monoquad/common/rotation.h"
 #include "monoquad/control/setpoint_script.h"
+#include "monoquad/ros/lockstep.h"
 #include "monoquad/ros/ros_conversions.h"
 #include "monoquad/ros/ros_params.h"
 
@@ -55,7 +56,7 @@ class MissionNode {
       setpoint_pub_ = nh_.advertise<PositionTarget>("setpoint", 10);
     }
     status_pub_ = nh_.advertise<std_msgs::String>("mission/status", 1, true);
-    ack_pub_ = nh_.advertise<std_msgs::Header>("lockstep/ack", 10);
+    lockstep_ = std::make_unique<ros_nodes::LockstepAck>(nh_);
     const auto hints = ros::TransportHints().tcpNoDelay();
     status_sub_ = nh_.subscribe("controller/status", 100, &MissionNode::onStatus, this, hints);
     odom_sub_ = nh_.subscribe("odom", 400, &MissionNode::onOdom, this, hints);
@@ -101,14 +102,9 @@ class MissionNode {
   }
 
   void onTick(const MotorCommand::ConstPtr& msg) {
-    const double t = msg->header.stamp.toSec();
-    if (!std::isfinite(t) || t <= t_tick_) return;
-    t_tick_ = t;
-    consumeBefore(t - kSameStamp);
-    std_msgs::Header ack;
-    ack.stamp = msg->header.stamp;
-    ack.frame_id = ros::this_node::getName();
-    ack_pub_.publish(ack);
+    if (!lockstep_->accept(msg->header.stamp)) return;
+    consumeBefore(msg->header.stamp.toSec() - kSameStamp);
+    lockstep_->ack(msg->header.stamp);
   }
 
   // Applies the queued inputs stamped before t in stamp order (a status before an /odom of the
@@ -224,12 +220,12 @@ class MissionNode {
 
   ros::NodeHandle nh_, pnh_;
   control::SetpointScript script_;
-  ros::Publisher setpoint_pub_, goal_pub_, status_pub_, ack_pub_;
+  ros::Publisher setpoint_pub_, goal_pub_, status_pub_;
+  std::unique_ptr<ros_nodes::LockstepAck> lockstep_;
   bool goal_output_ = false;
   ros::Subscriber status_sub_, odom_sub_, tick_sub_;
   std::deque<ControllerStatus::ConstPtr> statuses_;
   std::deque<nav_msgs::Odometry::ConstPtr> odoms_;
-  double t_tick_ = -std::numeric_limits<double>::infinity();
   common::RejectCounter rejects_;
   Phase phase_ = Phase::kWaiting;
   ControllerStatus status_;

@@ -20,6 +20,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <monoquad/FusionState.h>
@@ -27,11 +28,11 @@
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/Imu.h>
-#include <std_msgs/Header.h>
 #include <std_srvs/Trigger.h>
 
 #include <opencv2/imgproc.hpp>
 
+#include "monoquad/ros/lockstep.h"
 #include "monoquad/ros/ros_params.h"
 #include "monoquad/ros/vo_publisher.h"
 #include "monoquad/vo/frame_gate.h"
@@ -83,7 +84,7 @@ class VoNode {
     }
     publisher_ = std::make_unique<ros_nodes::VoPublisher>(nh_, vision_frame);
     image_pub_ = nh_.advertise<sensor_msgs::Image>("vo/image", 1);
-    ack_pub_ = nh_.advertise<std_msgs::Header>("lockstep/ack", 10);
+    lockstep_ = std::make_unique<ros_nodes::LockstepAck>(nh_);
     const auto hints = ros::TransportHints().tcpNoDelay();
     info_sub_ = nh_.subscribe("camera/camera_info", 10, &VoNode::onCameraInfo, this, hints);
     imu_sub_ = nh_.subscribe("imu/data", 200, &VoNode::onImu, this, hints);
@@ -105,6 +106,7 @@ class VoNode {
     info.distortion_model = msg->distortion_model;
     info.D = msg->D;
     if (const auto r = gate_.setCameraInfo(info, msg->header.stamp.toSec())) log(*r);
+    if (gate_.camera() && early_image_) handleImage(std::exchange(early_image_, nullptr));
   }
 
   void onImu(const sensor_msgs::Imu::ConstPtr& msg) {
@@ -116,7 +118,18 @@ class VoNode {
     processWaiting();
   }
 
+  // A frame and its CameraInfo come on two connections in any order: the first frame waits for
+  // the first CameraInfo (a newer frame replaces it), so the run does not depend on the order.
   void onImage(const sensor_msgs::Image::ConstPtr& msg) {
+    if (gate_.camera()) {
+      handleImage(msg);
+      return;
+    }
+    if (early_image_) handleImage(early_image_);  // rejected: no CameraInfo in time
+    early_image_ = msg;
+  }
+
+  void handleImage(const sensor_msgs::Image::ConstPtr& msg) {
     vo::ImageView view;
     view.stamp = msg->header.stamp.toSec();
     view.width = static_cast<int>(msg->width);
@@ -137,7 +150,7 @@ class VoNode {
       if (odometry_) odometry_->reset();
       waiting_.clear();
       queue_.clear();
-      t_tick_.reset();
+      lockstep_->restart();
       last_stamp_.reset();
     }
     waiting_.push_back(WaitingFrame{std::move(frame), msg->header});
@@ -211,17 +224,13 @@ class VoNode {
 
   // Releases what is due at the tick (the estimator finished this IMU sample), then acks it.
   void onTick(const monoquad::FusionState::ConstPtr& msg) {
+    if (!lockstep_->accept(msg->header.stamp)) return;  // a repeated state (the fuser's IMU watchdog)
     const double t = msg->header.stamp.toSec();
-    if (t_tick_ && t <= *t_tick_) return;  // a repeated state (the fuser's IMU watchdog)
-    t_tick_ = t;
     while (!queue_.empty() && queue_.front().release <= t) {
       publish(queue_.front());
       queue_.pop_front();
     }
-    std_msgs::Header ack;
-    ack.stamp = msg->header.stamp;
-    ack.frame_id = ros::this_node::getName();
-    ack_pub_.publish(ack);
+    lockstep_->ack(msg->header.stamp);
   }
 
   std::vector<ros_nodes::MapPointOut> mapPoints() const {
@@ -294,14 +303,15 @@ class VoNode {
   double latency_ = 0;
   std::shared_ptr<const vo::Camera> odometry_camera_;
   std::unique_ptr<vo::Odometry> odometry_;
+  sensor_msgs::Image::ConstPtr early_image_;  // the first frame, until the first CameraInfo
   std::deque<WaitingFrame> waiting_;
   std::deque<FrameOutput> queue_;
-  std::optional<double> t_tick_;
+  std::unique_ptr<ros_nodes::LockstepAck> lockstep_;
   std::optional<double> last_stamp_;  // of the newest frame given a status
   std::uint32_t frame_count_ = 0;
   common::RejectCounter node_rejects_;  // what the gate does not see
   std::unique_ptr<ros_nodes::VoPublisher> publisher_;
-  ros::Publisher image_pub_, ack_pub_;
+  ros::Publisher image_pub_;
   ros::Subscriber info_sub_, imu_sub_, image_sub_, tick_sub_;
   ros::ServiceServer reset_srv_;
 };
