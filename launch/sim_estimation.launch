@@ -10,7 +10,7 @@
   <arg name="bag" default=""/>
   <arg name="record_speed" default="1.0" doc="with bag: the lockstep at most this x real time, so that rosbag record keeps every message"/>
   <arg name="realtime" default="false"/>
-  <arg name="vo" default="emulated" doc="emulated (vo_emulator) or real (the VO node, launch/include/vo.launch)"/>
+  <arg name="vo" default="real" doc="real (the VO node, launch/include/vo.launch) or emulated (vo_emulator: fast estimator and controller tests)"/>
   <arg name="gui" default="false"/>
   <arg name="report" default="" doc="write the estimation figures (YAML) to this path"/>
 

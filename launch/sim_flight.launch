@@ -1,5 +1,5 @@
 <!-- The whole stack closed loop on the simulator. Ends by itself when the scenario ends.
-     roslaunch monoquad sim_flight.launch scenario:=square estimator:=full vo:=emulated -->
+     roslaunch monoquad sim_flight.launch scenario:=square estimator:=full vo:=real -->
 <launch>
   <arg name="scenario" default="hover" doc="hover, square, circle, figure8, disturbance, vo_dropout, low_contrast, dead_imu_nan, dead_imu_stall"/>
   <arg name="world" default="" doc="world YAML; empty: the scenario's own"/>
@@ -13,7 +13,7 @@
   <arg name="bag" default="" doc="record everything a replay needs to this .bag path"/>
   <arg name="record_speed" default="1.0" doc="with bag: the lockstep at most this x real time, so that rosbag record keeps every message"/>
   <arg name="realtime" default="false" doc="false: lockstep, as fast as the CPU allows"/>
-  <arg name="vo" default="emulated" doc="emulated (vo_emulator) or real (the VO node, launch/include/vo.launch)"/>
+  <arg name="vo" default="real" doc="real (the VO node, launch/include/vo.launch) or emulated (vo_emulator: fast estimator and controller tests)"/>
   <arg name="estimator" default="full" doc="full (attitude_filter + position_fuser) or ground_truth"/>
   <arg name="report" default="" doc="write the flight figures (YAML) to this path"/>
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The main job: installs what is missing, builds, and flies the closed-loop simulation headless
-# (hover, then the 2 m square; estimator chain on the VO emulator), printing the figures.
-# Extra arguments go to every sim_flight.launch run, e.g.: bash scripts/run.sh estimator:=ground_truth
+# (hover, then the 2 m square; the real VO and the estimator chain), printing the figures.
+# Extra arguments go to every sim_flight.launch run, e.g.: bash scripts/run.sh vo:=emulated
 source "$(dirname "${BASH_SOURCE[0]}")/env.sh"
 monoquad_build
 out="$MONOQUAD_BUILD_DIR/flights"

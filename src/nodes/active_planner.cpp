@@ -26,7 +26,6 @@
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
-#include <std_msgs/Header.h>
 #include <visualization_msgs/MarkerArray.h>
 
 #include "monoquad/FusionState.h"
@@ -39,6 +38,7 @@
 #include "monoquad/common/input_guard.h"
 #include "monoquad/common/rotation.h"
 #include "monoquad/planning/planner.h"
+#include "monoquad/ros/lockstep.h"
 #include "monoquad/ros/ros_conversions.h"
 #include "monoquad/ros/ros_params.h"
 
@@ -151,17 +151,9 @@ class ActivePlannerNode {
     }
   }
   void onTick(const MotorCommand::ConstPtr& msg) {
-    const double t = msg->header.stamp.toSec();
-    if (!std::isfinite(t) || t <= t_tick_) return;
-    t_tick_ = t;
-    // Advertised at the first tick: a simulator waits for every connected lockstep/ack
-    // publisher, and without a controller (sim_estimation) no tick would ever come.
-    if (!ack_pub_) ack_pub_ = nh_.advertise<std_msgs::Header>("lockstep/ack", 10);
-    consumeBefore(t - kSameStamp);
-    std_msgs::Header ack;
-    ack.stamp = msg->header.stamp;
-    ack.frame_id = ros::this_node::getName();
-    ack_pub_.publish(ack);
+    if (!lockstep_.accept(msg->header.stamp)) return;
+    consumeBefore(msg->header.stamp.toSec() - kSameStamp);
+    lockstep_.ack(msg->header.stamp);
   }
 
   void reject(const std::string& kind, const std::string& message) {
@@ -504,11 +496,13 @@ class ActivePlannerNode {
   };
 
   ros::NodeHandle nh_, pnh_;
-  ros::Publisher setpoint_pub_, status_pub_, marker_pub_, ack_pub_;
+  ros::Publisher setpoint_pub_, status_pub_, marker_pub_;
+  // lockstep/ack advertised at the first tick: a simulator waits for every connected ack
+  // publisher, and without a controller (sim_estimation) no tick would ever come.
+  ros_nodes::LockstepAck lockstep_{nh_, false};
   std::vector<ros::Subscriber> subs_;
   ros::Subscriber tick_sub_;
   std::multimap<std::pair<double, int>, std::function<void()>> queue_;
-  double t_tick_ = -std::numeric_limits<double>::infinity();
 
   bool active_ = true;
   std::string world_frame_, vision_frame_;

@@ -22,6 +22,7 @@
     <arg name="duration" value="$(arg duration)"/>
     <arg name="report" value="$(arg report)"/>
     <arg name="realtime" value="$(arg realtime)"/>
+    <arg name="vo" value="emulated"/>  <!-- as test/data/attitude_figure8.bag was recorded -->
   </include>
   <!-- Later values override the ones sim_estimation loads. -->
   <param name="/quad_sim/startup/expect_nodes"
