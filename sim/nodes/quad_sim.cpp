@@ -329,6 +329,10 @@ SimNodeConfig QuadSimNode::loadParams() {
   c.camera = sim::CameraModel::fromParams(cam_reader);
   c.published = sim::PublishedCamera::fromParams(cam_reader, c.camera);
   c.render_settings = sim::RenderSettings::fromParams(cam_reader);
+  // A frame waits for its stamp; the next one must not be due before it went out.
+  if (!(c.published.time_offset < 1.0 / c.render_settings.frame_rate)) {
+    throw common::ParamError(cam_reader.prefix() + "/time_offset: must be shorter than the frame period");
+  }
   c.params.camera_rate = c.render_settings.frame_rate;
   for (const ParamReader* r : {&reader, &dyn_reader, &imu_reader, &cam_reader}) ros_nodes::printParams(*r);
   return c;
