@@ -51,7 +51,8 @@ map:
 # The node
 frames:
   vision: vision               # frame_id of vo/pose, vo/status, vo/map, vo/points (the VO's world V)
-max_orientation_age: 0.1       # [s] a frame whose newest imu/data orientation is older is dropped (counted)
+max_orientation_age: 0.1       # [s] a frame in a longer imu/data gap is dropped (counted)
+max_orientation_wait: 0.5      # [s of camera time] a frame waits at most this long for the imu/data sample after it
 lockstep:
   latency: 0.0                 # [s] > 0 (simulator lockstep, set by vo.launch): outputs released on the
                                # first fusion/state at or after image stamp + latency; 0: at once

@@ -8,9 +8,11 @@
        only; false on the vehicle and in real-time runs: outputs at once, mapping in its thread. -->
   <arg name="lockstep" default="false"/>
   <arg name="latency" default="0.02" doc="[s] with lockstep: image stamp to release (below the frame period)"/>
+  <arg name="mapping_thread" default="" doc="true/false; empty: the YAML's (lockstep: false)"/>
   <node pkg="monoquad" type="vo" name="vo" output="screen">
     <rosparam command="load" file="$(arg config)"/>
     <param if="$(arg lockstep)" name="lockstep/latency" value="$(arg latency)" type="double"/>
+    <param if="$(eval mapping_thread != '')" name="map/mapping_thread" value="$(arg mapping_thread)"/>
     <param if="$(arg lockstep)" name="map/mapping_thread" value="false"/>
   </node>
 </launch>

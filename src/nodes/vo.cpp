@@ -74,6 +74,8 @@ class VoNode {
     settings_.T_SC = ros_nodes::loadAirframeParams(reader).T_S_camera;
     vo::FrameGateSettings gate;
     gate.max_orientation_age = reader.getDouble("max_orientation_age", gate.max_orientation_age, common::Range::positive());
+    gate.max_orientation_wait =
+        reader.getDouble("max_orientation_wait", gate.max_orientation_wait, common::Range::positive());
     gate_ = vo::FrameGate(gate);
     latency_ = reader.getDouble("lockstep/latency", 0.0, common::Range::closed(0.0, 1.0));
     const std::string vision_frame = reader.requireString("frames/vision");

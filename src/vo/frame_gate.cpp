@@ -126,7 +126,7 @@ std::variant<Eigen::Quaterniond, WaitForOrientation, Rejection> FrameGate::orien
 }
 
 std::optional<Rejection> FrameGate::checkWait(double frame_stamp, double newest_image_stamp) {
-  if (newest_image_stamp - frame_stamp <= settings_.max_orientation_age) return std::nullopt;
+  if (newest_image_stamp - frame_stamp <= settings_.max_orientation_wait) return std::nullopt;
   return reject("image without an imu/data orientation after it",
                 "waited " + std::to_string(newest_image_stamp - frame_stamp) + " s of camera time, " + stampText(frame_stamp));
 }

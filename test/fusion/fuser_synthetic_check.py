@@ -2,8 +2,8 @@
 """rostest driver for the position_fuser node: plays a hand-held-like Lissajous motion in sim
 time the way the attitude filter and the VO emulator publish it (/imu/data at 400 Hz with raw
 accelerometer and orientation, /vo/pose + /vo/status at 40 Hz, unscaled by 1.26, stamped with
-the image time and sent 20 ms later), then a 1.5 s VO loss and a VO re-initialisation at the
-current position. Checks the topic contract: /odom in world -> base_link with the twist in
+the image time and sent 20 ms later), then a 1.5 s VO loss (0.7 s RELOCALIZING, then LOST) and a VO re-initialisation at
+the current position. Checks the topic contract: /odom in world -> base_link with the twist in
 base_link, finite, with covariance; the scale converged from lambda0 = 10; NaN input dropped and
 counted; the loss detected, /vo/reset called, the origin counter incremented; TF published."""
 import math
@@ -30,6 +30,7 @@ VO_SIGMA = 0.005            # [VO units]
 ACC_SIGMA = 0.078           # [m/s^2] per sample
 BIAS = np.array([0.08, -0.06, 0.05])
 LOSS = (9.0, 10.5)          # [s] VO relocalising, then re-initialised at the current position
+RELOCALIZE = 0.7  # [s] of the loss reported as RELOCALIZING (the fuser's loss timeout is 0.5 s)
 DURATION = 14.0
 NAN_AT = 5.0
 G = 9.80665
@@ -127,7 +128,12 @@ class PositionFuserNodeTest(unittest.TestCase):
                     reset_count = 1
                     origin = p.copy()
                 st.reset_count = reset_count
-                st.stage = VoStatus.STAGE_RELOCALIZING if lost else VoStatus.STAGE_TRACKING
+                # The VO relocalises for RELOCALIZE s, then gives up (LOST): only then does the fuser
+                # ask for /vo/reset (it leaves a relocalising VO its map).
+                if not lost:
+                    st.stage = VoStatus.STAGE_TRACKING
+                else:
+                    st.stage = VoStatus.STAGE_RELOCALIZING if t < LOSS[0] + RELOCALIZE else VoStatus.STAGE_LOST
                 pending.append((t + LATENCY, st, self.status_pub))
                 if not lost:
                     vo = PoseWithCovarianceStamped()

@@ -164,10 +164,10 @@ TEST_F(FrameGateTest, OrientationChecks) {
   const auto exact = gate_.orientationAt(0.020);
   ASSERT_TRUE(std::holds_alternative<Eigen::Quaterniond>(exact));
   EXPECT_TRUE(std::get<Eigen::Quaterniond>(exact).isApprox(q_later));
-  // After the newest sample: the frame waits, until the camera is max_orientation_age ahead.
+  // After the newest sample: the frame waits, until the camera is max_orientation_wait ahead.
   EXPECT_TRUE(std::holds_alternative<WaitForOrientation>(gate_.orientationAt(0.021)));
-  EXPECT_FALSE(gate_.checkWait(0.021, 0.1));
-  const auto gave_up = gate_.checkWait(0.021, 0.2);
+  EXPECT_FALSE(gate_.checkWait(0.021, 0.5));
+  const auto gave_up = gate_.checkWait(0.021, 0.6);
   ASSERT_TRUE(gave_up);
   EXPECT_EQ(gave_up->kind, "image without an imu/data orientation after it");
   // A gap in the IMU stream around the frame.

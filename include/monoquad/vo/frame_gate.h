@@ -53,7 +53,10 @@ struct GatedFrame {
 struct WaitForOrientation {};
 
 struct FrameGateSettings {
-  double max_orientation_age = 0.1;  // [s] longest IMU gap around a frame, and longest wait for it
+  double max_orientation_age = 0.1;  // [s] longest IMU gap around a frame
+  // [s of camera time] longest wait for the sample after a frame: the attitude filter's output
+  // lags the camera (a loaded replay: 0.1 s seen), a stalled IMU must not hold frames forever.
+  double max_orientation_wait = 0.5;
   double clock_restart = 1.0;        // [s] a stamp this far back is a restart, not an error
   double orientation_window = 2.0;   // [s] of IMU orientations kept
 };
@@ -74,7 +77,7 @@ class FrameGate {
   // sample precedes it or the two are more than max_orientation_age apart.
   std::variant<Eigen::Quaterniond, WaitForOrientation, Rejection> orientationAt(double stamp);
   // A frame still waiting for its orientation while the camera is `newest_image_stamp`: given
-  // up (rejected) beyond max_orientation_age, the IMU stream having stalled or lagging.
+  // up (rejected) beyond max_orientation_wait, the IMU stream having stalled or lagging.
   std::optional<Rejection> checkWait(double frame_stamp, double newest_image_stamp);
 
   // Nullptr before the first valid CameraInfo.
