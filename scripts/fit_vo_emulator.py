@@ -19,7 +19,7 @@ import numpy as np
 import rosbag
 
 sys.path.insert(0, __file__.rsplit("/scripts/", 1)[0] + "/python")
-from monoquad_eval import interpolate_positions, quat_to_matrix, sim3_align  # noqa: E402
+from monoquad_eval import interpolate_positions, quat_to_matrix, rotation_offset, sim3_align  # noqa: E402
 
 LAGS = (1, 2, 4, 10, 20, 40, 80, 200)  # [frames]
 STAGE_INITIALIZING, STAGE_TRACKING = 1, 2
@@ -85,8 +85,7 @@ def fit_bag(path):
         scale, R_VE, t_VE = fit
         e_p = p_vo - (scale * p_true @ R_VE.T + t_VE)  # [VO units]
         idx = [int(np.argmin(np.abs(truth_t - tk))) for tk in t]
-        U, _, Vt = np.linalg.svd(sum(poses[k][1] @ truth_R[i].T for k, i in zip(keys, idx)))
-        R_VE_rot = U @ np.diag([1.0, 1.0, np.linalg.det(U @ Vt)]) @ Vt
+        R_VE_rot = rotation_offset([poses[k][1] for k in keys], [truth_R[i] for i in idx])
         e_r = np.array([rotation_vector(R_VE_rot.T @ poses[k][1] @ truth_R[i].T) for k, i in zip(keys, idx)])
         # Initialisation: from the first INITIALIZING status of this map to its first TRACKING.
         st = sorted((k, s) for k, (s, r) in stages.items() if r == reset)

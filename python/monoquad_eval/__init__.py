@@ -62,6 +62,14 @@ def sim3_align(p_from, p_to, min_spread=0.1):
     return scale, R, mean_b - scale * R @ mean_a
 
 
+def rotation_offset(R_to, R_from):
+    """The rotation R with R_to[k] ~= R @ R_from[k] (chordal mean over the pairs): a VO's
+    `vision` against `world` from the orientations themselves, so that what is left is the
+    VO's rotation error, not a position fit's."""
+    U, _, Vt = np.linalg.svd(sum(a @ b.T for a, b in zip(R_to, R_from)))
+    return U @ np.diag([1.0, 1.0, np.linalg.det(U @ Vt)]) @ Vt
+
+
 def interpolate_positions(t_query, t, p):
     """Positions p (N x 3, at sorted times t) linearly interpolated at t_query; rows outside
     [t[0], t[-1]] are NaN."""

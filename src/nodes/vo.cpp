@@ -59,7 +59,6 @@ struct WaitingFrame {
 // One processed frame waiting for its release.
 struct FrameOutput {
   double stamp = 0;
-  double release = 0;  // [s] stamp + latency
   vo::FrameResult result;
   std::vector<ros_nodes::MapPointOut> map;  // keyframes only
   std::uint32_t frame_count = 0;
@@ -210,17 +209,18 @@ class VoNode {
   void emit(double stamp, FrameOutput out) {
     last_stamp_ = stamp;
     out.stamp = stamp;
-    out.release = stamp + latency_;
     out.frame_count = frame_count_;
     if (latency_ <= 0 || tick_sub_.getNumPublishers() == 0) {
       publish(out);
       return;
     }
-    if (queue_.size() >= kMaxQueued && node_rejects_.reject("frame output never released")) {
-      ROS_WARN("vo: %zu frames wait for a fusion/state tick that does not come: dropping the oldest (counted)",
-               queue_.size());
+    if (queue_.size() >= kMaxQueued) {
+      if (node_rejects_.reject("frame output never released")) {
+        ROS_WARN("vo: %zu frames wait for a fusion/state tick that does not come: dropping the oldest (counted)",
+                 queue_.size());
+      }
+      queue_.pop_front();
     }
-    if (queue_.size() >= kMaxQueued) queue_.pop_front();
     queue_.push_back(std::move(out));
   }
 
@@ -228,7 +228,7 @@ class VoNode {
   void onTick(const monoquad::FusionState::ConstPtr& msg) {
     if (!lockstep_->accept(msg->header.stamp)) return;  // a repeated state (the fuser's IMU watchdog)
     const double t = msg->header.stamp.toSec();
-    while (!queue_.empty() && queue_.front().release <= t) {
+    while (!queue_.empty() && queue_.front().stamp + latency_ <= t) {
       publish(queue_.front());
       queue_.pop_front();
     }

@@ -21,7 +21,7 @@ import rostest
 from geometry_msgs.msg import PoseWithCovarianceStamped
 from monoquad.msg import VoStatus
 
-from monoquad_eval import interpolate_positions, quat_to_matrix, sim3_align
+from monoquad_eval import interpolate_positions, quat_to_matrix, rotation_offset, sim3_align
 
 
 class VoBagTest(unittest.TestCase):
@@ -77,11 +77,8 @@ class VoBagTest(unittest.TestCase):
         path = float(np.sum(np.linalg.norm(np.diff(p_true, axis=0), axis=1)))
         ate_pct = 100.0 * math.sqrt(np.mean(err ** 2)) / path
         step_err = np.linalg.norm(np.diff(p_est, axis=0) - np.diff(p_true, axis=0), axis=1)
-        # Rotation: `vision` against `world` from the orientations themselves (their chordal
-        # mean), so the figure is the VO's rotation error, not the position fit's.
         pairs = [(self.poses[k][1], self.truth_R[int(np.argmin(np.abs(self.truth_t - tk)))]) for k, tk in zip(stamps, t)]
-        U, _, Vt = np.linalg.svd(sum(R_VS @ R_ES.T for R_VS, R_ES in pairs))
-        R_VE_rot = U @ np.diag([1.0, 1.0, np.linalg.det(U @ Vt)]) @ Vt
+        R_VE_rot = rotation_offset([p[0] for p in pairs], [p[1] for p in pairs])
         rot = [math.degrees(math.acos(max(-1.0, min(1.0, (np.trace(R_VS.T @ R_VE_rot @ R_ES) - 1) / 2))))
                for R_VS, R_ES in pairs]
         rot_rms = math.sqrt(np.mean(np.square(rot)))

@@ -8,7 +8,7 @@ few MB. Bag times are the header stamps (sim time; a camera_info just before its
   rosrun monoquad lockstep_recorder.py /tmp/raw_vo.bag /imu/data_raw /camera/image_raw \\
       /camera/camera_info /ground_truth/odom &
   roslaunch monoquad sim_estimation.launch trajectory:=handheld vo:=real duration:=10
-  test/vo/make_vo_bag.py /tmp/raw_vo.bag test/data/vo_handheld_half.bag 3.0 7.5 2
+  test/vo/make_vo_bag.py /tmp/raw_vo.bag test/data/vo_handheld_half.bag 3.0 6.9 2
 (keep = 2: every other frame, 20 Hz)."""
 import sys
 
