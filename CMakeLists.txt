@@ -168,4 +168,15 @@ if(CATKIN_ENABLE_TESTING AND have_all_integration_modules)
   endforeach()
 endif()
 
+# The flight report of a recorded bag (docs/user_guide.md): rostests on synthetic bags, no module
+# needed; `rosrun monoquad flight_report` finds the wrapper scripts/flight_report in the source
+# tree, installed next to the script it runs.
+if(CATKIN_ENABLE_TESTING)
+  file(GLOB report_tests CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/test/report/*.test)
+  foreach(t ${report_tests})
+    add_rostest(${t})
+  endforeach()
+endif()
+install(PROGRAMS scripts/flight_report scripts/flight_report.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
 install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

@@ -16,4 +16,8 @@ for scenario in hover square; do
   cat "$out/$scenario.yaml" 2>/dev/null || { echo "no report written, see $out/$scenario.log"; status=1; }
 done
 echo "bags and logs in $out (replay: roslaunch monoquad playback.launch bag:=$out/square.bag)"
+# The square flight's report (docs/user_guide.md "Flight reports"): plots, metrics.json, report.html.
+if ! /usr/bin/python3 "$MONOQUAD_ROOT/scripts/flight_report.py" "$out/square.bag" "$out/square_report"; then
+  echo "no flight report written for $out/square.bag"; status=1
+fi
 exit $status

@@ -46,20 +46,9 @@ def sim3_align(p_from, p_to, min_spread=0.1):
     p_from the truth [m] and p_to a VO map's positions, s is the map's true scale [VO units/m]."""
     a = np.asarray(p_from, dtype=float)
     b = np.asarray(p_to, dtype=float)
-    if len(a) < 3:
+    if len(a) < 3 or np.mean(np.sum((a - a.mean(axis=0)) ** 2, axis=1)) < min_spread ** 2:
         return None
-    mean_a, mean_b = a.mean(axis=0), b.mean(axis=0)
-    a_c, b_c = a - mean_a, b - mean_b
-    var_a = np.mean(np.sum(a_c ** 2, axis=1))
-    if var_a < min_spread ** 2:
-        return None
-    U, d, Vt = np.linalg.svd(b_c.T @ a_c / len(a))
-    S = np.eye(3)
-    if np.linalg.det(U) * np.linalg.det(Vt) < 0:
-        S[2, 2] = -1.0
-    R = U @ S @ Vt
-    scale = float(np.trace(np.diag(d) @ S) / var_a)
-    return scale, R, mean_b - scale * R @ mean_a
+    return umeyama_align(a, b, with_scale=True)
 
 
 def rotation_offset(R_to, R_from):
@@ -77,3 +66,19 @@ def interpolate_positions(t_query, t, p):
     out = np.column_stack([np.interp(t_query, t, p[:, i]) for i in range(3)])
     out[(t_query < t[0]) | (t_query > t[-1])] = np.nan
     return out
+
+
+def umeyama_align(p_from, p_to, with_scale=False):
+    """Least-squares fit p_to ~= s R p_from + t (Umeyama 1991) as (s, R, t), s = 1 unless
+    with_scale: the SE(3) (or Sim(3)) alignment evo_ape applies with -a (-as)."""
+    a = np.asarray(p_from, dtype=float)
+    b = np.asarray(p_to, dtype=float)
+    mean_a, mean_b = a.mean(axis=0), b.mean(axis=0)
+    a_c, b_c = a - mean_a, b - mean_b
+    U, d, Vt = np.linalg.svd(b_c.T @ a_c / len(a))
+    S = np.eye(3)
+    if np.linalg.det(U) * np.linalg.det(Vt) < 0:
+        S[2, 2] = -1.0
+    R = U @ S @ Vt
+    scale = float(np.trace(np.diag(d) @ S) / np.mean(np.sum(a_c ** 2, axis=1))) if with_scale else 1.0
+    return scale, R, mean_b - scale * R @ mean_a
