@@ -4,7 +4,8 @@
 //        the clock that releases measurements at stamp + latency), imu/data (orientation
 //        given to the VO at (re)initialisation: the last one before the frame's stamp),
 //        camera/camera_info (one frame per message)
-//   out: vo/pose, vo/status, vo/map, vo/points; service vo/reset; lockstep/ack
+//   out: vo/pose, vo/status, vo/map, vo/points; lockstep/ack; service vo/reset and topic
+//        vo/reset_request (ros_nodes::VoResetRequests: a new map from a stated frame)
 // Lockstep (docs/architecture.md "Time and lockstep"): while an estimator publishes
 // fusion/state, the measurements due at sample k (image stamp + latency <= t_k) are released on
 // its fusion/state k, after the attitude filter and the fuser have processed sample k, so they
@@ -23,12 +24,12 @@
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Imu.h>
-#include <std_srvs/Trigger.h>
 
 #include "monoquad/ros/ros_conversions.h"
 #include "monoquad/ros/lockstep.h"
 #include "monoquad/ros/ros_params.h"
 #include "monoquad/ros/vo_publisher.h"
+#include "monoquad/ros/vo_reset.h"
 #include "monoquad/common/input_guard.h"
 #include "monoquad/common/time_buffer.h"
 #include "monoquad/sim/vo_emulator.h"
@@ -90,7 +91,7 @@ class VoEmulatorNode {
     imu_sub_ = nh_.subscribe("imu/data", 100, &VoEmulatorNode::onImu, this, hints);
     info_sub_ = nh_.subscribe("camera/camera_info", 100, &VoEmulatorNode::onCameraInfo, this, hints);
     tick_sub_ = nh_.subscribe("fusion/state", 100, &VoEmulatorNode::onTick, this, hints);
-    reset_srv_ = nh_.advertiseService("vo/reset", &VoEmulatorNode::onReset, this);
+    resets_ = std::make_unique<ros_nodes::VoResetRequests>(nh_, "vo_emulator");
   }
 
  private:
@@ -208,6 +209,7 @@ class VoEmulatorNode {
         reject(why, "stamp " + std::to_string(t));
         continue;
       }
+      if (resets_->dueAt(t)) emulator_->reset();
       sim::VoOutput out = emulator_->processFrame(in);
       if (out.used_fallback_orientation && !warned_fallback_) {
         warned_fallback_ = true;
@@ -230,20 +232,8 @@ class VoEmulatorNode {
     queue_.clear();
     last_frame_t_.reset();
     lockstep_->restart();
+    resets_->clear();
     emulator_.reset();
-  }
-
-  bool onReset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
-    if (!emulator_) {
-      res.success = false;
-      res.message = "no camera frame yet";
-      return true;
-    }
-    emulator_->reset();
-    res.success = true;
-    res.message = "re-initialising, reset_count " + std::to_string(emulator_->resetCount());
-    ROS_INFO_STREAM("vo_emulator: " << res.message);
-    return true;
   }
 
   void publish(const sim::VoOutput& out) {
@@ -290,7 +280,7 @@ class VoEmulatorNode {
   std::unique_ptr<ros_nodes::VoPublisher> vo_pub_;
   std::unique_ptr<ros_nodes::LockstepAck> lockstep_;
   ros::Subscriber odom_sub_, imu_sub_, info_sub_, tick_sub_;
-  ros::ServiceServer reset_srv_;
+  std::unique_ptr<ros_nodes::VoResetRequests> resets_;
 };
 
 int body() {

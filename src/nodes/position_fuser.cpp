@@ -1,12 +1,16 @@
 // position_fuser: ROS wrapper of monoquad::fusion::PositionFuser (thesis 4.4 and 5.2).
 // In: imu/data (attitude filter: q_ES, corrected gyro, raw accel), vo/pose (unscaled, frame
 // frames/vision), vo/status. Out: odom (frames/world -> frames/body, twist in frames/body),
-// fusion/state, TF world -> base_link at IMU rate; service fusion/reset; calls vo/reset when
-// lost. Relative names, so that a launch can push the node into a namespace.
+// fusion/state, TF world -> base_link at IMU rate; service fusion/reset; asks the VO for a new
+// map when lost: vo/reset_request (std_msgs/Header) stamped with the IMU sample that decided it
+// when the VO listens (the reset lands on the same frame whatever the load: docs/architecture.md
+// "Time and lockstep"), else the service vo/reset (a VO without the topic). Relative names, so
+// that a launch can push the node into a namespace.
 #include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <mutex>
+#include <utility>
 
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <geometry_msgs/TransformStamped.h>
@@ -14,6 +18,7 @@
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <sensor_msgs/Imu.h>
+#include <std_msgs/Header.h>
 #include <std_srvs/Trigger.h>
 #include <tf2_ros/transform_broadcaster.h>
 
@@ -69,6 +74,7 @@ class PositionFuserNode {
     vo_sub_ = nh_.subscribe("vo/pose", 20, &PositionFuserNode::onVo, this, ros::TransportHints().tcpNoDelay());
     status_sub_ = nh_.subscribe("vo/status", 20, &PositionFuserNode::onVoStatus, this);
     reset_srv_ = nh_.advertiseService("fusion/reset", &PositionFuserNode::onReset, this);
+    vo_reset_pub_ = nh_.advertise<std_msgs::Header>("vo/reset_request", 5);
     vo_reset_client_ = nh_.serviceClient<std_srvs::Trigger>("vo/reset");
     timer_nh_.setCallbackQueue(&timer_queue_);
     timer_ = timer_nh_.createTimer(ros::Duration(0.05), &PositionFuserNode::onTimer, this);
@@ -153,7 +159,7 @@ class PositionFuserNode {
     return true;
   }
 
-  // IMU watchdog and the /vo/reset call, outside the data callbacks (the call blocks).
+  // IMU watchdog and the vo/reset service call, outside the data callbacks (the call blocks).
   void onTimer(const ros::TimerEvent&) {
     bool call_reset = false;
     {
@@ -172,8 +178,8 @@ class PositionFuserNode {
         // simulator's acknowledgement, and a later stamp would let it run ahead unprocessed.
         publishState(last_arrival_stamp_);
       }
-      call_reset = fuser_.takeVoResetRequest();
       flushLog();
+      call_reset = std::exchange(vo_reset_by_service_, false);
     }
     if (!call_reset) return;
     std_srvs::Trigger srv;
@@ -184,8 +190,22 @@ class PositionFuserNode {
     }
   }
 
+  // Takes what the core produced for the node after an input: its log messages and a vo/reset
+  // request, sent stamped with the last IMU sample in (a request the data callbacks raise gets
+  // the stamp of the sample it was decided at, the same in every lockstep run).
   void flushLog() {
     for (const auto& m : fuser_.takeLogMessages()) ROS_WARN_STREAM("position_fuser: " << m);
+    if (!fuser_.takeVoResetRequest()) return;
+    if (vo_reset_pub_.getNumSubscribers() == 0) {
+      vo_reset_by_service_ = true;
+      return;
+    }
+    std_msgs::Header request;
+    request.stamp = last_arrival_stamp_;
+    request.frame_id = ros::this_node::getName();
+    vo_reset_pub_.publish(request);
+    ROS_INFO("position_fuser: vo/reset_request sent: a new map from the first frame after %.3f s",
+             request.stamp.toSec());
   }
 
   // The node's own rejects, as the core's: logged the first time of a kind, then counted
@@ -289,7 +309,9 @@ class PositionFuserNode {
   ros::Publisher odom_pub_, state_pub_;
   ros::Subscriber imu_sub_, vo_sub_, status_sub_;
   ros::ServiceServer reset_srv_;
+  ros::Publisher vo_reset_pub_;
   ros::ServiceClient vo_reset_client_;
+  bool vo_reset_by_service_ = false;  // the VO does not listen on vo/reset_request: the timer calls vo/reset
   ros::Timer timer_;
   tf2_ros::TransformBroadcaster tf_broadcaster_;
 };

@@ -4,8 +4,9 @@
 //        orientation at each frame, slerped between the samples around its stamp: gravity at
 //        initialisation, rotation prior while tracking; a frame waits for the sample after it)
 //   out: vo/pose, vo/status (one per accepted frame), vo/map + vo/points (per keyframe),
-//        vo/image (the frame with its tracked features, when someone listens); service vo/reset;
-//        lockstep/ack
+//        vo/image (the frame with its tracked features, when someone listens); lockstep/ack;
+//        service vo/reset and topic vo/reset_request (ros_nodes::VoResetRequests: a new map
+//        from a stated frame)
 // Input checks are vo::FrameGate's: bad input is logged once per kind, counted in
 // VoStatus.rejected_inputs and never reaches the odometry: a rejected image with a new stamp
 // gets a status without a pose.
@@ -28,13 +29,13 @@
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/Imu.h>
-#include <std_srvs/Trigger.h>
 
 #include <opencv2/imgproc.hpp>
 
 #include "monoquad/ros/lockstep.h"
 #include "monoquad/ros/ros_params.h"
 #include "monoquad/ros/vo_publisher.h"
+#include "monoquad/ros/vo_reset.h"
 #include "monoquad/vo/frame_gate.h"
 #include "monoquad/vo/odometry.h"
 
@@ -91,7 +92,7 @@ class VoNode {
     imu_sub_ = nh_.subscribe("imu/data", 200, &VoNode::onImu, this, hints);
     image_sub_ = nh_.subscribe("camera/image_raw", 4, &VoNode::onImage, this, hints);
     tick_sub_ = nh_.subscribe("fusion/state", 100, &VoNode::onTick, this, hints);
-    reset_srv_ = nh_.advertiseService("vo/reset", &VoNode::onReset, this);
+    resets_ = std::make_unique<ros_nodes::VoResetRequests>(nh_, "vo");
   }
 
  private:
@@ -152,6 +153,7 @@ class VoNode {
       waiting_.clear();
       queue_.clear();
       lockstep_->restart();
+      resets_->clear();
       last_stamp_.reset();
     }
     waiting_.push_back(WaitingFrame{std::move(frame), msg->header});
@@ -197,6 +199,7 @@ class VoNode {
       ROS_INFO("vo: camera %d x %d, %s", odometry_camera_->width(), odometry_camera_->height(),
                odometry_camera_->model() == vo::Camera::Model::kEquidistant ? "equidistant" : "plumb_bob");
     }
+    if (resets_->dueAt(w.frame.stamp)) odometry_->reset();
     FrameOutput out;
     out.result = odometry_->process(w.frame.mono8, w.frame.stamp, q_ES);
     ++frame_count_;
@@ -285,19 +288,6 @@ class VoNode {
     image_pub_.publish(msg);
   }
 
-  bool onReset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
-    if (!odometry_) {
-      res.success = false;
-      res.message = "no camera frame yet";
-      return true;
-    }
-    odometry_->reset();
-    res.success = true;
-    res.message = "new map on the next frame";
-    ROS_INFO_STREAM("vo: reset: " << res.message);
-    return true;
-  }
-
   ros::NodeHandle nh_;
   ros::NodeHandle pnh_;
   vo::OdometrySettings settings_;
@@ -315,7 +305,7 @@ class VoNode {
   std::unique_ptr<ros_nodes::VoPublisher> publisher_;
   ros::Publisher image_pub_;
   ros::Subscriber info_sub_, imu_sub_, image_sub_, tick_sub_;
-  ros::ServiceServer reset_srv_;
+  std::unique_ptr<ros_nodes::VoResetRequests> resets_;
 };
 
 int body() {
