@@ -38,10 +38,14 @@ m = r['metrics']
 print(r['bag']['duration_s'], m['ate']['value'], m['ate_no_alignment']['value'], m['ate']['samples'])" "$out/metrics.json")
 wall=$(echo "$end - $start" | bc)
 cpu=$(echo "scale=2; ($cpu_end - $cpu_start) / $ticks" | bc)
-echo "report of a ${duration} s bag: ${wall} s wall, ${cpu} s CPU (target: under 20 s); $(echo "scale=1; $duration / $wall" | bc)x faster than the flight"
+printf "report of a %.1f s bag: %.2f s wall, %.2f s CPU (target: under 20 s), %.1fx faster than the flight; load average %s\n" \
+  "$duration" "$wall" "$cpu" "$(echo "$duration / $wall" | bc -l)" "$(cut -d' ' -f1-3 /proc/loadavg)"
 
-evo_rmse() {  # evo_ape's RMSE [m] of the translation part
-  "$venv/bin/evo_ape" tum "$out/truth.tum" "$out/estimate.tum" "$@" 2>&1 | awk '$1 == "rmse" {print $2}'
+evo_rmse() {  # evo_ape's RMSE [m] of the translation part, at full precision (its table rounds to 1 um)
+  rm -f "$out/evo.zip"
+  "$venv/bin/evo_ape" tum "$out/truth.tum" "$out/estimate.tum" "$@" --save_results "$out/evo.zip" >/dev/null 2>&1
+  /usr/bin/python3 -c "import json, sys, zipfile; print(json.loads(zipfile.ZipFile(sys.argv[1]).read('stats.json'))['rmse'])" \
+    "$out/evo.zip" 2>/dev/null
 }
 evo_se3=$(evo_rmse -a)
 evo_none=$(evo_rmse)
@@ -50,6 +54,6 @@ import sys
 ate, evo, none, evo_none, n = (float(x) if x else float("nan") for x in sys.argv[1:])
 for name, a, b, flag in (("SE(3)-aligned", ate, evo, "-a"), ("no alignment", none, evo_none, "")):
     d = abs(a - b)
-    print(f"ATE {name}: metrics.json {1000 * a:.3f} mm, evo_ape {flag or '(default)'} {1000 * b:.3f} mm, "
-          f"difference {1000 * d:.4f} mm ({'within' if d <= 1e-3 else 'NOT within'} 1 mm), {int(n)} samples")
+    print(f"ATE {name}: metrics.json {1000 * a:.4f} mm, evo_ape {flag or '(no flag)'} {1000 * b:.4f} mm, "
+          f"difference {1000 * d:.2g} mm ({'within' if d <= 1e-3 else 'NOT within'} 1 mm), {int(n)} samples")
 PY

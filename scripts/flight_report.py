@@ -20,6 +20,7 @@ import html
 import json
 import math
 import os
+import struct
 import sys
 import time
 
@@ -119,42 +120,155 @@ class Progress:
         sys.stderr.flush()
 
 
+class BagError(Exception):
+    """The file is not a readable ROS bag."""
+
+
+U32, U64, TIME = struct.Struct("<I"), struct.Struct("<Q"), struct.Struct("<II")
+OP_CONNECTION, OP_MESSAGE, OP_CHUNK_INFO = 7, 2, 6
+OP_FIELD, CONN_FIELD = U32.pack(4) + b"op=", U32.pack(9) + b"conn="  # (length, name=) of a header field
+
+
+def header_fields(buf):
+    """A bag record header (length-prefixed name=value fields) as {name: value bytes}."""
+    out, i = {}, 0
+    while i < len(buf):
+        (size,) = U32.unpack_from(buf, i)
+        field = buf[i + 4:i + 4 + size]
+        i += 4 + size
+        k = field.index(b"=")
+        out[field[:k]] = field[k + 1:]
+    return out
+
+
+def read_record(f):
+    """(header fields, data) of the record at the file position; None at the end."""
+    raw = f.read(4)
+    if len(raw) < 4:
+        return None
+    header = f.read(U32.unpack(raw)[0])
+    (size,) = U32.unpack(f.read(4))
+    return header_fields(header), f.read(size)
+
+
+class BagFile:
+    """A sequential reader of ROS bag format 2.0 (what rosbag writes): the index at the end
+    gives the connections, per-topic counts and chunk positions; the chunks are then read in
+    file order and only the wanted connections deserialised. rosbag.Bag.read_messages seeks
+    and parses every message through its index, several times slower on a long flight."""
+
+    def __init__(self, path):
+        self.path = path
+        try:
+            with open(path, "rb") as f:
+                if f.readline() != b"#ROSBAG V2.0\n":
+                    raise BagError("not a ROS bag (no '#ROSBAG V2.0' at its start)")
+                bag_header = read_record(f)
+                index_pos = U64.unpack(bag_header[0][b"index_pos"])[0] if bag_header else 0
+                if not index_pos:
+                    raise BagError("the bag has no index (still recording, or cut short: `rosbag reindex` it)")
+                f.seek(index_pos)
+                self.connections, self.chunks = {}, []
+                while (rec := read_record(f)) is not None:
+                    header, data = rec
+                    op = header[b"op"][0]
+                    if op == OP_CONNECTION:
+                        fields = header_fields(data)
+                        self.connections[U32.unpack(header[b"conn"])[0]] = {
+                            "topic": fields[b"topic"].decode(), "type": fields[b"type"].decode(),
+                            "md5sum": fields[b"md5sum"].decode(), "definition": fields[b"message_definition"].decode()}
+                    elif op == OP_CHUNK_INFO:
+                        counts = dict(struct.iter_unpack("<II", data))
+                        self.chunks.append((U64.unpack(header[b"chunk_pos"])[0], TIME.unpack(header[b"start_time"]),
+                                            TIME.unpack(header[b"end_time"]), counts))
+        except (KeyError, IndexError, struct.error, ValueError) as e:
+            raise BagError(f"malformed bag record ({type(e).__name__}: {e})")
+        self.chunks.sort()
+        self.counts = {}
+        for _, _, _, counts in self.chunks:
+            for conn, n in counts.items():
+                topic = self.connections[conn]["topic"]
+                self.counts[topic] = self.counts.get(topic, 0) + n
+        self.start = min((c[1][0] + 1e-9 * c[1][1] for c in self.chunks), default=None)
+        self.end = max((c[2][0] + 1e-9 * c[2][1] for c in self.chunks), default=None)
+
+    def message_class(self, conn):
+        import genpy.dynamic
+
+        c = self.connections[conn]
+        return genpy.dynamic.generate_dynamic(c["type"], c["definition"])[c["type"]]
+
+    def read(self, topics, progress=None):
+        """(topic, message) of the wanted topics, chunk by chunk in file order."""
+        import bz2
+
+        wanted = {conn: (c["topic"], self.message_class(conn)) for conn, c in self.connections.items()
+                  if c["topic"] in topics}
+        total = sum(n for _, _, _, counts in self.chunks for conn, n in counts.items() if conn in wanted)
+        done = 0
+        with open(self.path, "rb") as f:
+            for pos, _, _, counts in self.chunks:
+                if not any(conn in wanted for conn in counts):
+                    continue
+                f.seek(pos)
+                header, data = read_record(f)
+                compression = header[b"compression"]
+                if compression == b"lz4":
+                    import roslz4
+                    data = roslz4.decompress(data)
+                elif compression == b"bz2":
+                    data = bz2.decompress(data)
+                i, n = 0, len(data)
+                while i < n:
+                    # Only op and conn of a record's header matter here: found in place with
+                    # their length prefixes (a header_fields dict per message was a third of
+                    # the reading time).
+                    (h_size,) = U32.unpack_from(data, i)
+                    h_end = i + 4 + h_size
+                    op = data.find(OP_FIELD, i + 4, h_end)
+                    conn = data.find(CONN_FIELD, i + 4, h_end)
+                    (d_size,) = U32.unpack_from(data, h_end)
+                    i = h_end + 4
+                    if data[op + len(OP_FIELD)] == OP_MESSAGE:
+                        target = wanted.get(U32.unpack_from(data, conn + len(CONN_FIELD))[0])
+                        if target is not None:
+                            msg = target[1]()
+                            msg.deserialize(data[i:i + d_size])
+                            yield target[0], msg
+                            done += 1
+                            if progress and done % 2000 == 0:
+                                progress.update(done)
+                    i += d_size
+        if progress:
+            progress.update(total)
+        self.total_read = done
+
+
 def read_bag(path, prefix=None, quiet=False):
     """The streams of EXTRACTORS as numpy arrays (stamps in ns, int64), the diagnostics as
     {status name: {key: [(stamp ns, value)]}} and the bag's summary."""
-    import rosbag  # Debian's python3-rosbag; imported here so --help works anywhere
-
     if not os.path.isfile(path):
         raise OSError(f"no such file: {path}")
-    bag = rosbag.Bag(path)
-    try:
-        info = bag.get_type_and_topic_info()
-        counts = {name: t.message_count for name, t in info.topics.items()}
-        prefix = prefix if prefix is not None else find_prefix(counts)
-        wanted = {prefix + topic: stream for stream, (topic, _) in EXTRACTORS.items()}
-        if DIAGNOSTICS in counts:
-            wanted[DIAGNOSTICS] = "diagnostics"
-        topics = [t for t in wanted if t in counts]
-        total = sum(counts[t] for t in topics)
-        rows = {stream: [] for stream in EXTRACTORS}
-        diagnostics = {}
-        progress = None if quiet else Progress(total, f"reading {os.path.basename(path)}")
-        done = 0
-        for topic, msg, _ in bag.read_messages(topics=topics):
-            stream = wanted[topic]
-            if stream == "diagnostics":
-                read_diagnostics(msg, diagnostics)
-            else:
-                rows[stream].append(EXTRACTORS[stream][1](msg))
-            done += 1
-            if progress and (done % 2000 == 0 or done == total):
-                progress.update(done)
-        if progress and total == 0:
-            progress.update(0)
-        summary = {"path": os.path.abspath(path), "prefix": prefix, "duration_s": bag.get_end_time() - bag.get_start_time()
-                   if total else 0.0, "start_stamp_s": bag.get_start_time() if counts else None, "topics": counts}
-    finally:
-        bag.close()
+    bag = BagFile(path)
+    counts = bag.counts
+    prefix = prefix if prefix is not None else find_prefix(counts)
+    wanted = {prefix + topic: stream for stream, (topic, _) in EXTRACTORS.items()}
+    if DIAGNOSTICS in counts:
+        wanted[DIAGNOSTICS] = "diagnostics"
+    topics = [t for t in wanted if t in counts]
+    total = sum(counts[t] for t in topics)
+    rows = {stream: [] for stream in EXTRACTORS}
+    diagnostics = {}
+    progress = None if quiet else Progress(total, f"reading {os.path.basename(path)}")
+    for topic, msg in bag.read(set(topics), progress):
+        stream = wanted[topic]
+        if stream == "diagnostics":
+            read_diagnostics(msg, diagnostics)
+        else:
+            rows[stream].append(EXTRACTORS[stream][1](msg))
+    summary = {"path": os.path.abspath(path), "prefix": prefix,
+               "duration_s": bag.end - bag.start if bag.start is not None else 0.0, "start_stamp_s": bag.start,
+               "topics": counts}
     streams = {}
     for stream, r in rows.items():
         if not r:
@@ -979,13 +1093,8 @@ def main(argv=None):
     if prefix is not None:
         prefix = "/" + prefix.strip("/") + "/" if prefix.strip("/") else "/"
     try:
-        import rosbag
-        errors = (OSError, rosbag.ROSBagException)
-    except ImportError:
-        errors = (OSError,)
-    try:
         report = make_report(args.bag, out, prefix, args.settle, args.quiet)
-    except errors as e:
+    except (OSError, BagError) as e:
         print(f"flight_report: cannot read {args.bag} as a bag: {e}", file=sys.stderr)
         return 2
     ate = report["metrics"]["ate"]
