@@ -725,31 +725,38 @@ def shade_states(fl, axes):
             ax.axvspan(t[k], e, color=colour, lw=0, zorder=0)
 
 
-def plot_position_axes(fl, plt, path):
-    need(fl.s, "odom", "setpoint")
-    fig, axes = new_figure(plt, 3, "Position command (/setpoint) against response, per axis (thesis fig. 5.15, 5.18, 5.21)")
+def plot_axes(fl, plt, path, title, series, names, unit, note):
+    """Three stacked time plots, one per axis, over the flight states. series: (t, values N x 3,
+    style kwargs, label); note ends the time axis' label."""
+    fig, axes = new_figure(plt, 3, title)
     shade_states(fl, axes)
-    sp_stamps, sp = fl.s["setpoint"]
-    o_stamps, o = fl.s["odom"]
-    truth = fl.alignment() is not None
-    if truth:
-        t_stamps, _ = fl.s["truth"]
-        dt = decimate(len(t_stamps))
-        pt = fl.truth_in_estimate_frame(t_stamps[dt])
-    d_sp, d_o = decimate(len(sp_stamps)), decimate(len(o_stamps))
-    tsp, psp = with_gaps(fl.t(sp_stamps)[d_sp], sp[d_sp, :3])
-    to, po = with_gaps(fl.t(o_stamps)[d_o], o[d_o, :3])
-    for k, (ax, name) in enumerate(zip(axes, "xyz")):
-        ax.plot(tsp, psp[:, k], color=COLOURS["setpoint"], lw=1.5, label="command p* (/setpoint)")
-        ax.plot(to, po[:, k], color=COLOURS["estimate"], lw=1, label="estimate (/odom)")
-        if truth:
-            ax.plot(fl.t(t_stamps[dt]), pt[:, k], color=COLOURS["truth"], lw=1, ls="--", label="ground truth")
-        ax.set_ylabel(f"{name} [m]")
+    for k, (ax, name) in enumerate(zip(axes, names)):
+        for ts, values, style, label in series:
+            ax.plot(ts, values[:, k], label=label, **style)
+        ax.set_ylabel(f"{name} [{unit}]")
         ax.grid(True, alpha=0.3)
     axes[0].legend(loc="upper right", fontsize=8, ncol=3)
-    axes[-1].set_xlabel("time since the start of the bag [s]  (background: green POSITION_HOLD, blue TRACKING)")
+    axes[-1].set_xlabel("time since the start of the bag [s]  " + note)
     fig.tight_layout()
     fig.savefig(path, dpi=90)
+
+
+def plot_position_axes(fl, plt, path):
+    need(fl.s, "odom", "setpoint")
+    sp_stamps, sp = fl.s["setpoint"]
+    o_stamps, o = fl.s["odom"]
+    d_sp, d_o = decimate(len(sp_stamps)), decimate(len(o_stamps))
+    # The setpoint as a wide pale band: the response lines are drawn over it and stay readable.
+    series = [with_gaps(fl.t(sp_stamps)[d_sp], sp[d_sp, :3])
+              + ({"color": COLOURS["setpoint"], "lw": 3, "alpha": 0.5}, "command p* (/setpoint)"),
+              with_gaps(fl.t(o_stamps)[d_o], o[d_o, :3]) + ({"color": COLOURS["estimate"], "lw": 1}, "estimate (/odom)")]
+    if fl.alignment() is not None:
+        t_stamps, _ = fl.s["truth"]
+        d = decimate(len(t_stamps))
+        series.append((fl.t(t_stamps[d]), fl.truth_in_estimate_frame(t_stamps[d]),
+                       {"color": COLOURS["truth"], "lw": 1, "ls": "--"}, "ground truth"))
+    plot_axes(fl, plt, path, "Position command (/setpoint) against response, per axis (thesis fig. 5.15, 5.18, 5.21)",
+              series, "xyz", "m", "(background: green POSITION_HOLD, blue TRACKING)")
 
 
 def rpy_rows(q):
@@ -760,31 +767,17 @@ def plot_attitude_axes(fl, plt, path):
     need(fl.s, "debug")
     if "imu" not in fl.s and "truth" not in fl.s:
         raise Skip("the bag has no /imu/data and no /ground_truth/odom (the attitude response)")
-    fig, axes = new_figure(plt, 3, "Attitude command (controller/debug) against response (thesis fig. 5.16, 5.19, 5.22)")
-    shade_states(fl, axes)
-    c_stamps, c = fl.s["debug"]
-    d = decimate(len(c_stamps))
-    tc, rc = with_gaps(fl.t(c_stamps)[d], np.unwrap(rpy_rows(c[d, 0:4]), axis=0))
-    series = [(tc, rc, COLOURS["setpoint"], "-", "command R* (controller/debug)")]
-    if "imu" in fl.s:
-        i_stamps, q = fl.s["imu"]
-        d = decimate(len(i_stamps))
-        series.append((fl.t(i_stamps)[d], np.unwrap(rpy_rows(q[d]), axis=0), COLOURS["estimate"], "-",
-                       "estimate (/imu/data)"))
-    if "truth" in fl.s:
-        t_stamps, tr = fl.s["truth"]
-        d = decimate(len(t_stamps))
-        series.append((fl.t(t_stamps)[d], np.unwrap(rpy_rows(tr[d, 3:7]), axis=0), COLOURS["truth"], "--",
-                       "ground truth"))
-    for k, (ax, name) in enumerate(zip(axes, ("roll", "pitch", "yaw"))):
-        for ts, r, colour, ls, label in series:
-            ax.plot(ts, r[:, k], color=colour, ls=ls, lw=1, label=label)
-        ax.set_ylabel(f"{name} [rad]")
-        ax.grid(True, alpha=0.3)
-    axes[0].legend(loc="upper right", fontsize=8, ncol=3)
-    axes[-1].set_xlabel("time since the start of the bag [s]  (yaw of the truth: the simulator's frame)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
+    sources = [("debug", slice(0, 4), {"color": COLOURS["setpoint"], "lw": 1}, "command R* (controller/debug)"),
+               ("imu", slice(0, 4), {"color": COLOURS["estimate"], "lw": 1}, "estimate (/imu/data)"),
+               ("truth", slice(3, 7), {"color": COLOURS["truth"], "lw": 1, "ls": "--"}, "ground truth")]
+    series = []
+    for stream, cols, style, label in sources:
+        if stream in fl.s:
+            stamps, q = fl.s[stream]
+            d = decimate(len(stamps))
+            series.append(with_gaps(fl.t(stamps)[d], np.unwrap(rpy_rows(q[d, cols]), axis=0)) + (style, label))
+    plot_axes(fl, plt, path, "Attitude command (controller/debug) against response (thesis fig. 5.16, 5.19, 5.22)",
+              series, ("roll", "pitch", "yaw"), "rad", "(yaw of the truth: the simulator's frame)")
 
 
 def gyro_bias_series(fl):

@@ -78,20 +78,13 @@ def position(t):
     return setpoint(t)[0] + 0.02 * np.array([math.sin(1.3 * t), math.cos(0.7 * t), 0.5 * math.sin(2.0 * t)])
 
 
+PHASES = [(T_INIT, FusionState.PHASE_WAITING), (T_HEALTHY, FusionState.PHASE_INITIALISING),
+          (T_LOST, FusionState.PHASE_HEALTHY), (T_WAIT, FusionState.PHASE_LOST), (T_REINIT, FusionState.PHASE_WAITING),
+          (T_BACK, FusionState.PHASE_INITIALISING), (math.inf, FusionState.PHASE_HEALTHY)]  # (until, phase)
+
+
 def phase(t):
-    if t < T_INIT:
-        return FusionState.PHASE_WAITING
-    if t < T_HEALTHY:
-        return FusionState.PHASE_INITIALISING
-    if t < T_LOST:
-        return FusionState.PHASE_HEALTHY
-    if t < T_WAIT:
-        return FusionState.PHASE_LOST
-    if t < T_REINIT:
-        return FusionState.PHASE_WAITING
-    if t < T_BACK:
-        return FusionState.PHASE_INITIALISING
-    return FusionState.PHASE_HEALTHY
+    return next(p for until, p in PHASES if t < until)
 
 
 def vo_stage(t):
