@@ -101,13 +101,13 @@ class Progress:
     log."""
 
     def __init__(self, total, label):
-        self.total, self.label = max(total, 1), label
+        self.total, self.label = total, label
         self.tty = sys.stderr.isatty()
         self.shown = -1
         self.start = time.time()
 
     def update(self, done):
-        pct = int(100 * done / self.total)
+        pct = int(100 * done / self.total) if self.total else 100
         step = pct if self.tty else pct // 10 * 10
         if step == self.shown:
             return
@@ -165,7 +165,7 @@ class BagFile:
                     raise BagError("not a ROS bag (no '#ROSBAG V2.0' at its start)")
                 bag_header = read_record(f)
                 index_pos = U64.unpack(bag_header[0][b"index_pos"])[0] if bag_header else 0
-                if not index_pos:
+                if not index_pos or index_pos >= os.path.getsize(path):
                     raise BagError("the bag has no index (still recording, or cut short: `rosbag reindex` it)")
                 f.seek(index_pos)
                 self.connections, self.chunks = {}, []
@@ -200,6 +200,14 @@ class BagFile:
 
     def read(self, topics, progress=None):
         """(topic, message) of the wanted topics, chunk by chunk in file order."""
+        import genpy
+
+        try:
+            yield from self._read(topics, progress)
+        except (KeyError, IndexError, struct.error, ValueError, TypeError, OSError, genpy.DeserializationError) as e:
+            raise BagError(f"damaged chunk ({type(e).__name__}: {e})")
+
+    def _read(self, topics, progress):
         import bz2
 
         wanted = {conn: (c["topic"], self.message_class(conn)) for conn, c in self.connections.items()

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Synthetic flight bags for test_flight_report.py (written with the rosbag API, no simulator):
 
-    make_report_bag.py OUT.bag [--minimal]
+    make_report_bag.py OUT.bag [--minimal] [--ns /uav1/]
 
 The full bag: 20 s at 100 Hz of a scripted flight whose figures are known by construction:
 the estimator's `world` is the truth's rotated by YAW about z and moved by OFFSET; the
@@ -9,7 +9,8 @@ estimate is the truth plus a fixed-seed noise; the fuser goes WAITING -> INITIAL
 HEALTHY at 4 s, loses the VO at 12 s and is HEALTHY again at 14 s; the controller is DISARMED,
 LAUNCH at 3 s, POSITION_HOLD at 4 s, TRACKING at 12 s (hover setpoint until 12 s, then a line
 along x with a sine in y). --minimal writes only /odom and /fusion/state (a bag without truth,
-setpoint, controller or VO topics: the plots that need them must be skipped)."""
+setpoint, controller or VO topics: the plots that need them must be skipped); --ns /uav1/ puts
+the stack's topics in a namespace."""
 import argparse
 import math
 import os
@@ -124,7 +125,8 @@ def odometry(stamp, frame, child, p, yaw):
     return m
 
 
-def write(path, minimal=False):
+def write(path, minimal=False, ns="/"):
+    """ns: the stack's namespace, with both slashes (/diagnostics stays global)."""
     DiagnosticArray, DiagnosticStatus, KeyValue = diagnostic_classes()
     with rosbag.Bag(path, "w") as bag:
         for k, (t, p_true, p_est, ph) in enumerate(flight()):
@@ -133,43 +135,43 @@ def write(path, minimal=False):
             f = FusionState(phase=ph, scale=1.5 + 0.5 * math.exp(-(t - T_INIT)) if ph else 0.0,
                             scale_variance=1e-4, origin_reset_count=1 if t < T_REINIT else 2)
             f.header.stamp = stamp
-            bag.write("/fusion/state", f, stamp)
+            bag.write(ns + "fusion/state", f, stamp)
             if ph != FusionState.PHASE_WAITING:
-                bag.write("/odom", odometry(stamp, "world", "base_link", p_est, heading), stamp)
+                bag.write(ns + "odom", odometry(stamp, "world", "base_link", p_est, heading), stamp)
             if minimal:
                 continue
-            bag.write("/ground_truth/odom", odometry(stamp, "world", "base_link_gt", p_true, heading + YAW), stamp)
+            bag.write(ns + "ground_truth/odom", odometry(stamp, "world", "base_link_gt", p_true, heading + YAW), stamp)
             imu = Imu(orientation=yaw_quat(heading))
             imu.header.stamp = stamp
-            bag.write("/imu/data", imu, stamp)
+            bag.write(ns + "imu/data", imu, stamp)
             state = [s for s in STATES if s[0] <= t + 1e-9][-1]
             status = ControllerStatus(state=state[1], state_name=state[2])
             status.header.stamp = stamp
-            bag.write("/controller/status", status, stamp)
+            bag.write(ns + "controller/status", status, stamp)
             if t >= T_LAUNCH:
                 debug = ControllerDebug(attitude_desired=yaw_quat(heading + 0.01))
                 debug.header.stamp = stamp
-                bag.write("/controller/debug", debug, stamp)
+                bag.write(ns + "controller/debug", debug, stamp)
             if t >= T_HOLD:
                 p_sp, v_sp = setpoint(t)
                 sp = PositionTarget(heading=0.0)
                 sp.header.stamp = stamp
                 sp.position.x, sp.position.y, sp.position.z = p_sp
                 sp.velocity.x, sp.velocity.y, sp.velocity.z = v_sp
-                bag.write("/setpoint", sp, stamp)
+                bag.write(ns + "setpoint", sp, stamp)
             if k % VO_EVERY == 0:
                 stage = vo_stage(t)
                 vo = VoStatus(stage=stage, tracking_quality=0.9 if stage == VoStatus.STAGE_TRACKING else 0.0,
                               n_tracked_features=120 if stage == VoStatus.STAGE_TRACKING else 0, n_map_points=300,
                               processing_time=0.002 + 0.001 * (k % 7) / 7, reset_count=0 if t < T_WAIT else 1)
                 vo.header.stamp = stamp
-                bag.write("/vo/status", vo, stamp)
+                bag.write(ns + "vo/status", vo, stamp)
                 if stage == VoStatus.STAGE_TRACKING:
                     pose = PoseWithCovarianceStamped()
                     pose.header.stamp = stamp
                     scale = 1.5 if t < T_WAIT else 2.0
                     pose.pose.pose.position.x, pose.pose.pose.position.y, pose.pose.pose.position.z = scale * p_est
-                    bag.write("/vo/pose", pose, stamp)
+                    bag.write(ns + "vo/pose", pose, stamp)
             if k % int(RATE) == 0:
                 diag = DiagnosticArray()
                 diag.header.stamp = stamp
@@ -184,5 +186,6 @@ if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("out")
     parser.add_argument("--minimal", action="store_true", help="only /odom and /fusion/state")
+    parser.add_argument("--ns", default="/", help="the stack's namespace, e.g. /uav1/")
     args = parser.parse_args()
-    write(args.out, args.minimal)
+    write(args.out, args.minimal, args.ns)

@@ -2,8 +2,8 @@
 """scripts/flight_report.py on the synthetic bags of make_report_bag.py (no simulator, a few
 seconds): metrics.json's keys and units, the ATE against an independent computation (scipy's
 rotation fit, not the report's Umeyama code), the figures known by construction, the TUM files,
-a bag without the needed topics (plots and figures skipped with a reason, exit 0) and a file
-that is not a bag (one message, exit 2). Runs as a rostest (flight_report.test) or alone:
+a bag without the needed topics (plots and figures skipped with a reason, exit 0), a stack in a
+namespace (found from the topic names) and a file that is not a bag (one message, exit 2). Runs as a rostest (flight_report.test) or alone:
     /usr/bin/python3 test/report/test_flight_report.py"""
 import json
 import os
@@ -143,6 +143,16 @@ class FlightReportTest(unittest.TestCase):
         with open(os.path.join(out, "report.html")) as f:
             text = f.read()
         self.assertIn("skipped: the bag has no /setpoint", text)
+
+    def test_namespaced_stack(self):
+        bag = os.path.join(self.tmp, "uav1.bag")
+        synth.write(bag, ns="/uav1/")
+        out = os.path.join(self.tmp, "uav1_report")
+        self.assertEqual(run_report(bag, out).returncode, 0)
+        with open(os.path.join(out, "metrics.json")) as f:
+            report = json.load(f)
+        self.assertEqual(report["bag"]["prefix"], "/uav1/")
+        self.assertEqual(report["metrics"], self.m)
 
     def test_not_a_bag_exits_2(self):
         junk = os.path.join(self.tmp, "junk.bag")
