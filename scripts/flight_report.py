@@ -463,6 +463,10 @@ def ate_metrics(fl):
     out["ate_no_alignment"] = metric(fig.pop("rms"), "m", (
         "as ate, without alignment (estimator world taken as the simulator's): `evo_ape tum truth.tum estimate.tum`"),
         **fig)
+    if "fusion" in fl.s:
+        out["ate_per_origin"] = ate_per_origin(fl, stamps, p_est, p_true)
+    else:
+        out["ate_per_origin"] = {"skipped": "the bag has no /fusion/state (origin_reset_count)"}
     o_stamps, o = fl.s["odom"]
     i = np.searchsorted(o_stamps, stamps)
     yaw_est = [quat_to_rpy(*q)[2] for q in o[i, 3:7]]
@@ -475,6 +479,27 @@ def ate_metrics(fl):
         "as ate, aligned by yaw (mean heading difference of /odom and the truth) and translation (mean offset): "
         "gravity fixes roll and pitch, so this 4-DoF fit is the one a VIO is judged by"), **fig)
     return out
+
+
+def ate_per_origin(fl, stamps, p_est, p_true):
+    """As ate, each estimator origin (fusion/state origin_reset_count: the origin moves at every
+    re-initialisation) aligned on its own, the RMS taken over all samples."""
+    f_stamps, f = fl.s["fusion"]
+    origin = f[np.searchsorted(f_stamps, stamps), 6]  # the pairs are HEALTHY: their fusion/state exists
+    sq, segs = [], []
+    for value in np.unique(origin):
+        sel = origin == value
+        if sel.sum() < 3:
+            continue
+        _, R, t = umeyama_align(p_est[sel], p_true[sel])
+        e = np.sum((p_true[sel] - (p_est[sel] @ R.T + t)) ** 2, axis=1)
+        sq.append(e)
+        segs.append({"origin_reset_count": int(value), "samples": int(sel.sum()), "rms": float(np.sqrt(e.mean())),
+                     "from_s": float(fl.t(stamps[sel][0]))})
+    e = np.concatenate(sq)
+    return metric(float(np.sqrt(e.mean())), "m", (
+        "as ate, but every estimator origin (fusion/state origin_reset_count, which moves at each re-initialisation) "
+        "SE(3)-aligned on its own; equals ate when the flight kept one origin"), segments=segs, samples=int(len(e)))
 
 
 def tracking_metrics(fl):
@@ -961,6 +986,7 @@ def write_trajectories(fl, out_dir):
 
 HEADLINE = [  # (metric, label, scale, unit shown)
     ("ate", "ATE (SE(3)-aligned)", 100, "cm"),
+    ("ate_per_origin", "ATE (SE(3) per estimator origin)", 100, "cm"),
     ("ate_yaw_translation", "ATE (yaw + translation)", 100, "cm"),
     ("hover_rms", "hover RMS (truth)", 100, "cm"),
     ("hover_rms_estimate", "hover RMS (estimate)", 100, "cm"),
@@ -1032,7 +1058,7 @@ def make_report(bag_path, out_dir, prefix=None, settle_time=5.0, quiet=False):
     os.makedirs(out_dir, exist_ok=True)
     fl = Flight(streams, diagnostics, summary, settle_time)
     metrics, skipped = {}, {}
-    groups = [("ate", ["ate", "ate_no_alignment", "ate_yaw_translation"], ate_metrics),
+    groups = [("ate", ["ate", "ate_no_alignment", "ate_per_origin", "ate_yaw_translation"], ate_metrics),
               ("tracking", ["tracking_error", "tracking_error_estimate", "hover_rms", "hover_rms_estimate"],
                tracking_metrics),
               ("fusion", ["scale_convergence_time", "reinitialisations", "vo_tracking_ratio", "vo_reinitialisations"],

@@ -21,7 +21,7 @@ REPORT = os.path.join(HERE, "..", "..", "scripts", "flight_report.py")
 sys.path.insert(0, HERE)
 import make_report_bag as synth  # noqa: E402
 
-METRICS = ["ate", "ate_no_alignment", "ate_yaw_translation", "tracking_error", "tracking_error_estimate", "hover_rms",
+METRICS = ["ate", "ate_no_alignment", "ate_per_origin", "ate_yaw_translation", "tracking_error", "tracking_error_estimate", "hover_rms",
            "hover_rms_estimate", "scale_convergence_time", "reinitialisations", "vo_tracking_ratio",
            "vo_reinitialisations", "scale_final", "flight_state_time", "cpu_per_node"]
 PLOTS = ["trajectory_3d", "position_axes", "attitude_axes", "errors", "scale_bias", "vo_quality", "timing"]
@@ -82,6 +82,15 @@ class FlightReportTest(unittest.TestCase):
         no_align = float(np.sqrt(np.mean(np.sum((p_true - p_est) ** 2, axis=1))))
         self.assertAlmostEqual(self.m["ate_no_alignment"]["value"], no_align, delta=1e-9)
 
+    def test_ate_per_origin(self):
+        # The generator keeps one frame across its re-initialisation: each origin's own fit
+        # can only lower the error, by little.
+        per_origin = self.m["ate_per_origin"]
+        self.assertEqual([s["origin_reset_count"] for s in per_origin["segments"]], [1, 2])
+        self.assertEqual(per_origin["samples"], self.m["ate"]["samples"])
+        self.assertLessEqual(per_origin["value"], self.m["ate"]["value"] + 1e-12)
+        self.assertGreater(per_origin["value"], 0.9 * self.m["ate"]["value"])
+
     def test_tum_files_give_the_same_ate(self):
         est = np.loadtxt(os.path.join(self.out, "estimate.tum"))
         truth = np.loadtxt(os.path.join(self.out, "truth.tum"))
@@ -131,7 +140,7 @@ class FlightReportTest(unittest.TestCase):
         with open(os.path.join(out, "metrics.json")) as f:
             report = json.load(f)
         self.assertEqual(sorted(report["metrics"]), sorted(METRICS))
-        for key in ["ate", "tracking_error", "hover_rms", "vo_tracking_ratio"]:
+        for key in ["ate", "ate_per_origin", "tracking_error", "hover_rms", "vo_tracking_ratio"]:
             self.assertIn("skipped", report["metrics"][key], key)
         self.assertIn("value", report["metrics"]["scale_convergence_time"])
         for p in ["position_axes", "attitude_axes", "errors", "vo_quality", "timing"]:
