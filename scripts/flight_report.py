@@ -33,13 +33,11 @@ except ImportError:  # run from a source tree without a sourced workspace
     from monoquad_eval import align_by_heading, quat_to_rpy, sim3_align, umeyama_align
 
 # Message constants (msg/*.msg); read from the bag's own definitions, so no build is needed.
-PHASE_NAMES = {0: "WAITING", 1: "INITIALISING", 2: "HEALTHY", 3: "LOST"}
 PHASE_INITIALISING, PHASE_HEALTHY = 1, 2
 STAGE_NAMES = {0: "PAUSED", 1: "INITIALIZING", 2: "TRACKING", 3: "RELOCALIZING", 4: "LOST"}
 STAGE_TRACKING = 2
-STATE_POSITION_HOLD, STATE_TRACKING = 3, 4
+STATE_POSITION_HOLD, STATE_TRACKING, STATE_OPEN_LOOP_HOVER, STATE_LANDING = 3, 4, 5, 6
 HOLD_STATES = (STATE_POSITION_HOLD, STATE_TRACKING)
-CRASH = 2
 
 SETPOINT_MAX_AGE = 0.1  # [s] a setpoint older than this at a sample is not scored (mission paused)
 HOVER_SPEED = 0.01  # [m/s] setpoint speed below which a hold sample counts as hovering
@@ -80,7 +78,6 @@ EXTRACTORS = {
                                    m.processing_time, m.reset_count)),
     "vo_pose": ("vo/pose", lambda m: (stamp_ns(m),) + vec3(m.pose.pose.position)),
     "planner": ("planner/status", lambda m: (stamp_ns(m), m.plan_time, m.predicted_trace_cov)),
-    "contact": ("sim/contact", lambda m: (stamp_ns(m), m.event, m.impact_speed)),
 }
 DIAGNOSTICS = "/diagnostics"  # global (architecture.md, "Namespaces")
 GYRO_BIAS_KEYS = ("gyro_bias_x [rad/s]", "gyro_bias_y [rad/s]", "gyro_bias_z [rad/s]")
@@ -329,6 +326,7 @@ class Flight:
         lasts = [v[0][-1] for v in streams.values() if len(v[0])]
         self.t_end = (max(lasts) - self.t0_ns) * 1e-9 if lasts else 0.0
         self._alignment = None
+        self._origin_fits = None
 
     def t(self, stamps):
         """Seconds since the first stamp of the bag."""
@@ -391,11 +389,41 @@ class Flight:
                 self._alignment = False
         return self._alignment or None
 
+    def origin_at(self, stamps):
+        """fusion/state origin_reset_count at each stamp (the last state at or before it; -1
+        before the first)."""
+        f_stamps, f = self.s["fusion"]
+        k = np.searchsorted(f_stamps, stamps, side="right") - 1
+        return np.where(k >= 0, f[np.maximum(k, 0), 6], -1)
+
+    def origin_fits(self):
+        """{origin_reset_count: (R, t, samples)}: the SE(3) fit p_true ~= R p_est + t of each
+        estimator origin's own scored samples (the fuser moves its origin at every
+        re-initialisation); empty without fusion/state."""
+        if self._origin_fits is None:
+            self._origin_fits = {}
+            if "fusion" in self.s:
+                stamps, p_est, p_true = self.pairs()
+                origin = self.origin_at(stamps)
+                for value in np.unique(origin):
+                    sel = origin == value
+                    if sel.sum() >= 3:
+                        self._origin_fits[int(value)] = umeyama_align(p_est[sel], p_true[sel])[1:] + (sel,)
+        return self._origin_fits
+
     def truth_in_estimate_frame(self, stamps):
         """Truth positions at the stamps mapped into the estimator's `world` (where /odom and
-        /setpoint live) by the inverse of the ATE's SE(3) fit."""
+        /setpoint live): by the inverse of the SE(3) fit of the origin current at each stamp,
+        else of the ATE's fit over the whole flight."""
         R, t = self.alignment()
-        return (self.truth_at(stamps) - t) @ R
+        p = self.truth_at(stamps)
+        out = (p - t) @ R
+        if self.origin_fits():
+            origin = self.origin_at(stamps)
+            for value, (R_o, t_o, _) in self.origin_fits().items():
+                sel = origin == value
+                out[sel] = (p[sel] - t_o) @ R_o
+        return out
 
     def setpoint_at(self, stamps):
         """p* at the stamps from the last /setpoint before each, moved along its own v* and a*
@@ -463,10 +491,10 @@ def ate_metrics(fl):
     out["ate_no_alignment"] = metric(fig.pop("rms"), "m", (
         "as ate, without alignment (estimator world taken as the simulator's): `evo_ape tum truth.tum estimate.tum`"),
         **fig)
-    if "fusion" in fl.s:
+    try:
         out["ate_per_origin"] = ate_per_origin(fl, stamps, p_est, p_true)
-    else:
-        out["ate_per_origin"] = {"skipped": "the bag has no /fusion/state (origin_reset_count)"}
+    except Skip as e:
+        out["ate_per_origin"] = {"skipped": str(e)}
     o_stamps, o = fl.s["odom"]
     i = np.searchsorted(o_stamps, stamps)
     yaw_est = [quat_to_rpy(*q)[2] for q in o[i, 3:7]]
@@ -482,19 +510,17 @@ def ate_metrics(fl):
 
 
 def ate_per_origin(fl, stamps, p_est, p_true):
-    """As ate, each estimator origin (fusion/state origin_reset_count: the origin moves at every
-    re-initialisation) aligned on its own, the RMS taken over all samples."""
-    f_stamps, f = fl.s["fusion"]
-    origin = f[np.searchsorted(f_stamps, stamps), 6]  # the pairs are HEALTHY: their fusion/state exists
+    """As ate, each estimator origin aligned on its own (Flight.origin_fits), the RMS taken over
+    all samples."""
+    need(fl.s, "fusion")
+    fits = fl.origin_fits()
+    if not fits:
+        raise Skip("no estimator origin with 3 scored samples")
     sq, segs = [], []
-    for value in np.unique(origin):
-        sel = origin == value
-        if sel.sum() < 3:
-            continue
-        _, R, t = umeyama_align(p_est[sel], p_true[sel])
+    for value, (R, t, sel) in fits.items():
         e = np.sum((p_true[sel] - (p_est[sel] @ R.T + t)) ** 2, axis=1)
         sq.append(e)
-        segs.append({"origin_reset_count": int(value), "samples": int(sel.sum()), "rms": float(np.sqrt(e.mean())),
+        segs.append({"origin_reset_count": value, "samples": int(sel.sum()), "rms": float(np.sqrt(e.mean())),
                      "from_s": float(fl.t(stamps[sel][0]))})
     e = np.concatenate(sq)
     return metric(float(np.sqrt(e.mean())), "m", (
@@ -526,7 +552,8 @@ def tracking_metrics(fl):
     ok = np.all(np.isfinite(p_true), axis=1)
     fig = error_figures(p_true[ok] - p_sp[ok])
     out["tracking_error"] = metric(fig.pop("rms"), "m", "RMS of |p_true - p*| (how the vehicle really flew), p_true "
-                                   "mapped into the estimator's world by the inverse of ate's SE(3) fit, over " + scope,
+                                   "mapped into the estimator's world by the inverse of its origin's SE(3) fit "
+                                   "(ate_per_origin's), over " + scope,
                                    **fig)
     if (hover & ok).any():
         fig = error_figures(p_true[hover & ok] - p_sp[hover & ok])
@@ -712,7 +739,7 @@ def plot_trajectory(fl, plt, path):
     ax = fig.add_subplot(111, projection="3d")
     stamps, o = fl.healthy_odom()
     d = decimate(len(stamps))
-    tt, pe = with_gaps(fl.t(stamps)[d], o[d, :3])
+    _, pe = with_gaps(fl.t(stamps)[d], o[d, :3])
     ax.plot(pe[:, 0], pe[:, 1], pe[:, 2], color=COLOURS["estimate"], label="estimate (/odom, HEALTHY)")
     if fl.alignment() is not None:
         t_stamps, _ = fl.s["truth"]
@@ -722,7 +749,7 @@ def plot_trajectory(fl, plt, path):
     if "setpoint" in fl.s:
         sp_stamps, sp = fl.s["setpoint"]
         d = decimate(len(sp_stamps))
-        ts, ps = with_gaps(fl.t(sp_stamps)[d], sp[d, :3])
+        _, ps = with_gaps(fl.t(sp_stamps)[d], sp[d, :3])
         ax.plot(ps[:, 0], ps[:, 1], ps[:, 2], color=COLOURS["setpoint"], ls="--", lw=1.5, label="setpoint (/setpoint)")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
@@ -742,6 +769,9 @@ def equal_3d(ax):
     ax.set_zlim3d(max(centre[2] - half, lims[2, 0] - 0.05), centre[2] + half)
 
 
+STATE_NOTE = "background: green POSITION_HOLD, blue TRACKING, orange OPEN_LOOP_HOVER, red LANDING, grey the others"
+
+
 def shade_states(fl, axes):
     """Light background per flight state, so a response can be read against what the
     controller was doing."""
@@ -751,7 +781,8 @@ def shade_states(fl, axes):
     t = fl.t(stamps)
     change = np.flatnonzero(np.r_[True, states[1:] != states[:-1]])
     ends = np.r_[t[change[1:]], fl.t_end]
-    cmap = {STATE_POSITION_HOLD: "#e8f4e8", STATE_TRACKING: "#e8eef8"}
+    cmap = {STATE_POSITION_HOLD: "#e8f4e8", STATE_TRACKING: "#e8eef8", STATE_OPEN_LOOP_HOVER: "#fbeedd",
+            STATE_LANDING: "#f8e0e0"}
     for k, e in zip(change, ends):
         colour = cmap.get(int(states[k]), "#f4f4f4")
         for ax in axes:
@@ -769,7 +800,7 @@ def plot_axes(fl, plt, path, title, series, names, unit, note):
         ax.set_ylabel(f"{name} [{unit}]")
         ax.grid(True, alpha=0.3)
     axes[0].legend(loc="upper right", fontsize=8, ncol=3)
-    axes[-1].set_xlabel("time since the start of the bag [s]  " + note)
+    axes[-1].set_xlabel("time since the start of the bag [s]\n" + note, fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=90)
 
@@ -789,7 +820,7 @@ def plot_position_axes(fl, plt, path):
         series.append((fl.t(t_stamps[d]), fl.truth_in_estimate_frame(t_stamps[d]),
                        {"color": COLOURS["truth"], "lw": 1, "ls": "--"}, "ground truth"))
     plot_axes(fl, plt, path, "Position command (/setpoint) against response, per axis (thesis fig. 5.15, 5.18, 5.21)",
-              series, "xyz", "m", "(background: green POSITION_HOLD, blue TRACKING)")
+              series, "xyz", "m", STATE_NOTE)
 
 
 def rpy_rows(q):
@@ -810,7 +841,7 @@ def plot_attitude_axes(fl, plt, path):
             d = decimate(len(stamps))
             series.append(with_gaps(fl.t(stamps)[d], np.unwrap(rpy_rows(q[d, cols]), axis=0)) + (style, label))
     plot_axes(fl, plt, path, "Attitude command (controller/debug) against response (thesis fig. 5.16, 5.19, 5.22)",
-              series, ("roll", "pitch", "yaw"), "rad", "(yaw of the truth: the simulator's frame)")
+              series, ("roll", "pitch", "yaw"), "rad", STATE_NOTE + "; truth yaw in the simulator's frame")
 
 
 def gyro_bias_series(fl):
@@ -916,13 +947,12 @@ def plot_timing(fl, plt, path):
 
 
 def plot_errors(fl, plt, path):
-    stamps, p_est, p_true = fl.pairs()
-    R, t = fl.alignment()
+    stamps, p_est, _ = fl.pairs()
     fig, axes = new_figure(plt, 2 if "setpoint" in fl.s and "status" in fl.s else 1, "Position errors over time")
     d = decimate(len(stamps))
-    err = np.linalg.norm(p_true - (p_est @ R.T + t), axis=1)
+    err = np.linalg.norm(fl.truth_in_estimate_frame(stamps) - p_est, axis=1)
     ts, e = with_gaps(fl.t(stamps)[d], err[d])
-    axes[0].plot(ts, 100 * e, color=COLOURS["estimate"], lw=1, label="|truth - aligned estimate| (ate)")
+    axes[0].plot(ts, 100 * e, color=COLOURS["estimate"], lw=1, label="|truth - estimate|, each origin aligned (ate_per_origin)")
     axes[0].set_ylabel("estimate error [cm]")
     axes[0].legend(loc="upper right", fontsize=8)
     if len(axes) > 1:
@@ -1124,9 +1154,11 @@ def main(argv=None):
     except (OSError, BagError) as e:
         print(f"flight_report: cannot read {args.bag} as a bag: {e}", file=sys.stderr)
         return 2
-    ate = report["metrics"]["ate"]
-    print(f"flight report: {os.path.join(os.path.abspath(out), 'report.html')}"
-          + (f" (ATE {100 * ate['value']:.2f} cm)" if "value" in ate else ""))
+    ate, per_origin = report["metrics"]["ate"], report["metrics"]["ate_per_origin"]
+    figure = f" (ATE {100 * ate['value']:.2f} cm" if "value" in ate else ""
+    if figure and len(per_origin.get("segments", [])) > 1:
+        figure += f"; {100 * per_origin['value']:.2f} cm with each of its {len(per_origin['segments'])} origins aligned"
+    print(f"flight report: {os.path.join(os.path.abspath(out), 'report.html')}" + (figure + ")" if figure else ""))
     return 0
 
 
