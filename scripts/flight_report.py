@@ -521,7 +521,7 @@ def ate_per_origin(fl, stamps, p_est, p_true):
         e = np.sum((p_true[sel] - (p_est[sel] @ R.T + t)) ** 2, axis=1)
         sq.append(e)
         segs.append({"origin_reset_count": value, "samples": int(sel.sum()), "rms": float(np.sqrt(e.mean())),
-                     "from_s": float(fl.t(stamps[sel][0]))})
+                     "from_s": float(fl.t(stamps[sel][0])), "yaw_deg": math.degrees(math.atan2(R[1, 0], R[0, 0]))})
     e = np.concatenate(sq)
     return metric(float(np.sqrt(e.mean())), "m", (
         "as ate, but every estimator origin (fusion/state origin_reset_count, which moves at each re-initialisation) "

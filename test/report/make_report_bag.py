@@ -6,7 +6,8 @@
 The full bag: 20 s at 100 Hz of a scripted flight whose figures are known by construction:
 the estimator's `world` is the truth's rotated by YAW about z and moved by OFFSET; the
 estimate is the truth plus a fixed-seed noise; the fuser goes WAITING -> INITIALISING at 2 s ->
-HEALTHY at 4 s, loses the VO at 12 s and is HEALTHY again at 14 s; the controller is DISARMED,
+HEALTHY at 4 s, loses the VO at 12 s, re-initialises at 13 s with its origin moved by
+ORIGIN_SHIFT (the setpoint with it) and is HEALTHY again at 14 s; the controller is DISARMED,
 LAUNCH at 3 s, POSITION_HOLD at 4 s, TRACKING at 12 s (hover setpoint until 12 s, then a line
 along x with a sine in y). --minimal writes only /odom and /fusion/state (a bag without truth,
 setpoint, controller or VO topics: the plots that need them must be skipped); --ns /uav1/ puts
@@ -47,6 +48,7 @@ VO_EVERY = 5  # a VO frame every 5th sample (20 Hz)
 DURATION = 20.0  # [s]
 YAW = 0.3  # [rad] truth frame = R_z(YAW) * estimator world + OFFSET
 OFFSET = np.array([1.0, -0.5, 0.0])
+ORIGIN_SHIFT = np.array([0.5, -0.3, 1.0])  # [m] the fuser's new origin at T_REINIT, in its first world
 NOISE = 0.01  # [m] std of the estimate's position noise per axis
 SEED = 7
 T_INIT, T_HEALTHY, T_LOST, T_WAIT, T_REINIT, T_BACK = 2.0, 4.0, 12.0, 12.5, 13.0, 14.0
@@ -107,13 +109,18 @@ def R_truth():
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
+def origin(t):
+    """The estimator's origin in its first world: moved at the re-initialisation."""
+    return ORIGIN_SHIFT if t >= T_REINIT else np.zeros(3)
+
+
 def flight():
     """Per sample: (t, p_true in the truth frame, p_est in the estimator's world, phase)."""
     rng = np.random.default_rng(SEED)
     out = []
     for t in stamps():
         p = position(t)
-        out.append((t, R_truth() @ p + OFFSET, p + rng.normal(0.0, NOISE, 3), phase(t)))
+        out.append((t, R_truth() @ p + OFFSET, p - origin(t) + rng.normal(0.0, NOISE, 3), phase(t)))
     return out
 
 
@@ -156,7 +163,7 @@ def write(path, minimal=False, ns="/"):
                 p_sp, v_sp = setpoint(t)
                 sp = PositionTarget(heading=0.0)
                 sp.header.stamp = stamp
-                sp.position.x, sp.position.y, sp.position.z = p_sp
+                sp.position.x, sp.position.y, sp.position.z = p_sp - origin(t)
                 sp.velocity.x, sp.velocity.y, sp.velocity.z = v_sp
                 bag.write(ns + "setpoint", sp, stamp)
             if k % VO_EVERY == 0:
@@ -169,8 +176,10 @@ def write(path, minimal=False, ns="/"):
                 if stage == VoStatus.STAGE_TRACKING:
                     pose = PoseWithCovarianceStamped()
                     pose.header.stamp = stamp
-                    scale = 1.5 if t < T_WAIT else 2.0
-                    pose.pose.pose.position.x, pose.pose.pose.position.y, pose.pose.pose.position.z = scale * p_est
+                    # Each VO map has its own scale and origin (the second one's from T_WAIT).
+                    scale, vo_origin = (1.5, np.zeros(3)) if t < T_WAIT else (2.0, ORIGIN_SHIFT)
+                    pose.pose.pose.position.x, pose.pose.pose.position.y, pose.pose.pose.position.z = \
+                        scale * (p_est + origin(t) - vo_origin)
                     bag.write(ns + "vo/pose", pose, stamp)
             if k % int(RATE) == 0:
                 diag = DiagnosticArray()

@@ -76,20 +76,28 @@ class FlightReportTest(unittest.TestCase):
         ate = float(np.sqrt(np.mean(np.sum(err ** 2, axis=1))))
         self.assertAlmostEqual(self.m["ate"]["value"], ate, delta=1e-9)
         self.assertEqual(self.m["ate"]["samples"], len(p_true))
-        # The fit finds the frames' known offset; the noise dominates the ATE.
-        self.assertAlmostEqual(self.m["ate"]["alignment"]["yaw_deg"], np.degrees(synth.YAW), delta=1.0)
-        self.assertAlmostEqual(ate, synth.NOISE * np.sqrt(3), delta=0.3 * synth.NOISE * np.sqrt(3))
         no_align = float(np.sqrt(np.mean(np.sum((p_true - p_est) ** 2, axis=1))))
         self.assertAlmostEqual(self.m["ate_no_alignment"]["value"], no_align, delta=1e-9)
 
     def test_ate_per_origin(self):
-        # The generator keeps one frame across its re-initialisation: each origin's own fit
-        # can only lower the error, by little.
+        # One fit over both origins counts the origin's jump; each origin's own fit finds the
+        # frames' known rotation and leaves the noise.
         per_origin = self.m["ate_per_origin"]
         self.assertEqual([s["origin_reset_count"] for s in per_origin["segments"]], [1, 2])
         self.assertEqual(per_origin["samples"], self.m["ate"]["samples"])
-        self.assertLessEqual(per_origin["value"], self.m["ate"]["value"] + 1e-12)
-        self.assertGreater(per_origin["value"], 0.9 * self.m["ate"]["value"])
+        noise = synth.NOISE * np.sqrt(3)
+        self.assertAlmostEqual(per_origin["value"], noise, delta=0.2 * noise)
+        for seg in per_origin["segments"]:
+            self.assertAlmostEqual(seg["yaw_deg"], np.degrees(synth.YAW), delta=1.0)
+        self.assertGreater(self.m["ate"]["value"], 5 * per_origin["value"])
+
+    def test_true_tracking_error_per_origin(self):
+        # The truth against the setpoint, each in its origin: the generator's tracking error.
+        rows = [synth.position(t) - synth.setpoint(t)[0] for t, _, _, ph in synth.flight()
+                if ph == synth.FusionState.PHASE_HEALTHY and t >= synth.T_HOLD + 5.0]
+        expected = np.sqrt(np.mean(np.sum(np.square(rows), axis=1)))
+        self.assertEqual(self.m["tracking_error"]["samples"], len(rows))
+        self.assertAlmostEqual(self.m["tracking_error"]["value"], expected, delta=0.002)
 
     def test_tum_files_give_the_same_ate(self):
         est = np.loadtxt(os.path.join(self.out, "estimate.tum"))
