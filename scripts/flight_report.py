@@ -28,8 +28,9 @@ import numpy as np
 
 try:
     from monoquad_eval import align_by_heading, quat_to_rpy, sim3_align, umeyama_align
-except ImportError:  # run from a source tree without a sourced workspace
+except ImportError:  # run from a source tree without a sourced workspace (or another checkout's)
     sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
+    sys.modules.pop("monoquad_eval", None)
     from monoquad_eval import align_by_heading, quat_to_rpy, sim3_align, umeyama_align
 
 # Message constants (msg/*.msg); read from the bag's own definitions, so no build is needed.
