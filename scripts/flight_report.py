@@ -320,8 +320,8 @@ class Flight:
     """The streams of one bag and the pairings the figures share (estimate with truth, samples
     with the setpoint and the flight state)."""
 
-    def __init__(self, streams, diagnostics, summary, settle_time):
-        self.s, self.diag, self.summary, self.settle_time = streams, diagnostics, summary, settle_time
+    def __init__(self, streams, diagnostics, settle_time):
+        self.s, self.diag, self.settle_time = streams, diagnostics, settle_time
         firsts = [v[0][0] for v in streams.values() if len(v[0])]
         self.t0_ns = int(min(firsts)) if firsts else 0
         lasts = [v[0][-1] for v in streams.values() if len(v[0])]
@@ -1087,7 +1087,7 @@ ground truth {'present' if report['ground_truth'] else 'absent'}. Figures with u
 def make_report(bag_path, out_dir, prefix=None, settle_time=5.0, quiet=False):
     streams, diagnostics, summary = read_bag(bag_path, prefix, quiet)
     os.makedirs(out_dir, exist_ok=True)
-    fl = Flight(streams, diagnostics, summary, settle_time)
+    fl = Flight(streams, diagnostics, settle_time)
     metrics, skipped = {}, {}
     groups = [("ate", ["ate", "ate_no_alignment", "ate_per_origin", "ate_yaw_translation"], ate_metrics),
               ("tracking", ["tracking_error", "tracking_error_estimate", "hover_rms", "hover_rms_estimate"],
