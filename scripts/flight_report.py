@@ -905,7 +905,18 @@ def plot_vo_quality(fl, plt, path):
     stamps, v = fl.s["vo"]
     t = fl.t(stamps)
     fig, axes = new_figure(plt, 3, "Visual odometry quality (vo/status)")
+    # Stretches without any frame (a camera blackout): hatched, the lines not drawn across.
+    period = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
+    gaps = np.flatnonzero(np.diff(t) > 3 * period) if period > 0 else []
+    for k in gaps:
+        for ax in axes:
+            ax.axvspan(t[k], t[k + 1], facecolor="none", hatch="//", edgecolor="0.6", lw=0,
+                       label="no frame" if ax is axes[0] and k == gaps[0] else None)
+    t_gap, v = with_gaps(t, v, 3 * period) if period > 0 else (t, v)
+    t = t_gap
     axes[0].step(t, v[:, 0], where="post", color="black", lw=1)
+    if len(gaps):
+        axes[0].legend(loc="upper left", fontsize=8)
     axes[0].set_yticks(sorted(STAGE_NAMES))
     axes[0].set_yticklabels([STAGE_NAMES[k] for k in sorted(STAGE_NAMES)], fontsize=7)
     axes[0].set_ylabel("stage")
