@@ -2,13 +2,17 @@
      No /clock: rosbag play makes its own from the recorded times (two clocks make TF jump back).
      lockstep_recorder.py, not rosbag record: its 100-message queue per topic dropped IMU samples
      under load. A bag stores topic names as given, so they are absolute: `prefix` is the stack's
-     namespace (/uav1/ inside <group ns="uav1">); TF, /diagnostics and /rosout are global. -->
+     namespace (/uav1/ inside <group ns="uav1">); TF, /diagnostics and /rosout are global.
+     vo/image (the camera frame with its tracked features, bgr8: about 0.9 MB a frame, 36 MB/s at
+     40 Hz before compression) only with images true or MONOQUAD_RECORD_IMAGES=true in the
+     environment; planner/markers (published only while someone listens) always. -->
 <launch>
   <arg name="bag" default=""/>
   <arg name="prefix" default="/" doc="namespace of the recorded stack, with both slashes"/>
+  <arg name="images" default="$(optenv MONOQUAD_RECORD_IMAGES false)" doc="also record vo/image (big)"/>
   <node unless="$(eval bag == '')" pkg="monoquad" type="lockstep_recorder.py" name="recorder"
         args="$(arg bag) /tf /tf_static $(arg prefix)imu/data_raw $(arg prefix)imu/data $(arg prefix)ground_truth/odom $(arg prefix)odom
               $(arg prefix)vo/pose $(arg prefix)vo/status $(arg prefix)vo/map $(arg prefix)vo/points $(arg prefix)fusion/state $(arg prefix)setpoint $(arg prefix)goal
-              $(arg prefix)motor_command $(arg prefix)controller/status $(arg prefix)controller/debug $(arg prefix)planner/status $(arg prefix)button
-              $(arg prefix)sim/contact $(arg prefix)camera/camera_info $(arg prefix)flight/report /diagnostics /rosout"/>
+              $(arg prefix)motor_command $(arg prefix)controller/status $(arg prefix)controller/debug $(arg prefix)planner/status $(arg prefix)planner/markers $(arg prefix)button
+              $(arg prefix)sim/contact $(arg prefix)camera/camera_info $(arg prefix)flight/report /diagnostics /rosout $(eval prefix + 'vo/image' if str(images).lower() == 'true' else '')"/>
 </launch>
