@@ -89,6 +89,22 @@ AccelModel accelModelFromParameters(const Eigen::VectorXd& x) {
   return m;
 }
 
+std::string missingGravityDirections(const std::vector<Eigen::Vector3d>& f, double limit) {
+  static const char* const kAxis = "xyz";
+  std::string missing;
+  for (int a = 0; a < 3; ++a) {
+    const bool up = std::any_of(f.begin(), f.end(), [&](const Eigen::Vector3d& v) { return v(a) > limit; });
+    const bool down = std::any_of(f.begin(), f.end(), [&](const Eigen::Vector3d& v) { return v(a) < -limit; });
+    for (const auto& [seen, sign] : {std::pair{up, '+'}, {down, '-'}}) {
+      if (seen) continue;
+      if (!missing.empty()) missing += ' ';
+      missing += sign;
+      missing += kAxis[a];
+    }
+  }
+  return missing;
+}
+
 std::optional<std::string> checkAccelPoses(const std::vector<Eigen::Vector3d>& f,
                                            const AccelCalibrationSettings& settings) {
   const int minimum = accelParameterCount(settings.misalignment);
@@ -105,19 +121,11 @@ std::optional<std::string> checkAccelPoses(const std::vector<Eigen::Vector3d>& f
       return s.str();
     }
   }
-  static const char* const kAxis = "xyz";
-  const double limit = settings.min_axis_fraction * settings.gravity;
-  std::ostringstream missing;
-  for (int a = 0; a < 3; ++a) {
-    const bool up = std::any_of(f.begin(), f.end(), [&](const Eigen::Vector3d& v) { return v(a) > limit; });
-    const bool down = std::any_of(f.begin(), f.end(), [&](const Eigen::Vector3d& v) { return v(a) < -limit; });
-    if (!up) missing << " +" << kAxis[a];
-    if (!down) missing << " -" << kAxis[a];
-  }
-  if (!missing.str().empty()) {
+  const std::string missing = missingGravityDirections(f, settings.min_axis_fraction * settings.gravity);
+  if (!missing.empty()) {
     std::ostringstream s;
-    s << "accelerometer calibration: the poses do not span both directions of every axis; no pose with"
-      << missing.str() << " pointing up (that axis reading beyond " << settings.min_axis_fraction
+    s << "accelerometer calibration: the poses do not span both directions of every axis; no pose with "
+      << missing << " pointing up (that axis reading beyond " << settings.min_axis_fraction
       << " g with that sign). Hold the sensor with each axis up and down (six poses).";
     return s.str();
   }

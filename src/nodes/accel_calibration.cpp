@@ -29,22 +29,6 @@ std::string vec(const Eigen::Vector3d& v, int precision) {
   return s.str();
 }
 
-// Which axis directions the poses so far have not shown gravity on (what to do next).
-std::string missingDirections(const std::vector<attitude::StaticPose>& poses, double limit) {
-  static const char* const kAxis = "xyz";
-  std::string missing;
-  for (int a = 0; a < 3; ++a) {
-    bool up = false, down = false;
-    for (const auto& p : poses) {
-      up = up || p.mean_specific_force(a) > limit;
-      down = down || p.mean_specific_force(a) < -limit;
-    }
-    if (!up) missing += std::string(" +") + kAxis[a];
-    if (!down) missing += std::string(" -") + kAxis[a];
-  }
-  return missing;
-}
-
 std::string yaml(const attitude::AccelCalibration& c, std::size_t poses, bool misalignment) {
   const Eigen::Matrix3d& K = c.model.inverse_scale;
   std::ostringstream s;
@@ -81,10 +65,11 @@ class AccelCalibrationNode {
     switch (detector_.add(m.header.stamp.toSec(), w, f)) {
       case StillnessDetector::Event::kPoseTaken: {
         const auto& p = detector_.poses().back();
-        const std::string missing = missingDirections(detector_.poses(), settings_.min_axis_fraction * settings_.gravity);
+        const std::string missing =
+            attitude::missingGravityDirections(means(), settings_.min_axis_fraction * settings_.gravity);
         ROS_INFO("accel_calibration: pose %zu taken: mean f %s m/s^2 (|f| %.4f, variance %.2g, %d samples)%s%s",
                  detector_.poses().size(), vec(p.mean_specific_force, 4).c_str(), p.mean_specific_force.norm(),
-                 p.accel_variance, p.samples, missing.empty() ? "" : "; still to point up:", missing.c_str());
+                 p.accel_variance, p.samples, missing.empty() ? "" : "; still to point up: ", missing.c_str());
         if (static_cast<int>(detector_.poses().size()) >= poses_wanted_) solve();
         break;
       }
@@ -97,9 +82,14 @@ class AccelCalibrationNode {
     }
   }
 
-  void solve() {
+  std::vector<Eigen::Vector3d> means() const {
     std::vector<Eigen::Vector3d> f;
     for (const auto& p : detector_.poses()) f.push_back(p.mean_specific_force);
+    return f;
+  }
+
+  void solve() {
+    const std::vector<Eigen::Vector3d> f = means();
     const auto result = attitude::calibrateAccelerometer(f, settings_);
     if (!result.calibration) {
       ROS_WARN("%s (waiting for more poses)", result.error.c_str());

@@ -68,6 +68,10 @@ Eigen::RowVectorXd accelResidualJacobian(const AccelModel& model, const Eigen::V
 Eigen::VectorXd accelParameters(const AccelModel& model, bool misalignment);
 AccelModel accelModelFromParameters(const Eigen::VectorXd& x);
 
+// The axis directions no reading points along by more than `limit` [m/s^2] (those that never
+// pointed up), as "+x -z"; empty when every axis saw gravity both ways.
+std::string missingGravityDirections(const std::vector<Eigen::Vector3d>& mean_specific_force, double limit);
+
 // Why a set of mean static readings [m/s^2] cannot be calibrated (too few poses, an axis
 // without gravity in both directions, non-finite values); empty when it can.
 std::optional<std::string> checkAccelPoses(const std::vector<Eigen::Vector3d>& mean_specific_force,
