@@ -10,9 +10,10 @@
   <arg name="bag" default=""/>
   <arg name="prefix" default="/" doc="namespace of the recorded stack, with both slashes"/>
   <arg name="images" default="$(optenv MONOQUAD_RECORD_IMAGES false)" doc="also record vo/image (big)"/>
+  <arg name="image_topics" value="$(eval prefix + 'vo/image' if str(images).lower() == 'true' else '')"/>
   <node unless="$(eval bag == '')" pkg="monoquad" type="lockstep_recorder.py" name="recorder"
         args="$(arg bag) /tf /tf_static $(arg prefix)imu/data_raw $(arg prefix)imu/data $(arg prefix)ground_truth/odom $(arg prefix)odom
               $(arg prefix)vo/pose $(arg prefix)vo/status $(arg prefix)vo/map $(arg prefix)vo/points $(arg prefix)fusion/state $(arg prefix)setpoint $(arg prefix)goal
               $(arg prefix)motor_command $(arg prefix)controller/status $(arg prefix)controller/debug $(arg prefix)planner/status $(arg prefix)planner/markers $(arg prefix)button
-              $(arg prefix)sim/contact $(arg prefix)camera/camera_info $(arg prefix)flight/report /diagnostics /rosout $(eval prefix + 'vo/image' if str(images).lower() == 'true' else '')"/>
+              $(arg prefix)sim/contact $(arg prefix)camera/camera_info $(arg prefix)flight/report /diagnostics /rosout $(arg image_topics)"/>
 </launch>
