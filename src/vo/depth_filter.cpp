@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <unordered_set>
 
 #include "monoquad/vo/geometry.h"
 #include "monoquad/vo/image_util.h"
@@ -249,19 +250,21 @@ void DepthFilter::update(const Frame& frame) {
   std::vector<ConvergedPoint> converged;
   kept.reserve(seeds.size());
   for (Seed& seed : seeds) {
-    if (seed.keyframe.get() == &frame) {
+    const std::shared_ptr<Frame> keyframe = seed.keyframe.lock();
+    if (!keyframe) continue;  // the map dropped its keyframe
+    if (keyframe.get() == &frame) {
       kept.push_back(std::move(seed));
       continue;
     }
     SeedPosterior& s = seed.posterior;
-    const Eigen::Vector3d p_V = seed.keyframe->T_VC() * (seed.ref.f / s.mu);
+    const Eigen::Vector3d p_V = keyframe->T_VC() * (seed.ref.f / s.mu);
     if (!frame.visible(p_V, kAlignBordered)) {
       kept.push_back(std::move(seed));
       continue;
     }
     ++seed.frames;
     double tau = 0;
-    const std::optional<double> x = measure(seed, frame, tau);
+    const std::optional<double> x = measure(seed, *keyframe, frame, tau);
     if (x) {
       updateSeed(s, *x, tau * tau);
     } else {
@@ -275,10 +278,10 @@ void DepthFilter::update(const Frame& frame) {
       const Eigen::Vector3d& f = seed.ref.f;
       const Eigen::Matrix3d cov_C = sigma_perp * sigma_perp * (Eigen::Matrix3d::Identity() - f * f.transpose()) +
                                     sigma_z * sigma_z * f * f.transpose();
-      const Eigen::Matrix3d R_VC = seed.keyframe->T_VC().linear();
-      auto point = std::make_shared<Point>(seed.keyframe->T_VC() * (f * z));
-      point->cov = R_VC * cov_C * R_VC.transpose();
-      converged.push_back({seed.keyframe, seed.feature, seed.ref, point});
+      const Eigen::Isometry3d T_VC = keyframe->T_VC();
+      auto point = std::make_shared<Point>(T_VC * (f * z));
+      point->cov = T_VC.linear() * cov_C * T_VC.linear().transpose();
+      converged.push_back({keyframe, seed.feature, seed.ref, point});
       continue;
     }
     kept.push_back(std::move(seed));
@@ -289,9 +292,8 @@ void DepthFilter::update(const Frame& frame) {
   converged_.insert(converged_.end(), converged.begin(), converged.end());
 }
 
-std::optional<double> DepthFilter::measure(const Seed& seed, const Frame& frame, double& tau) const {
+std::optional<double> DepthFilter::measure(const Seed& seed, const Frame& kf, const Frame& frame, double& tau) const {
   const SeedPosterior& s = seed.posterior;
-  const Frame& kf = *seed.keyframe;
   const Eigen::Isometry3d T_cur_ref = frame.T_CV * kf.T_VC();
   const Feature& ref = seed.ref;
   const double sigma = std::sqrt(s.sigma2);
@@ -367,6 +369,15 @@ std::vector<DepthFilterUpdate> DepthFilter::takeUpdateTimes() { return takeAll(s
 std::size_t DepthFilter::seedCount() const {
   std::lock_guard<std::mutex> lock(seeds_mutex_);
   return seeds_.size();
+}
+
+std::size_t DepthFilter::seedKeyframeCount() const {
+  std::lock_guard<std::mutex> lock(seeds_mutex_);
+  std::unordered_set<const Frame*> keyframes;
+  for (const Seed& s : seeds_) {
+    if (const auto kf = s.keyframe.lock()) keyframes.insert(kf.get());
+  }
+  return keyframes.size();
 }
 
 }  // namespace vo

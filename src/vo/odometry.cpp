@@ -105,6 +105,18 @@ void Odometry::addKeyframe(const std::shared_ptr<Frame>& frame, double scene_dep
   n_map_points_ = static_cast<int>(map_.points().size());
 }
 
+MapSizes Odometry::sizes() const {
+  MapSizes s;
+  s.keyframes = map_.keyframes().size();
+  for (const auto& kf : map_.keyframes()) s.keyframe_features += kf->features.size();
+  const auto points = map_.points();
+  s.points = points.size();
+  for (const auto& p : points) s.observations += p->observations.size();
+  s.seeds = depth_filter_.seedCount();
+  s.seed_keyframes = depth_filter_.seedKeyframeCount();
+  return s;
+}
+
 int Odometry::reproject(Frame& frame) const {
   // Candidates from the close keyframes, grouped by grid cell, most observed first (ties in
   // the order found).

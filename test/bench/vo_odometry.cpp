@@ -22,13 +22,8 @@
 #include <opencv2/features2d.hpp>
 #include <opencv2/video/tracking.hpp>
 
-#include "monoquad/common/airframe.h"
-#include "monoquad/common/params.h"
-#include "monoquad/sim/camera_renderer.h"
-#include "monoquad/sim/scenario.h"
-#include "monoquad/sim/trajectory.h"
-#include "monoquad/vo/odometry.h"
 #include "monoquad/vo/thread_time.h"
+#include "vo_bench_scene.h"
 
 using namespace monoquad;
 
@@ -309,38 +304,19 @@ class OpenCvBaseline {
 
 int main(int argc, char** argv) {
   cv::setNumThreads(1);
-  std::string root = __FILE__;
-  root = root.substr(0, root.rfind("/test/bench/"));
+  const std::string root = vo::bench::sourceRoot();
   const std::string scenario_path = argc > 1 ? argv[1] : root + "/config/sim_scenarios/estimation_figure8.yaml";
-  const sim::Scenario scenario = sim::Scenario::load(scenario_path, 1);
-  const double duration = argc > 2 ? std::stod(argv[2]) : std::min(30.0, scenario.duration);
   const std::string camera_path = argc > 3 ? argv[3] : root + "/config/camera.yaml";
   const bool threaded = argc > 4 ? std::stoi(argv[4]) != 0 : true;
-
-  const auto world = sim::World::load(scenario.world.front() == '/' ? scenario.world : root + "/" + scenario.world);
-  const auto cam_src = common::YamlParamSource::fromFile(camera_path);
-  common::ParamReader cam_reader(cam_src);
-  const sim::CameraModel sim_cam = sim::CameraModel::fromParams(cam_reader);
-  sim::RenderSettings render_settings = sim::RenderSettings::fromParams(cam_reader);
-  if (argc > 5) render_settings.frame_rate = std::stod(argv[5]);
-  sim::CameraRenderer renderer(sim_cam, world, render_settings, 1);
-  const common::Airframe airframe = common::loadAirframe(root + "/config/airframe.urdf", root + "/config/propulsion.yaml");
-  const auto trajectory = sim::makeTrajectory(scenario.motion);
-
-  vo::CameraInfo info;
-  info.width = sim_cam.width;
-  info.height = sim_cam.height;
-  info.K = {sim_cam.fx, 0, sim_cam.cx, 0, sim_cam.fy, sim_cam.cy, 0, 0, 1};
-  info.distortion_model = sim_cam.distortion_model;
-  info.D = sim_cam.D;
-  const vo::Camera camera = vo::Camera::fromInfo(info);
   const std::string vo_path = argc > 6 ? argv[6] : root + "/config/vo.yaml";
-  const auto vo_src = common::YamlParamSource::fromFile(vo_path);
-  common::ParamReader vo_reader(vo_src);
-  vo::OdometrySettings settings = vo::OdometrySettings::fromParams(vo_reader);
-  settings.T_SC = airframe.T_S_camera;
-  settings.mapping_thread = threaded;
-  vo::Odometry odometry(camera, settings);
+  vo::bench::BenchScene scene(scenario_path, camera_path, vo_path,
+                              argc > 5 ? std::optional<double>(std::stod(argv[5])) : std::nullopt);
+  const double duration = argc > 2 ? std::stod(argv[2]) : std::min(30.0, scene.scenario.duration);
+  const sim::RenderSettings& render_settings = scene.render_settings;
+  const vo::Camera& camera = *scene.camera;
+  const common::Airframe& airframe = scene.airframe;
+  scene.settings.mapping_thread = threaded;
+  vo::Odometry odometry(camera, scene.settings);
   OpenCvBaseline baseline(camera);
 
   Stats pyramid, features, alignment, feature_alignment, refinement, mapping, total, total_cpu, init_time, base_cpu;
@@ -349,17 +325,14 @@ int main(int argc, char** argv) {
   Track vo_track, base_track;
   int lost = 0, keyframes = 0;
   const double dt = 1.0 / render_settings.frame_rate;
-  const double motion_start = scenario.motion.rest;
+  const double motion_start = scene.scenario.motion.rest;
   cv::Mat image;
+  Eigen::Isometry3d T_ES;
   int frames = 0;
   int base_map = 0;
   bool base_tracking = false;
   for (double t = 0; t < duration; t += dt, ++frames) {
-    const sim::KinematicState s = trajectory->at(t);
-    Eigen::Isometry3d T_ES = Eigen::Isometry3d::Identity();
-    T_ES.linear() = s.q_ES.toRotationMatrix();
-    T_ES.translation() = s.p_ES;
-    renderer.render({Eigen::Isometry3d(T_ES * airframe.T_S_camera)}, t, image);
+    const sim::KinematicState s = scene.render(t, image, T_ES);
 
     const vo::FrameResult r = odometry.process(image, t, s.q_ES);
     total_cpu.add(r.times.total_cpu);

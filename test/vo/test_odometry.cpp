@@ -1,8 +1,12 @@
 // The whole VO on rendered frames of a hand-held figure-8 (inline mapping, deterministic):
 // initialises within a second of motion, `vision` starts aligned with the IMU orientation
 // (thesis 5.2.2) with 1 VO unit = the scene depth, tracks every frame after that, and its
-// trajectory matches the truth after a similarity fit; reset starts a new map.
+// trajectory matches the truth after a similarity fit; reset starts a new map; what it holds
+// stays bounded by map/max_keyframes.
+#include <algorithm>
 #include <cstdio>
+#include <memory>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -14,34 +18,56 @@
 using namespace monoquad;
 using namespace monoquad::vo;
 
-TEST(Odometry, TracksAHandHeldFigureEight) {
-  const std::string root = MONOQUAD_SOURCE_DIR;
-  const auto airframe = common::loadAirframe(root + "/config/airframe.urdf", root + "/config/propulsion.yaml");
+namespace {
+
+// A hand-held figure-8 at 1.2 m over the rendered floor, frames at 40 Hz, inline mapping.
+struct FigureEight {
+  FigureEight() {
+    const std::string root = MONOQUAD_SOURCE_DIR;
+    airframe = common::loadAirframe(root + "/config/airframe.urdf", root + "/config/propulsion.yaml");
+    spec.type = "figure8";
+    spec.origin = Eigen::Vector3d(0.0, 0.0, 1.2);
+    spec.size = 0.5;
+    spec.height = 0.15;
+    spec.period = 8.0;
+    spec.rest = 0.5;
+    spec.ramp = 1.0;
+    trajectory = sim::makeTrajectory(spec);
+    settings.T_SC = airframe.T_S_camera;
+    settings.mapping_thread = false;
+  }
+  static double stamp(int frame) { return frame / 40.0; }
+  // Frame `i` through the VO; the true state in `s`.
+  FrameResult process(Odometry& vo, int i, sim::KinematicState& s) {
+    const double t = stamp(i);
+    s = trajectory->at(t);
+    Eigen::Isometry3d T_ES = Eigen::Isometry3d::Identity();
+    T_ES.linear() = s.q_ES.toRotationMatrix();
+    T_ES.translation() = s.p_ES;
+    return vo.process(scene.render(T_ES * airframe.T_S_camera, t), t, s.q_ES);
+  }
+
+  common::Airframe airframe;
   sim::TrajectorySpec spec;
-  spec.type = "figure8";
-  spec.origin = Eigen::Vector3d(0.0, 0.0, 1.2);
-  spec.size = 0.5;
-  spec.height = 0.15;
-  spec.period = 8.0;
-  spec.rest = 0.5;
-  spec.ramp = 1.0;
-  const auto trajectory = sim::makeTrajectory(spec);
+  std::unique_ptr<sim::Trajectory> trajectory;
   test::Scene scene;
   OdometrySettings settings;
-  settings.T_SC = airframe.T_S_camera;
-  settings.mapping_thread = false;
-  Odometry vo(test::defaultCamera(), settings);
+};
+
+}  // namespace
+
+TEST(Odometry, TracksAHandHeldFigureEight) {
+  FigureEight run;
+  const sim::TrajectorySpec& spec = run.spec;
+  Odometry vo(test::defaultCamera(), run.settings);
 
   double first_pose = -1;
   int after_init = 0, tracked = 0;
   std::vector<Eigen::Vector3d> est, truth;
   for (int i = 0; i < 200; ++i) {
-    const double t = i / 40.0;
-    const sim::KinematicState s = trajectory->at(t);
-    Eigen::Isometry3d T_ES = Eigen::Isometry3d::Identity();
-    T_ES.linear() = s.q_ES.toRotationMatrix();
-    T_ES.translation() = s.p_ES;
-    const FrameResult r = vo.process(scene.render(T_ES * airframe.T_S_camera, t), t, s.q_ES);
+    const double t = FigureEight::stamp(i);
+    sim::KinematicState s;
+    const FrameResult r = run.process(vo, i, s);
     if (first_pose >= 0) {
       ++after_init;
       tracked += r.T_VS.has_value();
@@ -85,11 +111,8 @@ TEST(Odometry, TracksAHandHeldFigureEight) {
 
   vo.reset();
   EXPECT_EQ(vo.stage(), Stage::kInitializing);
-  const sim::KinematicState s = trajectory->at(5.0);
-  Eigen::Isometry3d T_ES = Eigen::Isometry3d::Identity();
-  T_ES.linear() = s.q_ES.toRotationMatrix();
-  T_ES.translation() = s.p_ES;
-  const FrameResult r = vo.process(scene.render(T_ES * airframe.T_S_camera, 5.0), 5.0, s.q_ES);
+  sim::KinematicState s;
+  const FrameResult r = run.process(vo, 200, s);
   EXPECT_EQ(r.stage, Stage::kInitializing);
   EXPECT_EQ(r.reset_count, 1u);
   EXPECT_FALSE(r.T_VS);
@@ -103,12 +126,53 @@ TEST(Odometry, ShippedParametersLoadAndBadOnesNameThemselves) {
   EXPECT_EQ(s.max_features, defaults.max_features);
   EXPECT_NEAR(s.align.rotation_prior_sigma, defaults.align.rotation_prior_sigma, 1e-12);
   EXPECT_EQ(s.init.min_disparity, defaults.init.min_disparity);
-  const auto bad = common::YamlParamSource::fromString("tracking: {min_features: 500, max_features: 100}");
-  common::ParamReader bad_reader(bad);
-  try {
-    OdometrySettings::fromParams(bad_reader);
-    ADD_FAILURE() << "accepted";
-  } catch (const common::ParamError& e) {
-    EXPECT_NE(std::string(e.what()).find("min_features"), std::string::npos) << e.what();
+  EXPECT_EQ(s.max_keyframes, defaults.max_keyframes);
+  for (const auto& [yaml, name] : {std::make_pair("tracking: {min_features: 500, max_features: 100}", "min_features"),
+                                   std::make_pair("map: {max_keyframes: 1}", "map/max_keyframes")}) {
+    const auto bad = common::YamlParamSource::fromString(yaml);
+    common::ParamReader bad_reader(bad);
+    try {
+      OdometrySettings::fromParams(bad_reader);
+      ADD_FAILURE() << "accepted " << yaml;
+    } catch (const common::ParamError& e) {
+      EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+    }
   }
+}
+
+// The map is bounded by max_keyframes whatever the run length: a keyframe the map drops is
+// freed (its seeds do not keep it, its pyramid with it), and the seeds, points, observations
+// and keyframe features stay within what the kept keyframes can hold.
+TEST(Odometry, HoldsNoMoreThanItsKeyframes) {
+  FigureEight run;
+  run.settings.max_keyframes = 4;  // many keyframes dropped within the 5 s
+  Odometry vo(test::defaultCamera(), run.settings);
+  const Camera camera = test::defaultCamera();
+  const std::size_t cells = FeatureDetector(run.settings.detector, camera.width(), camera.height()).cellCount();
+  std::vector<std::weak_ptr<Frame>> keyframes;  // every keyframe the map ever had
+  std::size_t max_seeds = 0;
+  for (int i = 0; i < 200; ++i) {
+    sim::KinematicState s;
+    const FrameResult r = run.process(vo, i, s);
+    ASSERT_NE(r.stage, Stage::kLost);
+    for (const auto& kf : vo.map().keyframes()) {
+      const bool known = std::any_of(keyframes.begin(), keyframes.end(),
+                                     [&](const std::weak_ptr<Frame>& w) { return w.lock() == kf; });
+      if (!known) keyframes.push_back(kf);
+    }
+    const MapSizes m = vo.sizes();
+    ASSERT_LE(m.keyframes, run.settings.max_keyframes);
+    ASSERT_LE(m.seed_keyframes, m.keyframes) << "seeds of dropped keyframes at frame " << i;
+    ASSERT_LE(m.seeds, m.keyframes * cells);
+    ASSERT_LE(m.keyframe_features, m.keyframes * (cells + run.settings.max_features));
+    ASSERT_LE(m.points, m.keyframe_features);
+    ASSERT_LE(m.observations, m.points * m.keyframes);
+    max_seeds = std::max(max_seeds, m.seeds);
+  }
+  const auto alive = std::count_if(keyframes.begin(), keyframes.end(), [](const auto& w) { return !w.expired(); });
+  std::printf("odometry: %zu keyframes made, %td alive (max_keyframes %zu), at most %zu seeds\n", keyframes.size(),
+              alive, run.settings.max_keyframes, max_seeds);
+  EXPECT_GT(keyframes.size(), 2 * run.settings.max_keyframes);
+  EXPECT_LE(static_cast<std::size_t>(alive), run.settings.max_keyframes);
+  EXPECT_GT(max_seeds, 0u);
 }

@@ -61,7 +61,9 @@ struct DepthFilterSettings {
 };
 
 struct Seed {
-  std::shared_ptr<Frame> keyframe;  // reference
+  // The reference keyframe, held weakly: when the map drops it, its seeds go at the next
+  // update (they could no longer become points) and its pyramid is freed at once.
+  std::weak_ptr<Frame> keyframe;
   // Index of the feature in keyframe->features; none for a feature the filter detected itself
   // (not in keyframe->features until its point converges).
   std::optional<std::size_t> feature;
@@ -110,10 +112,13 @@ class DepthFilter {
   // the thread that ran it (the mapping thread, or the caller's).
   std::vector<DepthFilterUpdate> takeUpdateTimes();
   std::size_t seedCount() const;
+  // Distinct keyframes that seeds refer to and that still exist.
+  std::size_t seedKeyframeCount() const;
   std::uint64_t droppedFrames() const;
 
-  // One epipolar search and sub-pixel match of `seed` in `frame`: the inverse depth measured.
-  std::optional<double> measure(const Seed& seed, const Frame& frame, double& tau) const;
+  // One epipolar search and sub-pixel match of `seed` (of `keyframe`) in `frame`: the inverse
+  // depth measured.
+  std::optional<double> measure(const Seed& seed, const Frame& keyframe, const Frame& frame, double& tau) const;
 
  private:
   struct Job {

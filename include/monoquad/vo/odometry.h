@@ -91,6 +91,17 @@ struct FrameResult {
   std::uint64_t depth_filter_dropped = 0;
 };
 
+// What the VO holds, for the memory bound (every count is bounded by the settings whatever the
+// run length: tests, bench_vo_memory).
+struct MapSizes {
+  std::size_t keyframes = 0;
+  std::size_t points = 0;             // distinct points of the keyframes
+  std::size_t observations = 0;       // keyframe observations over those points
+  std::size_t keyframe_features = 0;  // features of the keyframes
+  std::size_t seeds = 0;              // depth-filter seeds
+  std::size_t seed_keyframes = 0;     // distinct keyframes the seeds refer to (in the map or not)
+};
+
 class Odometry {
  public:
   Odometry(const Camera& camera, const OdometrySettings& settings);
@@ -104,6 +115,7 @@ class Odometry {
   Stage stage() const { return stage_; }
   std::uint32_t resetCount() const { return reset_count_; }
   const Map& map() const { return map_; }
+  MapSizes sizes() const;
   const std::shared_ptr<Frame>& lastFrame() const { return last_; }
   const Initializer& initializer() const { return initializer_; }
 
