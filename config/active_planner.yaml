@@ -53,8 +53,5 @@ planner:
     share_cost: 3.0       # extra cost per metre at min_share
     block_cost: 50.0
     lookahead: 1.0        # [m] along the route: the local search's goal
-    hysteresis: 0.1       # a new route this share cheaper than the followed one's expected cost replaces it at once,
-    switch_cycles: 5      # one cheaper only because the followed one got dearer after this many plans in a row
-    max_offset: 0.6       # [m] the vehicle further than this from the followed route: replanned
     border: 10.0          # [px] inside the part of the image the VO maps (learned from its maps)
     view_samples: 5       # rays per side of the predicted view (5: the VO emulator's sampling)

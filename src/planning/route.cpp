@@ -22,8 +22,6 @@ constexpr double kMinHeight = 0.2;
 constexpr double kMaxRayAngle = 1.2;
 // Percentile of the map points' pixel offsets that bounds the part of the image the VO maps.
 constexpr std::size_t kExtentPercentile = 95;
-// Spacing of the samples along the route and its chords when placing the carrot [cells].
-constexpr double kCarrotStep = 0.5;
 }  // namespace
 
 RouteParams RouteParams::fromParams(common::ParamReader& reader, const std::string& prefix) {
@@ -40,9 +38,6 @@ RouteParams RouteParams::fromParams(common::ParamReader& reader, const std::stri
   p.share_cost = reader.getDouble(prefix + "share_cost", p.share_cost, common::Range::nonNegative());
   p.block_cost = reader.getDouble(prefix + "block_cost", p.block_cost, common::Range::closed(1.0, 1e6));
   p.lookahead = reader.getDouble(prefix + "lookahead", p.lookahead, common::Range::positive());
-  p.hysteresis = reader.getDouble(prefix + "hysteresis", p.hysteresis, {0.0, 1.0, false, true});
-  p.max_offset = reader.getDouble(prefix + "max_offset", p.max_offset, common::Range::positive());
-  p.switch_cycles = reader.getInt(prefix + "switch_cycles", p.switch_cycles, common::Range::closed(1, 1000));
   p.border = reader.getDouble(prefix + "border", p.border, common::Range::nonNegative());
   p.view_samples = reader.getInt(prefix + "view_samples", p.view_samples, common::Range::closed(1, 100));
   return p;
@@ -56,9 +51,6 @@ void RouteMap::clear() {
   ground_z_.reset();
   extent_.setZero();
   track_share_.clear();
-  followed_.clear();
-  progress_ = 0;
-  switch_cycles_ = 0;
 }
 
 bool RouteMap::mapped(const Eigen::Vector3d& l_C) const {
@@ -190,74 +182,6 @@ double RouteMap::costPerMetre(double share) const {
   return 1.0 + params_.share_cost * s * s;
 }
 
-bool RouteMap::costToGo(const std::vector<Index>& cells, std::size_t first, const Index& lo, const Index& size,
-                        const std::vector<double>& cpm, std::vector<double>* to_go) const {
-  to_go->assign(cells.size(), 0.0);
-  int after = -1;  // flat index of cells[k + 1]
-  for (std::size_t k = cells.size(); k-- > first;) {
-    const Index j = cells[k] - lo;
-    if ((j.array() < 0).any() || (j.array() >= size.array()).any()) return false;
-    const int f = j.x() * size.y() + j.y();
-    if (after >= 0) {
-      (*to_go)[k] = (*to_go)[k + 1] +
-                    params_.cell * (cells[k + 1] - cells[k]).cast<double>().norm() * 0.5 * (cpm[f] + cpm[after]);
-    }
-    after = f;
-  }
-  return true;
-}
-
-bool RouteMap::followedRoute(const Eigen::Vector2d& xy, const Index& goal_cell, const Index& lo, const Index& size,
-                             const std::vector<double>& cpm, FollowedCost* out) const {
-  if (followed_.empty() || followed_.back() != goal_cell) return false;
-  std::size_t nearest = progress_;
-  double d_min = std::numeric_limits<double>::infinity();
-  for (std::size_t k = progress_; k < followed_.size(); ++k) {
-    const double d = (centreOf(followed_[k]) - xy).norm();
-    if (d < d_min) {
-      d_min = d;
-      nearest = k;
-    }
-  }
-  if (!(d_min <= params_.max_offset) || !costToGo(followed_, nearest, lo, size, cpm, &out->to_go)) return false;
-  const Index j = followed_[nearest] - lo;
-  const double join = d_min * cpm[j.x() * size.y() + j.y()];
-  out->from = nearest;
-  out->now = join + out->to_go[nearest];
-  out->expected = join + followed_to_go_[nearest];
-  return true;
-}
-
-Eigen::Vector2d RouteMap::carrotOn(const std::vector<Eigen::Vector2d>& points, double lookahead) const {
-  const double step = kCarrotStep * params_.cell;
-  const auto shareAt = [&](const Eigen::Vector2d& q) { return trackShareAt(q).value_or(0.0); };
-  // The point `s` along the polyline.
-  const auto along = [&](double s) {
-    for (std::size_t i = 1; i < points.size(); ++i) {
-      const double seg = (points[i] - points[i - 1]).norm();
-      if (s <= seg && seg > 0) return Eigen::Vector2d(points[i - 1] + (points[i] - points[i - 1]) * (s / seg));
-      s -= seg;
-    }
-    return points.back();
-  };
-  // The furthest point up to `lookahead` whose chord from the vehicle sees no less texture than
-  // the route it cuts (nor less than good_share where the route is better): the local search
-  // flies the chord, so a carrot round a corner would lead it over the ground the route avoids.
-  Eigen::Vector2d carrot = along(std::min(step, lookahead));
-  double route_min = shareAt(points.front());
-  const int n = static_cast<int>(std::ceil(lookahead / step - 1e-9));
-  for (int k = 1; k <= n; ++k) {
-    const Eigen::Vector2d q = along(std::min(k * step, lookahead));
-    route_min = std::min(route_min, shareAt(q));
-    const double need = std::min(route_min, params_.good_share);
-    const double chord = (q - points.front()).norm();
-    bool clear = true;
-    for (double t = step; t < chord && clear; t += step) clear = shareAt(points.front() + (q - points.front()) * (t / chord)) >= need;
-    if (clear) carrot = q;
-  }
-  return carrot;
-}
-
 // thesis 6.2 measures the goal term along the straight line; here it is measured along this
 // route (the local search flies toward a point on it).
 Route RouteMap::plan(const Eigen::Vector3d& p_E, const Eigen::Vector3d& goal, double yaw) {
@@ -266,13 +190,10 @@ Route RouteMap::plan(const Eigen::Vector3d& p_E, const Eigen::Vector3d& goal, do
   route.carrot = goal;
   route.points = {p_E.head<2>(), goal.head<2>()};
   route.length = (goal.head<2>() - p_E.head<2>()).norm();
-  const bool can_plan = params_.enabled && ground_z_ && p_E.allFinite() && goal.allFinite();
-  const std::vector<Index> offsets =
-      can_plan ? footprint(std::max(goal.z() - *ground_z_, kMinHeight), yaw) : std::vector<Index>();
-  if (offsets.empty()) {
-    followed_.clear();
-    return route;
-  }
+  if (!params_.enabled || !ground_z_ || !p_E.allFinite() || !goal.allFinite()) return route;
+  const double height = goal.z() - *ground_z_;
+  const std::vector<Index> offsets = footprint(std::max(height, kMinHeight), yaw);
+  if (offsets.empty()) return route;
 
   // The searched window and, around it, the ground its views reach.
   const Index a = indexOf(p_E.head<2>()), b = indexOf(goal.head<2>());
@@ -335,44 +256,28 @@ Route RouteMap::plan(const Eigen::Vector3d& p_E, const Eigen::Vector3d& goal, do
     }
   }
 
-  // The new route's cells and cost from the vehicle's position; the followed one re-costed.
-  const Eigen::Vector2d xy = p_E.head<2>();
-  std::vector<Index> cells = {a};
-  for (int k = next[start]; k >= 0; k = next[k]) cells.push_back(lo + Index(k / size.y(), k % size.y()));
-  const double new_cost = dist[start] + (xy - centreOf(a)).norm() * cpm[start];
-  FollowedCost followed;
-  const bool applies = followedRoute(xy, b, lo, size, cpm, &followed);
-  const double keep = 1.0 - params_.hysteresis;
-  // Cheaper than the followed route was expected to cost from here when it was chosen: the
-  // camera revealed a shorter way.
-  const bool shortcut = applies && new_cost < keep * followed.expected;
-  // Cheaper only because the followed route now costs more: wait until it has been so for
-  // switch_cycles plans (the ground beyond may come into view and reopen it).
-  const bool better = applies && new_cost < keep * followed.now;
-  switch_cycles_ = better ? switch_cycles_ + 1 : 0;
-  if (applies && !shortcut && switch_cycles_ < params_.switch_cycles) {
-    route.kept = true;
-    route.cost = followed.now;
-    progress_ = followed.from;
-  } else {
-    followed_ = std::move(cells);
-    progress_ = 0;
-    switch_cycles_ = 0;
-    route.cost = new_cost;
-    costToGo(followed_, 0, lo, size, cpm, &followed_to_go_);
-  }
-
   route.planned = true;
-  route.points = {xy};
-  route.min_share = 1.0;
-  for (std::size_t k = progress_; k < followed_.size(); ++k) {
-    route.min_share = std::min(route.min_share, share[flat(followed_[k])]);
-    if (k > progress_ && k + 1 < followed_.size()) route.points.push_back(centreOf(followed_[k]));
+  route.points = {p_E.head<2>()};
+  route.min_share = share[start];
+  for (int k = next[start]; k >= 0 && k != target; k = next[k]) {
+    route.points.push_back(centreOf(lo + Index(k / size.y(), k % size.y())));
+    route.min_share = std::min(route.min_share, share[k]);
   }
   route.points.push_back(goal.head<2>());
+  route.min_share = std::min(route.min_share, share[target]);
   route.length = 0.0;
-  for (std::size_t i = 1; i < route.points.size(); ++i) route.length += (route.points[i] - route.points[i - 1]).norm();
-  const Eigen::Vector2d carrot = carrotOn(route.points, std::min(params_.lookahead, route.length));
+  double to_go = params_.lookahead;
+  Eigen::Vector2d carrot = goal.head<2>();
+  bool carrot_set = false;
+  for (std::size_t i = 1; i < route.points.size(); ++i) {
+    const double seg = (route.points[i] - route.points[i - 1]).norm();
+    if (!carrot_set && seg >= to_go) {
+      carrot = route.points[i - 1] + (route.points[i] - route.points[i - 1]) * (to_go / seg);
+      carrot_set = true;
+    }
+    to_go -= seg;
+    route.length += seg;
+  }
   route.carrot = Eigen::Vector3d(carrot.x(), carrot.y(), goal.z());
   return route;
 }

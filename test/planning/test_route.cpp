@@ -20,29 +20,18 @@ bool lowContrastTexture(double x, double y) {
          in(3.6, 1.0, 4.4, 2.2);
 }
 
-// Texture everywhere but a bare block between (0, 0) and (4, 0), wider than the view at 2 m.
-bool bareBlock(double x, double y) { return !(x > 1.0 && x < 3.0 && std::abs(y) < 1.6); }
-
-// The route's furthest excursion in y (signed).
-double sideOf(const Route& r) {
-  double y = 0.0;
-  for (const Eigen::Vector2d& p : r.points) y = std::abs(p.y()) > std::abs(y) ? p.y() : y;
-  return y;
-}
-
 class RouteTest : public ::testing::Test {
  protected:
   RouteTest() : cam_(test::defaultFisheye()) {}
   // Level views at `height` over a lattice covering [x0, x1] x [y0, y1], each given the points
   // of the textured ground a pinhole of the same K sees (a 0.15 m grid: the VO emulator's map,
   // which covers less than the fisheye's image).
-  void observeWorld(RouteMap& route, double x0, double x1, double y0, double y1, double height,
-                    const std::function<bool(double, double)>& textured = lowContrastTexture) {
+  void observeWorld(RouteMap& route, double x0, double x1, double y0, double y1, double height) {
     QualityModel model(QualityParams(), cam_, test::mountR_SC(), test::mountP_SC());
     std::vector<MapPoint> floor;
     for (double x = -3.0; x <= 7.0; x += 0.15) {
       for (double y = -3.0; y <= 5.0; y += 0.15) {
-        if (!textured(x, y)) continue;
+        if (!lowContrastTexture(x, y)) continue;
         MapPoint m;
         m.p_E = {x, y, 0.0};
         floor.push_back(m);
@@ -130,114 +119,6 @@ TEST_F(RouteTest, GoesRoundTheBareFloorWhereTheViewKeepsTexture) {
   // clear() forgets everything.
   route.clear();
   EXPECT_FALSE(route.plan(start, goal, 0.0).planned);
-}
-
-// Bare floor between start and goal, texture all round: the ways north and south of it cost
-// the same. A vehicle that drifts a little toward the other side keeps the route it follows
-// (hysteresis); without hysteresis the other side, now the shorter, replaces it at once.
-TEST_F(RouteTest, KeepsTheFollowedRouteAgainstANearTie) {
-  const Eigen::Vector3d start(0, 0, 2), goal(4, 0, 2);
-  for (const double hysteresis : {0.0, 0.1}) {
-    RouteParams params;
-    params.hysteresis = hysteresis;
-    params.switch_cycles = 5;
-    RouteMap route = make(params);
-    observeWorld(route, -2.0, 6.0, -4.0, 4.0, 2.0, bareBlock);
-    const Route first = route.plan(start, goal, 0.0);
-    ASSERT_TRUE(first.planned);
-    ASSERT_GT(std::abs(sideOf(first)), 0.9);  // round the bare floor
-    EXPECT_FALSE(first.kept);
-    // A third of a cell toward the other side: that side is now the shorter by a little.
-    const Eigen::Vector3d drifted = start - Eigen::Vector3d(0, std::copysign(0.1, sideOf(first)), 0);
-    for (int i = 0; i < 2 * params.switch_cycles; ++i) {
-      const Route again = route.plan(drifted, goal, 0.0);
-      if (hysteresis > 0) {
-        EXPECT_TRUE(again.kept) << i;
-        EXPECT_GT(sideOf(again) * sideOf(first), 0.0) << i;
-        EXPECT_NEAR(again.carrot.y(), first.carrot.y(), 0.15);
-      } else if (i == 0) {
-        EXPECT_FALSE(again.kept);
-        EXPECT_LT(sideOf(again) * sideOf(first), 0.0) << "the test's near tie is no tie";
-      }
-    }
-  }
-}
-
-// The straight line over ground not seen yet is the route; then the camera shows bare floor on
-// it. The way round is cheaper than the blocked line but dearer than the line was expected to
-// be: it replaces the followed route only after switch_cycles plans.
-TEST_F(RouteTest, ARouteRevealedBlockedIsLeftAfterSwitchCycles) {
-  RouteParams params;
-  params.hysteresis = 0.1;
-  params.switch_cycles = 5;
-  RouteMap route = make(params);
-  const Eigen::Vector3d start(0, 0, 2), goal(4, 0, 2);
-  observeWorld(route, -2.0, -1.0, -1.0, 1.0, 2.0, bareBlock);  // beyond x ~ 0.2: unknown
-  const Route first = route.plan(start, goal, 0.0);
-  ASSERT_TRUE(first.planned);
-  ASSERT_LT(std::abs(sideOf(first)), 0.5);  // straight on
-  observeWorld(route, 1.0, 3.0, -1.0, 1.0, 2.0, bareBlock);  // the bare block comes into view
-  for (int i = 1; i < params.switch_cycles; ++i) {
-    const Route r = route.plan(start, goal, 0.0);
-    EXPECT_TRUE(r.kept) << i;
-    EXPECT_GT(r.cost, first.cost);
-  }
-  const Route r = route.plan(start, goal, 0.0);
-  EXPECT_FALSE(r.kept);
-  EXPECT_GT(std::abs(sideOf(r)), 0.9);  // round the bare floor
-}
-
-// The followed route's progress only moves forward: a vehicle that drifts back along it gets
-// a carrot no further back than the drift; a vehicle far off it gets a new route.
-TEST_F(RouteTest, FollowedRouteProgressOnlyMovesForward) {
-  RouteMap route = make();
-  observeWorld(route, -1.5, 5.0, -1.5, 3.0, 2.0);
-  const Eigen::Vector3d goal(4, 0.5, 2);
-  const Route r0 = route.plan({0, 0, 2}, goal, 0.0);
-  ASSERT_TRUE(r0.planned);
-  ASSERT_GE(r0.points.size(), 4u);
-  const Eigen::Vector3d ahead(r0.points[3].x(), r0.points[3].y(), 2.0);
-  const Route r1 = route.plan(ahead, goal, 0.0);
-  EXPECT_TRUE(r1.kept);
-  EXPECT_LT(r1.cost, r0.cost);
-  const Eigen::Vector3d back(r0.points[2].x(), r0.points[2].y(), 2.0);
-  const Route r2 = route.plan(back, goal, 0.0);
-  EXPECT_TRUE(r2.kept);
-  EXPECT_LT((r2.carrot - r1.carrot).norm(), (ahead - back).norm() + 0.05);
-  const Route far = route.plan({0, -1.0, 2}, goal, 0.0);
-  EXPECT_FALSE(far.kept);
-}
-
-// The carrot does not cut the route's corners over worse ground: from every point of the route
-// round the gap, the straight line to the carrot keeps at least the share the route keeps up
-// to it (or good_share), and the carrot is ahead, at most lookahead away.
-TEST_F(RouteTest, CarrotChordKeepsTheRoutesTexture) {
-  const RouteParams params;
-  RouteMap route = make(params);
-  observeWorld(route, -1.5, 5.0, -1.5, 3.0, 2.0);
-  const Eigen::Vector3d goal(4, 0.5, 2);
-  const Route r0 = route.plan({0, 0, 2}, goal, 0.0);
-  ASSERT_TRUE(r0.planned);
-  for (std::size_t i = 1; i + 1 < r0.points.size(); ++i) {
-    const Eigen::Vector3d p(r0.points[i].x(), r0.points[i].y(), 2.0);
-    const Route r = route.plan(p, goal, 0.0);
-    const Eigen::Vector2d c = r.carrot.head<2>(), v = p.head<2>();
-    const double chord = (c - v).norm();
-    EXPECT_LE(chord, params.lookahead + 1e-9);
-    EXPECT_GT(chord, 0.0);
-    // The route's lowest share from the vehicle to the carrot.
-    double route_min = *route.trackShareAt(v), along = 0.0;
-    for (std::size_t k = 1; k < r.points.size() && along < chord + params.lookahead; ++k) {
-      route_min = std::min(route_min, *route.trackShareAt(r.points[k]));
-      along += (r.points[k] - r.points[k - 1]).norm();
-      if ((r.points[k] - c).norm() < 0.5 * params.cell) break;
-    }
-    const double step = 0.5 * params.cell;
-    for (double t = step; t < chord; t += step) {
-      EXPECT_GE(*route.trackShareAt(v + (c - v) * (t / chord)), std::min(route_min, params.good_share) - 1e-9)
-          << "from " << v.transpose() << " at " << t;
-    }
-  }
 }
 
 TEST_F(RouteTest, NonFiniteInputsKeepTheGoal) {

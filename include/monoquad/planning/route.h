@@ -36,19 +36,7 @@ struct RouteParams {
   double good_share = 0.52;
   double share_cost = 3.0;
   double block_cost = 50.0;
-  // [m] along the route: the local search's goal, nearer where the straight line to it would
-  // cut a corner over ground with less texture than the route keeps.
-  double lookahead = 1.0;
-  // Route hysteresis. A new route replaces the one followed at once when it costs at least
-  // this share less than the followed one was expected to cost from the vehicle's position when
-  // it was chosen (the camera revealed a shorter way). When it is cheaper only because the followed route, costed on the
-  // current grid, has become dearer (ground revealed bare on it), it replaces it only after
-  // being so for `switch_cycles` plans in a row: the ground beyond, coming into view a moment
-  // later, often reopens it, and a vehicle that turned toward the detour meanwhile flies back.
-  double hysteresis = 0.1;
-  int switch_cycles = 5;
-  // [m] the vehicle this far from the followed route (it drifted, or the goal moved): replanned.
-  double max_offset = 0.6;
+  double lookahead = 1.0;      // [m] along the route: the local search's goal
   // [px] inside the part of the image where the VO maps points (learned from its maps: the
   // emulator maps a pinhole footprint, a fisheye VO few points near the rim): ground seen
   // there without a point is bare, and the predicted view covers it.
@@ -63,12 +51,10 @@ struct RouteParams {
 
 struct Route {
   std::vector<Eigen::Vector2d> points;  // polyline from the vehicle to the goal (x, y in E)
-  Eigen::Vector3d carrot = Eigen::Vector3d::Zero();  // the local goal: up to lookahead along it, at the goal's z
+  Eigen::Vector3d carrot = Eigen::Vector3d::Zero();  // the local goal: lookahead along it, at the goal's z
   double length = 0.0;                  // [m] of the polyline
   double min_share = 1.0;               // lowest predicted share of its cells
-  double cost = 0.0;                    // Dijkstra cost from the vehicle's cell (per-metre costs)
   bool planned = false;                 // false: no ground height yet, the carrot is the goal
-  bool kept = false;                    // the route followed so far, re-costed, is still the choice
 };
 
 class RouteMap {
@@ -82,10 +68,7 @@ class RouteMap {
   // the 95th percentile of the points' pixel offsets from the principal point.
   void observe(const CameraPose& pose, const std::vector<MapPoint>& map);
   // Route from p_E to goal at heading yaw, the view predicted level at the goal's height. Keeps
-  // the predicted share of every cell of its window for trackShareAt(). The route followed so
-  // far is kept (from the cell nearest the vehicle on, never behind the last such cell) unless
-  // a new one is cheaper as RouteParams::hysteresis says, the goal's cell changed or the vehicle
-  // is more than `max_offset` off it.
+  // the predicted share of every cell of its window for trackShareAt().
   Route plan(const Eigen::Vector3d& p_E, const Eigen::Vector3d& goal, double yaw);
   // The predicted share of the view on texture at the last plan()'s height, from the cell
   // under xy; nullopt outside its window.
@@ -111,21 +94,6 @@ class RouteMap {
   // of the mapped part of the image (repeated where rays share a cell).
   std::vector<Index> footprint(double height, double yaw) const;
   double costPerMetre(double share) const;
-  // The local goal on the polyline `points` (from the vehicle), at most `lookahead` along it.
-  Eigen::Vector2d carrotOn(const std::vector<Eigen::Vector2d>& points, double lookahead) const;
-  // Cost from each of cells[first..] to the last one on the per-metre costs `cpm` of the window
-  // at `lo`, `size` (entries before `first` zero); false if a cell lies outside the window.
-  bool costToGo(const std::vector<Index>& cells, std::size_t first, const Index& lo, const Index& size,
-                const std::vector<double>& cpm, std::vector<double>* to_go) const;
-  struct FollowedCost {
-    std::size_t from = 0;      // the followed route's cell nearest the vehicle (not behind progress_)
-    double now = 0.0;          // its cost from the vehicle on the current grid
-    double expected = 0.0;     // the same on the grid it was chosen on
-    std::vector<double> to_go;  // costToGo on the current grid
-  };
-  // The followed route from the vehicle at xy; false when it no longer applies (see plan()).
-  bool followedRoute(const Eigen::Vector2d& xy, const Index& goal_cell, const Index& lo, const Index& size,
-                     const std::vector<double>& cpm, FollowedCost* out) const;
 
   RouteParams params_;
   const vo::Camera& camera_;
@@ -137,12 +105,6 @@ class RouteMap {
   // The last plan()'s window and its shares (trackShareAt).
   Index window_lo_ = Index::Zero(), window_size_ = Index::Zero();
   std::vector<double> track_share_;
-  // The route followed: its cells from the start cell to the goal's, and the first of them
-  // still ahead (the progress along it only moves forward).
-  std::vector<Index> followed_;
-  std::size_t progress_ = 0;
-  int switch_cycles_ = 0;  // plans in a row a cheaper route was found
-  std::vector<double> followed_to_go_;  // the followed cells' cost to the goal when it was chosen
 };
 
 }  // namespace planning
