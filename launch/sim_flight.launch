@@ -16,6 +16,7 @@
   <arg name="vo" default="real" doc="real (the VO node, launch/include/vo.launch) or emulated (vo_emulator: fast estimator and controller tests)"/>
   <arg name="estimator" default="full" doc="full (attitude_filter + position_fuser) or ground_truth"/>
   <arg name="report" default="" doc="write the flight figures (YAML) to this path"/>
+  <arg name="expect_extra" default="" doc="more node names the simulator waits for before its clock starts (a test's checker, so it sees the whole flight)"/>
 
   <param name="/use_sim_time" value="true"/>
   <param name="robot_description" textfile="$(find monoquad)/config/airframe.urdf"/>
@@ -32,7 +33,7 @@
     <arg name="render" value="$(eval vo == 'real')"/>
     <arg name="expect_vo" value="true"/>
     <arg name="expect_command" value="true"/>
-    <arg name="expect_nodes" value="$(eval 'controller mission flight_monitor robot_state_publisher ' + ('attitude_filter position_fuser' if estimator == 'full' else 'ground_truth_estimator') + ('' if bag == '' else ' recorder') + (' active_planner' if str(active).lower() == 'true' else ''))"/>
+    <arg name="expect_nodes" value="$(eval 'controller mission flight_monitor robot_state_publisher ' + ('attitude_filter position_fuser' if estimator == 'full' else 'ground_truth_estimator') + ('' if bag == '' else ' recorder') + (' active_planner' if str(active).lower() == 'true' else '') + ' ' + expect_extra)"/>
   </include>
 
   <include if="$(eval vo == 'emulated')" file="$(find monoquad)/launch/include/vo_emulator.launch">

@@ -12,6 +12,10 @@ import threading
 import rosbag
 import rospy
 
+# rosbag play skips index entries stamped before ros::TIME_MIN (1 ns): what arrives before the
+# simulator's first /clock (ROS time 0) gets that time instead of being lost on replay.
+BAG_TIME_MIN = rospy.Time(0, 1)
+
 
 class Recorder:
     def __init__(self, path, topics):
@@ -31,8 +35,8 @@ class Recorder:
                 pytype = type("Raw", (), {"_type": header["type"], "_md5sum": header["md5sum"],
                                           "_full_text": header.get("message_definition", "")})
                 self.types[topic] = pytype
-            self.bag.write(topic, (header["type"], msg._buff, header["md5sum"], pytype), rospy.Time.now(), raw=True,
-                           connection_header=header)
+            self.bag.write(topic, (header["type"], msg._buff, header["md5sum"], pytype),
+                           max(rospy.Time.now(), BAG_TIME_MIN), raw=True, connection_header=header)
 
     def close(self):
         with self.lock:
