@@ -16,6 +16,7 @@
 #include "monoquad/sim/scenario.h"
 #include "monoquad/sim/trajectory.h"
 #include "monoquad/vo/odometry.h"
+#include "../vo/sim_camera_info.h"
 
 namespace monoquad {
 namespace vo {
@@ -43,13 +44,7 @@ struct BenchScene {
     if (frame_rate) render_settings.frame_rate = *frame_rate;
     renderer = std::make_unique<sim::CameraRenderer>(sim_camera, world, render_settings, 1);
 
-    CameraInfo info;
-    info.width = sim_camera.width;
-    info.height = sim_camera.height;
-    info.K = {sim_camera.fx, 0, sim_camera.cx, 0, sim_camera.fy, sim_camera.cy, 0, 0, 1};
-    info.distortion_model = sim_camera.distortion_model;
-    info.D = sim_camera.D;
-    camera = std::make_unique<Camera>(Camera::fromInfo(info));
+    camera = std::make_unique<Camera>(Camera::fromInfo(test::toInfo(sim_camera)));
     const auto vo_src = common::YamlParamSource::fromFile(vo_path);
     common::ParamReader vo_reader(vo_src);
     settings = OdometrySettings::fromParams(vo_reader);

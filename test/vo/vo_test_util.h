@@ -15,6 +15,7 @@
 #include "monoquad/sim/texture.h"
 #include "monoquad/sim/world.h"
 #include "monoquad/vo/camera.h"
+#include "sim_camera_info.h"
 
 namespace monoquad {
 namespace vo {
@@ -24,16 +25,6 @@ inline sim::CameraModel defaultSimCamera() {
   const auto src = common::YamlParamSource::fromFile(std::string(MONOQUAD_SOURCE_DIR) + "/config/camera.yaml");
   common::ParamReader reader(src);
   return sim::CameraModel::fromParams(reader);
-}
-
-inline CameraInfo toInfo(const sim::CameraModel& c) {
-  CameraInfo info;
-  info.width = c.width;
-  info.height = c.height;
-  info.K = {c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1};
-  info.distortion_model = c.distortion_model;
-  info.D = c.D;
-  return info;
 }
 
 inline Camera defaultCamera() { return Camera::fromInfo(toInfo(defaultSimCamera())); }
