@@ -1,7 +1,10 @@
 #!/usr/bin/python3
-"""rostest node of vo_bag.test: plays a recorded simulator image bag (~bag: imu/data_raw, camera
-frames, ground truth) through the attitude filter and the VO node once the VO listens, and scores
-vo/pose against the bag's ground truth after a Sim(3) alignment:
+"""rostest node of vo_bag.test: replays a recorded simulator image bag (~bag: imu/data_raw, camera
+frames, ground truth) through the attitude filter and the VO node once they listen, and scores
+vo/pose against the bag's ground truth after a Sim(3) alignment. The replay is paced like the
+simulator's lockstep: messages in bag order with their /clock, each camera frame only once the
+VO answered the previous one (its vo/status), so a loaded machine slows the replay instead of
+making the VO drop frames (at 1x, under a load average of 7 to 15, it tracked 39 to 98 %):
 - tracking: frames with a pose / frames after the first TRACKING status (>= ~min_tracked);
 - accuracy: position RMSE as a % of the path travelled (<= ~max_ate_pct), rotation RMSE
   (<= ~max_rotation_deg), and the largest error of the motion between consecutive frames
@@ -9,8 +12,8 @@ vo/pose against the bag's ground truth after a Sim(3) alignment:
 - one map (no reset) and rejected_inputs 0.
 Truth is read from the bag file, so this node only subscribes to the VO's outputs."""
 import math
-import subprocess
 import sys
+import threading
 import time
 import unittest
 
@@ -20,6 +23,7 @@ import rospy
 import rostest
 from geometry_msgs.msg import PoseWithCovarianceStamped
 from monoquad.msg import VoStatus
+from rosgraph_msgs.msg import Clock
 
 from monoquad_eval import interpolate_positions, quat_to_matrix, rotation_offset, sim3_align
 
@@ -40,6 +44,7 @@ class VoBagTest(unittest.TestCase):
                 self.truth_p.append((p.x, p.y, p.z))
                 self.truth_R.append(quat_to_matrix(m.pose.pose.orientation))
         self.truth_t, self.truth_p = np.array(self.truth_t), np.array(self.truth_p)
+        self.answered = threading.Condition()
         self.pose_sub = rospy.Subscriber("/vo/pose", PoseWithCovarianceStamped, self.on_pose, queue_size=None)
         self.status_sub = rospy.Subscriber("/vo/status", VoStatus, self.on_status, queue_size=None)
 
@@ -48,15 +53,41 @@ class VoBagTest(unittest.TestCase):
         self.poses[m.header.stamp.to_nsec()] = ((p.x, p.y, p.z), quat_to_matrix(m.pose.pose.orientation))
 
     def on_status(self, m):
-        self.statuses[m.header.stamp.to_nsec()] = m
+        with self.answered:
+            self.statuses[m.header.stamp.to_nsec()] = m
+            self.answered.notify_all()
+
+    def wait_for_status(self, stamp_ns, timeout):
+        with self.answered:
+            return self.answered.wait_for(lambda: stamp_ns in self.statuses, timeout=timeout)
 
     def play(self):
-        limit = time.time() + 30.0
-        while self.status_sub.get_num_connections() == 0 and time.time() < limit:
-            time.sleep(0.2)
-        subprocess.run(["rosbag", "play", "--clock", "-q", "-d", "2", self.bag], check=True,
-                       timeout=rospy.get_param("~timeout", 60.0))
-        time.sleep(2.0)  # the last frames in flight
+        deadline = time.time() + rospy.get_param("~timeout", 60.0)
+        with rosbag.Bag(self.bag) as bag:
+            types = {t: info.msg_type for t, info in bag.get_type_and_topic_info().topics.items()}
+            listened = ["/imu/data_raw", "/camera/image_raw", "/camera/camera_info"]
+            clock = rospy.Publisher("/clock", Clock, queue_size=None, tcp_nodelay=True)
+            pubs = {}
+            for topic, m, t in bag.read_messages(topics=listened):
+                if topic not in pubs:
+                    pubs[topic] = rospy.Publisher(topic, type(m), queue_size=None, tcp_nodelay=True)
+            while (any(p.get_num_connections() == 0 for p in pubs.values()) or self.status_sub.get_num_connections() == 0
+                   or clock.get_num_connections() == 0) and time.time() < deadline:
+                time.sleep(0.2)
+            self.assertTrue(all(p.get_num_connections() > 0 for p in pubs.values()),
+                            f"nobody listens on some of {sorted(pubs)} ({sorted(types)} in the bag)")
+            time.sleep(1.0)  # the connections' other ends
+            previous_frame = None
+            for topic, m, t in bag.read_messages(topics=listened):
+                if topic == "/camera/image_raw":
+                    if previous_frame is not None:
+                        self.assertTrue(self.wait_for_status(previous_frame, max(0.0, deadline - time.time())),
+                                        f"no vo/status for the frame at {previous_frame * 1e-9:.3f} s")
+                    previous_frame = m.header.stamp.to_nsec()
+                clock.publish(Clock(clock=t))
+                pubs[topic].publish(m)
+            if previous_frame is not None:  # the bag's last frame, if its IMU sample after it is in
+                self.wait_for_status(previous_frame, 3.0)
 
     def test_tracking_and_accuracy(self):
         self.play()
