@@ -102,7 +102,7 @@ class PositionFuserNode {
     if (msg->linear_acceleration_covariance[0] < 0.0 || msg->orientation_covariance[0] < 0.0) {
       reject("imu_marked_disregard", "imu/data marked as no measurement (covariance[0] = -1)");
       publishState(msg->header.stamp);
-      flushLog();
+      takeCoreOutput();
       return;
     }
     fusion::ImuSample imu;
@@ -116,7 +116,7 @@ class PositionFuserNode {
       publishOdom();
     }
     publishState(msg->header.stamp);
-    flushLog();
+    takeCoreOutput();
   }
 
   void onVo(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& msg) {
@@ -136,7 +136,7 @@ class PositionFuserNode {
       vo.cov_VS = 0.5 * (cov + cov.transpose());
     }
     fuser_.addVo(vo);
-    flushLog();
+    takeCoreOutput();
   }
 
   void onVoStatus(const monoquad::VoStatus::ConstPtr& msg) {
@@ -147,13 +147,13 @@ class PositionFuserNode {
     }
     fuser_.addVoStatus(msg->header.stamp.toSec(), static_cast<fusion::VoStage>(msg->stage), msg->reset_count,
                        msg->scene_depth);
-    flushLog();
+    takeCoreOutput();
   }
 
   bool onReset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
     std::lock_guard<std::mutex> lock(mutex_);
     fuser_.reset();
-    flushLog();
+    takeCoreOutput();
     res.success = true;
     res.message = "position fuser reset; waiting for the VO to re-initialise";
     return true;
@@ -178,7 +178,7 @@ class PositionFuserNode {
         // simulator's acknowledgement, and a later stamp would let it run ahead unprocessed.
         publishState(last_arrival_stamp_);
       }
-      flushLog();
+      takeCoreOutput();
       call_reset = std::exchange(vo_reset_by_service_, false);
     }
     if (!call_reset) return;
@@ -193,7 +193,7 @@ class PositionFuserNode {
   // Takes what the core produced for the node after an input: its log messages and a vo/reset
   // request, sent stamped with the last IMU sample in (a request the data callbacks raise gets
   // the stamp of the sample it was decided at, the same in every lockstep run).
-  void flushLog() {
+  void takeCoreOutput() {
     for (const auto& m : fuser_.takeLogMessages()) ROS_WARN_STREAM("position_fuser: " << m);
     if (!fuser_.takeVoResetRequest()) return;
     if (vo_reset_pub_.getNumSubscribers() == 0) {

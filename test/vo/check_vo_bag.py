@@ -19,6 +19,7 @@ import unittest
 
 import numpy as np
 import rosbag
+import roslib.message
 import rospy
 import rostest
 from geometry_msgs.msg import PoseWithCovarianceStamped
@@ -67,14 +68,12 @@ class VoBagTest(unittest.TestCase):
             types = {t: info.msg_type for t, info in bag.get_type_and_topic_info().topics.items()}
             listened = ["/imu/data_raw", "/camera/image_raw", "/camera/camera_info"]
             clock = rospy.Publisher("/clock", Clock, queue_size=None, tcp_nodelay=True)
-            pubs = {}
-            for topic, m, t in bag.read_messages(topics=listened):
-                if topic not in pubs:
-                    pubs[topic] = rospy.Publisher(topic, type(m), queue_size=None, tcp_nodelay=True)
+            pubs = {t: rospy.Publisher(t, roslib.message.get_message_class(types[t]), queue_size=None, tcp_nodelay=True)
+                    for t in listened if t in types}
             while (any(p.get_num_connections() == 0 for p in pubs.values()) or self.status_sub.get_num_connections() == 0
                    or clock.get_num_connections() == 0) and time.time() < deadline:
                 time.sleep(0.2)
-            self.assertTrue(all(p.get_num_connections() > 0 for p in pubs.values()),
+            self.assertTrue(len(pubs) == len(listened) and all(p.get_num_connections() > 0 for p in pubs.values()),
                             f"nobody listens on some of {sorted(pubs)} ({sorted(types)} in the bag)")
             time.sleep(1.0)  # the connections' other ends
             previous_frame = None
