@@ -13,7 +13,8 @@ relative to each other: the callbacks only store samples, and the figures are co
 stored streams by stamp (an /odom sample is scored with the fusion/state of its own stamp), so
 that two runs with the same messages give the same report whatever the machine's load. The
 final report covers the samples stamped up to the end of the scored window and waits until the
-per-sample streams have reached it. Topic names are relative (a launch may use a namespace).
+per-sample streams (/odom, fusion/state, setpoint, vo/status: each arrives on its own
+connection, so one may lag behind another) have all reached it. Topic names are relative (a launch may use a namespace).
 """
 import bisect
 import copy
@@ -59,7 +60,7 @@ class FlightMonitor:
         self.fusion = {}  # stamp [ns] -> (phase, origin reset count)
         self.contacts = []  # (stamp [ns], event, impact speed)
         self.vo = {}  # stamp [ns] -> (stage, reset_count) of vo/status
-        self.newest_fusion_ns = -1
+        self.newest_ns = {}  # stream -> newest stamp [ns] received, for the final wait
         self.end_ns = None  # stamp of the end of the scored window, once the truth reached it
         self.pub = rospy.Publisher("flight/report", String, queue_size=1, latch=True)
         # Unbounded queues: a loaded machine delays these threads, it must not make them drop.
@@ -87,10 +88,12 @@ class FlightMonitor:
         q = msg.pose.pose.orientation
         with self.lock:
             self.odom[msg.header.stamp.to_nsec()] = (vec(msg.pose.pose.position), quat_to_rpy(q.w, q.x, q.y, q.z)[2])
+            self.received("odom", msg)
 
     def on_setpoint(self, msg):
         with self.lock:
             self.setpoints[msg.header.stamp.to_sec()] = (vec(msg.position), vec(msg.velocity), vec(msg.acceleration))
+            self.received("setpoint", msg)
 
     def on_status(self, msg):
         with self.lock:
@@ -101,11 +104,16 @@ class FlightMonitor:
         with self.lock:
             stamp = msg.header.stamp.to_nsec()
             self.fusion[stamp] = (msg.phase, msg.origin_reset_count)
-            self.newest_fusion_ns = max(self.newest_fusion_ns, stamp)
+            self.received("fusion", msg)
 
     def on_vo(self, msg):
         with self.lock:
             self.vo[msg.header.stamp.to_nsec()] = (msg.stage, msg.reset_count)
+            self.received("vo", msg)
+
+    def received(self, stream, msg):
+        """Called with self.lock held."""
+        self.newest_ns[stream] = max(self.newest_ns.get(stream, -1), msg.header.stamp.to_nsec())
 
     def on_contact(self, msg):
         with self.lock:
@@ -263,12 +271,12 @@ class FlightMonitor:
                 "recovery_s": float(t_settled - t_end) if settled else None, "overshoot": overshoot}
 
     def publish_final(self):
-        """The end-of-run report, once the per-sample streams have reached the end of the window
-        (or after FINAL_WAIT, should the estimator have stopped)."""
+        """The end-of-run report, once every per-sample stream that has sent anything has reached
+        the end of the window (or after FINAL_WAIT, should one have stopped)."""
         deadline = time.time() + FINAL_WAIT
         while time.time() < deadline and not rospy.is_shutdown():
             with self.lock:
-                if self.newest_fusion_ns >= self.end_ns:
+                if all(stamp >= self.end_ns for stamp in self.newest_ns.values()):
                     break
             time.sleep(0.01)
         self.publish(final=True)
