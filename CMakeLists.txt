@@ -20,7 +20,7 @@ endif()
 # already lists what the VO and the planner will need: cv_bridge, image_transport, Ceres).
 find_package(catkin REQUIRED COMPONENTS
   roscpp roslib rostest std_msgs std_srvs sensor_msgs nav_msgs geometry_msgs visualization_msgs
-  rosgraph_msgs diagnostic_updater dynamic_reconfigure tf2_ros message_generation)
+  rosgraph_msgs diagnostic_updater dynamic_reconfigure tf2_ros message_generation nodelet pluginlib)
 find_package(Eigen3 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs features2d video calib3d)
 find_package(Bullet REQUIRED)
@@ -152,6 +152,30 @@ foreach(module ${MONOQUAD_MODULES})
     add_subdirectory(${module_dir})
   endif()
 endforeach()
+
+# The onboard nodes as nodelets for one manager (nodelet_plugins.xml, docs/architecture.md
+# "Nodelets"): the same sources as their executables, compiled with MONOQUAD_AS_NODELET (the
+# nodelet class instead of main()); those whose module is built.
+if(NOT MONOQUAD_CORE_ONLY)
+  set(nodelet_sources "")
+  set(nodelet_libs "")
+  foreach(entry attitude=attitude_filter fusion=position_fuser control=controller vo=vo planning=active_planner)
+    string(REPLACE "=" ";" parts ${entry})
+    list(GET parts 0 m)
+    list(GET parts 1 n)
+    if(m IN_LIST MONOQUAD_MODULES)
+      list(APPEND nodelet_sources ${PROJECT_SOURCE_DIR}/src/nodes/${n}.cpp)
+      list(APPEND nodelet_libs monoquad_${m})
+    endif()
+  endforeach()
+  if(nodelet_sources)
+    add_library(monoquad_nodelets SHARED ${nodelet_sources})
+    target_compile_definitions(monoquad_nodelets PRIVATE MONOQUAD_AS_NODELET)
+    target_include_directories(monoquad_nodelets SYSTEM PRIVATE ${MONOQUAD_ROS_INCLUDE_DIRS})
+    target_link_libraries(monoquad_nodelets ${nodelet_libs} monoquad_ros ${catkin_LIBRARIES})
+    add_dependencies(monoquad_nodelets ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
+  endif()
+endif()
 
 # Closed-loop regression suites: they need the simulator and the whole estimator/control chain.
 set(integration_modules sim attitude fusion control)

@@ -17,10 +17,15 @@
   <arg name="estimator" default="full" doc="full (attitude_filter + position_fuser) or ground_truth"/>
   <arg name="report" default="" doc="write the flight figures (YAML) to this path"/>
   <arg name="expect_extra" default="" doc="more node names the simulator waits for before its clock starts (a test's checker, so it sees the whole flight)"/>
+  <arg name="nodelets" default="false" doc="true: vo, attitude_filter, position_fuser, controller and active_planner as nodelets in one manager (docs/architecture.md &quot;Nodelets&quot;); false: each its own process"/>
+  <arg name="manager" value="$(eval 'onboard_manager' if str(nodelets).lower() == 'true' else '')"/>
 
   <param name="/use_sim_time" value="true"/>
   <param name="robot_description" textfile="$(find monoquad)/config/airframe.urdf"/>
   <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"/>
+  <include if="$(arg nodelets)" file="$(find monoquad)/launch/include/nodelet_manager.launch">
+    <arg name="name" value="$(arg manager)"/>
+  </include>
 
   <include file="$(find monoquad)/launch/include/quad_sim.launch">
     <arg name="scenario_file" value="$(find monoquad)/config/sim_scenarios/$(arg scenario).yaml"/>
@@ -43,20 +48,29 @@
   </include>
   <include if="$(eval vo == 'real')" file="$(find monoquad)/launch/include/vo.launch">
     <arg name="lockstep" value="$(eval str(realtime).lower() != 'true')"/>
+    <arg name="manager" value="$(arg manager)"/>
   </include>
 
   <group if="$(eval estimator == 'full')">
-    <include file="$(find monoquad)/launch/include/attitude_filter.launch"/>
-    <include file="$(find monoquad)/launch/include/position_fuser.launch"/>
+    <include file="$(find monoquad)/launch/include/attitude_filter.launch">
+      <arg name="manager" value="$(arg manager)"/>
+    </include>
+    <include file="$(find monoquad)/launch/include/position_fuser.launch">
+      <arg name="manager" value="$(arg manager)"/>
+    </include>
   </group>
   <include if="$(eval estimator == 'ground_truth')" file="$(find monoquad)/launch/include/ground_truth_estimator.launch"/>
 
-  <include file="$(find monoquad)/launch/include/controller.launch"/>
+  <include file="$(find monoquad)/launch/include/controller.launch">
+    <arg name="manager" value="$(arg manager)"/>
+  </include>
   <include file="$(find monoquad)/launch/include/mission.launch">
     <arg name="mission_file" value="$(find monoquad)/config/missions/$(arg mission_name).yaml"/>
   </include>
   <param name="mission/goal_output" value="$(arg active)"/>
-  <include if="$(arg active)" file="$(find monoquad)/launch/include/planner.launch"/>
+  <include if="$(arg active)" file="$(find monoquad)/launch/include/planner.launch">
+    <arg name="manager" value="$(arg manager)"/>
+  </include>
 
   <node pkg="monoquad" type="flight_monitor.py" name="flight_monitor" output="screen">
     <rosparam command="load" file="$(find monoquad)/config/sim_scenarios/$(arg scenario).yaml" ns="scenario"/>

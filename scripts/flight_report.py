@@ -651,21 +651,41 @@ def state_metrics(fl):
 
 def cpu_metrics(fl):
     """CPU time per node from /diagnostics: a status whose values carry `cpu_time [s]` (the
-    process's cumulative CPU time) or `cpu [%]` (of one core)."""
-    out = {}
+    process's cumulative CPU time) or `cpu [%]` (of one core over the last wall-clock second),
+    and the total of the processes. Nodelets in one manager report the manager's figures, each
+    with the same `pid`: the total counts a process once."""
+    out, by_process = {}, {}
     for name, values in fl.diag.items():
         cum = [v for k, v in values.items() if k.lower().startswith("cpu_time")]
         pct = [v for k, v in values.items() if k.lower().startswith("cpu") and "%" in k]
+        pid = values.get("pid")
+        entry = {}
         if cum and len(cum[0]) >= 2:
             (s0, c0), (s1, c1) = cum[0][0], cum[0][-1]
-            out[name] = {"cpu_time_s": c1 - c0, "percent_of_one_core": 100.0 * (c1 - c0) / max((s1 - s0) * 1e-9, 1e-9)}
-        elif pct:
-            out[name] = {"percent_of_one_core": float(np.mean([x[1] for x in pct[0]]))}
+            entry = {"cpu_time_s": c1 - c0, "percent_of_one_core": 100.0 * (c1 - c0) / max((s1 - s0) * 1e-9, 1e-9)}
+        if pct:  # wall clock: the stamps are the ROS clock's, which a lockstep runs faster
+            entry["percent_of_one_core"] = float(np.mean([x[1] for x in pct[0]]))
+        if not entry:
+            continue
+        if pid:
+            entry["pid"] = int(pid[-1][1])
+        out[name] = entry
+        by_process.setdefault(entry.get("pid", name), []).append(name)
     if not out:
         raise Skip("not recorded: no /diagnostics status carries a `cpu_time [s]` or `cpu [%]` value")
+    for names in by_process.values():
+        scope = "manager" if len(names) > 1 else "process"
+        for n in names:
+            out[n]["cpu_scope"] = scope
+    first = [out[names[0]] for names in by_process.values()]
+    total = {"percent_of_one_core": float(sum(e["percent_of_one_core"] for e in first)), "processes": len(first)}
+    if all("cpu_time_s" in e for e in first):
+        total["cpu_time_s"] = float(sum(e["cpu_time_s"] for e in first))
     return {"cpu_per_node": metric(out, "s and % of one core", (
-        "/diagnostics: per status, the increase of its cumulative `cpu_time [s]` over the bag (and that as a share "
-        "of the elapsed stamps), or the mean of its `cpu [%]`"))}
+        "/diagnostics: per status, the increase of its cumulative `cpu_time [s]` over the bag and the mean of its "
+        "`cpu [%]` (of one core, wall clock; without one, the increase as a share of the elapsed stamps); "
+        "statuses with one `pid` are nodelets of one manager (cpu_scope manager: the manager's figures); total: "
+        "each process once"), total=total)}
 
 
 def scale_truth(fl):
@@ -1060,6 +1080,7 @@ def write_html(path, report):
         rows.append(f"<tr><td>time per flight state</td><td>{cell}</td></tr>")
     cpu = m.get("cpu_per_node", {})
     cell = (", ".join(f"{html.escape(k)} {v['percent_of_one_core']:.1f} %" for k, v in cpu["value"].items())
+            + f"; total {cpu['total']['percent_of_one_core']:.1f} % in {cpu['total']['processes']} process(es)"
             if "value" in cpu else f"<i>skipped: {html.escape(cpu.get('skipped', ''))}</i>")
     rows.append(f"<tr><td>CPU per node (of one core)</td><td>{cell}</td></tr>")
     figures = []

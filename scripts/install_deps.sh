@@ -23,6 +23,7 @@ PACKAGES=(
   rviz xvfb xauth imagemagick
   python3-std-srvs  # std_srvs/Trigger (/vo/reset, /fusion/reset) from rostest scripts
   python3-skimage  # ships skimage/data/gravel.png, the ground of config/worlds/gravel.yaml
+  libnodeletlib-dev libnodeletlib-tools python3-nodelet  # the onboard nodes as nodelets in one manager
 )
 
 missing=()

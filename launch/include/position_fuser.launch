@@ -6,7 +6,10 @@
   <arg name="output" default="screen"/>
   <arg name="publish_tf" default="" doc="true/false; empty: the YAML's"/>
   <arg name="initial_scale" default="" doc="lambda0 [VO units/m]; empty: the YAML's"/>
-  <node pkg="monoquad" type="position_fuser" name="position_fuser" output="$(arg output)">
+  <arg name="manager" default="" doc="nodelet manager to load the node into (docs/architecture.md &quot;Nodelets&quot;); empty: its own process"/>
+  <node pkg="$(eval 'nodelet' if manager else 'monoquad')" type="$(eval 'nodelet' if manager else 'position_fuser')"
+        args="$(eval 'load monoquad/position_fuser ' + manager if manager else '')"
+        name="position_fuser" output="$(arg output)">
     <rosparam command="load" file="$(arg config)"/>
     <param if="$(eval publish_tf != '')" name="publish_tf" value="$(arg publish_tf)"/>
     <param if="$(eval initial_scale != '')" name="initial_scale" value="$(arg initial_scale)"/>

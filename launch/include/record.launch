@@ -5,13 +5,15 @@
      namespace (/uav1/ inside <group ns="uav1">); TF, /diagnostics and /rosout are global.
      vo/image (the camera frame with its tracked features, bgr8: about 0.9 MB a frame, 36 MB/s at
      40 Hz before compression) only with images true or MONOQUAD_RECORD_IMAGES=true in the
-     environment; planner/markers (published only while someone listens) always. -->
+     environment; planner/markers (published only while someone listens) always. /diagnostics
+     carries each node's CPU time (cpu_time [s], cpu [%]), which the flight report sums up. -->
 <launch>
   <arg name="bag" default=""/>
   <arg name="prefix" default="/" doc="namespace of the recorded stack, with both slashes"/>
   <arg name="images" default="$(optenv MONOQUAD_RECORD_IMAGES false)" doc="also record vo/image (big)"/>
+  <arg name="machine" default="" doc="the &lt;machine&gt; the recorder runs on (onboard.launch: the ground laptop); empty: this one"/>
   <arg name="image_topics" value="$(eval prefix + 'vo/image' if str(images).lower() == 'true' else '')"/>
-  <node unless="$(eval bag == '')" pkg="monoquad" type="lockstep_recorder.py" name="recorder"
+  <node unless="$(eval bag == '')" machine="$(arg machine)" pkg="monoquad" type="lockstep_recorder.py" name="recorder"
         args="$(arg bag) /tf /tf_static $(arg prefix)imu/data_raw $(arg prefix)imu/data $(arg prefix)ground_truth/odom $(arg prefix)odom
               $(arg prefix)vo/pose $(arg prefix)vo/status $(arg prefix)vo/map $(arg prefix)vo/points $(arg prefix)fusion/state $(arg prefix)setpoint $(arg prefix)goal
               $(arg prefix)motor_command $(arg prefix)controller/status $(arg prefix)controller/debug $(arg prefix)planner/status $(arg prefix)planner/markers $(arg prefix)button

@@ -9,7 +9,9 @@
   <arg name="lockstep" default="false"/>
   <arg name="latency" default="0.02" doc="[s] with lockstep: image stamp to release (below the frame period)"/>
   <arg name="mapping_thread" default="" doc="true/false; empty: the YAML's (lockstep: false)"/>
-  <node pkg="monoquad" type="vo" name="vo" output="screen">
+  <arg name="manager" default="" doc="nodelet manager to load the node into (docs/architecture.md &quot;Nodelets&quot;); empty: its own process"/>
+  <node pkg="$(eval 'nodelet' if manager else 'monoquad')" type="$(eval 'nodelet' if manager else 'vo')"
+        args="$(eval 'load monoquad/vo ' + manager if manager else '')" name="vo" output="screen">
     <rosparam command="load" file="$(arg config)"/>
     <param if="$(arg lockstep)" name="lockstep/latency" value="$(arg latency)" type="double"/>
     <param if="$(eval mapping_thread != '')" name="map/mapping_thread" value="$(arg mapping_thread)"/>

@@ -8,7 +8,7 @@
 // Lockstep (docs/architecture.md "Time and lockstep"), as the mission node: while a controller
 // publishes motor_command, the planner ticks on it, consumes the inputs stamped before the
 // tick in stamp order and acknowledges the tick on lockstep/ack; without a controller it
-// consumes every input as it arrives.
+// consumes every input as it arrives. A plain node or a nodelet (ros/node.h).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -39,6 +39,8 @@
 #include "monoquad/common/rotation.h"
 #include "monoquad/planning/planner.h"
 #include "monoquad/ros/lockstep.h"
+#include "monoquad/ros/node.h"
+#include "monoquad/ros/node_diagnostics.h"
 #include "monoquad/ros/ros_conversions.h"
 #include "monoquad/ros/ros_params.h"
 
@@ -86,8 +88,9 @@ struct MinJerk {
 
 class ActivePlannerNode {
  public:
-  ActivePlannerNode() : pnh_("~") {
-    ros_nodes::RosParamSource source(pnh_);
+  explicit ActivePlannerNode(const ros_nodes::NodeContext& context)
+      : nh_(context.nh), lockstep_(nh_, false, context.name), diagnostics_(context) {
+    ros_nodes::RosParamSource source(context.pnh);
     common::ParamReader reader(source);
     active_ = reader.getBool("active", true);
     world_frame_ = reader.getString("frames/world", "world");
@@ -111,8 +114,8 @@ class ActivePlannerNode {
     const std::string camera_file =
         ros_nodes::resolvePath(reader.getString("camera_file", ros_nodes::packageFile("config/camera.yaml")));
     const common::Airframe airframe = ros_nodes::loadAirframeParams(reader);
-    ros_nodes::printParams(reader);
-    ros_nodes::printParams(planner_reader);
+    ros_nodes::printParams(reader, context.name);
+    ros_nodes::printParams(planner_reader, context.name);
     auto camera_src = common::YamlParamSource::fromFile(camera_file);
     common::ParamReader camera_reader(camera_src);
     camera_ = std::make_unique<vo::Camera>(planning::cameraFromParams(camera_reader));
@@ -331,7 +334,8 @@ class ActivePlannerNode {
     if (map_new_ && map_fresh && !map.empty()) route_->observe(planner_->model().cameraPose(R_ES_, p_E_), map);
     map_new_ = false;
 
-    PlannerStatus status;
+    PlannerStatusPtr status_msg(new PlannerStatus);
+    PlannerStatus& status = *status_msg;
     status.header.stamp = stamp;
     status.header.frame_id = world_frame_;
     status.active = active_;
@@ -344,7 +348,7 @@ class ActivePlannerNode {
     // controller holds or flies open loop on its own, as without a planner).
     if (!goal_ || !healthy_) {
       status.fallback = !goal_ ? "no_goal" : "estimate_not_healthy";
-      status_pub_.publish(status);
+      status_pub_.publish(status_msg);
       return;
     }
     Eigen::Vector3d p_ref, v_ref, a_ref;
@@ -398,20 +402,20 @@ class ActivePlannerNode {
       status.fallback = "none";
     }
     reference_ = Reference{t, p_ref, v_ref, a_cmd};
-    PositionTarget sp;
-    sp.header.stamp = stamp;
-    sp.header.frame_id = world_frame_;
-    sp.position = ros_conv::toPointMsg(p_ref);
-    sp.velocity = ros_conv::toVector3Msg(v_ref);
-    sp.acceleration = ros_conv::toVector3Msg(a_cmd);
-    sp.heading = goal_yaw_;
-    sp.heading_rate = 0.0;
+    PositionTargetPtr sp(new PositionTarget);
+    sp->header.stamp = stamp;
+    sp->header.frame_id = world_frame_;
+    sp->position = ros_conv::toPointMsg(p_ref);
+    sp->velocity = ros_conv::toVector3Msg(v_ref);
+    sp->acceleration = ros_conv::toVector3Msg(a_cmd);
+    sp->heading = goal_yaw_;
+    sp->heading_rate = 0.0;
     setpoint_pub_.publish(sp);
 
     status.chosen_point = ros_conv::toPointMsg(p_next);
     status.deadline_count = deadline_count_;
     status.rejected_inputs = static_cast<std::uint32_t>(rejects_.total() + planner_->rejectedPoints());
-    status_pub_.publish(status);
+    status_pub_.publish(status_msg);
   }
 
   void trail(const Eigen::Vector3d& p, double trace) {
@@ -495,11 +499,12 @@ class ActivePlannerNode {
     Eigen::Vector3d p, v, a;
   };
 
-  ros::NodeHandle nh_, pnh_;
-  ros::Publisher setpoint_pub_, status_pub_, marker_pub_;
+  ros::NodeHandle nh_;
   // lockstep/ack advertised at the first tick: a simulator waits for every connected ack
   // publisher, and without a controller (sim_estimation) no tick would ever come.
-  ros_nodes::LockstepAck lockstep_{nh_, false};
+  ros_nodes::LockstepAck lockstep_;
+  ros_nodes::NodeDiagnostics diagnostics_;
+  ros::Publisher setpoint_pub_, status_pub_, marker_pub_;
   std::vector<ros::Subscriber> subs_;
   ros::Subscriber tick_sub_;
   std::multimap<std::pair<double, int>, std::function<void()>> queue_;
@@ -545,13 +550,7 @@ class ActivePlannerNode {
   common::RejectCounter rejects_;
 };
 
-int run() {
-  ActivePlannerNode node;
-  ros::spin();
-  return 0;
-}
-
 }  // namespace
 }  // namespace monoquad
 
-int main(int argc, char** argv) { return monoquad::ros_nodes::runNode("active_planner", argc, argv, monoquad::run); }
+MONOQUAD_NODE(monoquad::ActivePlannerNode, ActivePlannerNodelet, "active_planner")

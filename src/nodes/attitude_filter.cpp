@@ -1,6 +1,7 @@
 // attitude_filter node: /imu/data_raw (+ /vo/pose heading, /vo/status resets) in, /imu/data
 // out, one message per raw sample with the raw sample's stamp (the lockstep simulator relies
-// on it). The filter itself is monoquad::attitude::AttitudeFilter.
+// on it). The filter itself is monoquad::attitude::AttitudeFilter. A plain node or a nodelet
+// (ros/node.h); the output goes out as a shared pointer (no copy to the nodelets beside it).
 #include <string>
 
 #include <diagnostic_updater/diagnostic_updater.h>
@@ -13,6 +14,8 @@
 #include "monoquad/VoStatus.h"
 #include "monoquad/attitude/attitude_filter.h"
 #include "monoquad/common/input_guard.h"
+#include "monoquad/ros/node.h"
+#include "monoquad/ros/node_diagnostics.h"
 #include "monoquad/ros/ros_conversions.h"
 #include "monoquad/ros/ros_params.h"
 
@@ -27,19 +30,30 @@ using namespace ros_conv;
 
 class AttitudeFilterNode {
  public:
-  AttitudeFilterNode(ros::NodeHandle& nh, const attitude::AttitudeParams& params,
-                     bool publish_tf, const std::string& world_frame, const std::string& tf_child_frame)
-      : filter_(params), publish_tf_(publish_tf), world_frame_(world_frame), tf_child_frame_(tf_child_frame) {
+  explicit AttitudeFilterNode(const NodeContext& context)
+      : name_(context.name), filter_(loadParams(context)), diagnostics_(context) {
+    ros::NodeHandle nh = context.nh;
     imu_pub_ = nh.advertise<sensor_msgs::Imu>("imu/data", 400);
     imu_sub_ = nh.subscribe("imu/data_raw", 400, &AttitudeFilterNode::onImu, this,
                             ros::TransportHints().tcpNoDelay());
     vo_sub_ = nh.subscribe("vo/pose", 40, &AttitudeFilterNode::onVoPose, this);
     vo_status_sub_ = nh.subscribe("vo/status", 40, &AttitudeFilterNode::onVoStatus, this);
-    diagnostics_.setHardwareID("attitude_filter");
-    diagnostics_.add("attitude", this, &AttitudeFilterNode::diagnose);
+    diagnostics_.updater().add("attitude", this, &AttitudeFilterNode::diagnose);
   }
 
  private:
+  attitude::AttitudeParams loadParams(const NodeContext& context) {
+    RosParamSource source(context.pnh);
+    common::ParamReader reader(source);
+    const attitude::AttitudeParams params = attitude::loadAttitudeParams(reader);
+    publish_tf_ = reader.getBool("publish_tf", false);
+    world_frame_ = reader.getString("world_frame", "world");
+    // Not base_link: the position fuser owns world -> base_link.
+    tf_child_frame_ = reader.getString("tf_child_frame", "base_link_attitude");
+    printParams(reader, name_);
+    return params;
+  }
+
   void onImu(const sensor_msgs::Imu::ConstPtr& raw) {
     const double t = raw->header.stamp.toSec();
     const Eigen::Vector3d gyro = toEigen(raw->angular_velocity);
@@ -51,40 +65,39 @@ class AttitudeFilterNode {
       // measurement (sensor_msgs/Imu: covariance[0] = -1, disregard the field), never the bad
       // sample and never the last output passed off as fresh; the controller's IMU failsafe
       // counts these. Duplicates and backwards stamps get no message.
-      if (have_output_ && raw->header.stamp > last_published_) {
-        sensor_msgs::Imu marked = last_output_;
-        marked.header.stamp = raw->header.stamp;
+      if (last_output_ && raw->header.stamp > last_published_) {
+        sensor_msgs::ImuPtr marked(new sensor_msgs::Imu(*last_output_));
+        marked->header.stamp = raw->header.stamp;
         last_published_ = raw->header.stamp;
-        marked.orientation_covariance[0] = kNoEstimate;
-        marked.angular_velocity_covariance[0] = kNoEstimate;
-        marked.linear_acceleration_covariance[0] = kNoEstimate;
+        marked->orientation_covariance[0] = kNoEstimate;
+        marked->angular_velocity_covariance[0] = kNoEstimate;
+        marked->linear_acceleration_covariance[0] = kNoEstimate;
         imu_pub_.publish(marked);
       }
     } else {
       publish(*raw);
     }
-    diagnostics_.update();
+    diagnostics_.updater().update();
   }
 
   void publish(const sensor_msgs::Imu& raw) {
-    sensor_msgs::Imu out;
-    out.header = raw.header;
-    out.orientation = toQuatMsg(filter_.q_ES());
-    setCovarianceBlock(out.orientation_covariance, filter_.orientationCovariance());
-    out.angular_velocity = toVector3Msg(filter_.correctedRate_S());
-    out.angular_velocity_covariance = raw.angular_velocity_covariance;
-    out.linear_acceleration = raw.linear_acceleration;
-    out.linear_acceleration_covariance = raw.linear_acceleration_covariance;
-    imu_pub_.publish(out);
+    sensor_msgs::ImuPtr out(new sensor_msgs::Imu);
+    out->header = raw.header;
+    out->orientation = toQuatMsg(filter_.q_ES());
+    setCovarianceBlock(out->orientation_covariance, filter_.orientationCovariance());
+    out->angular_velocity = toVector3Msg(filter_.correctedRate_S());
+    out->angular_velocity_covariance = raw.angular_velocity_covariance;
+    out->linear_acceleration = raw.linear_acceleration;
+    out->linear_acceleration_covariance = raw.linear_acceleration_covariance;
+    imu_pub_.publish(out);  // never changed after this: the subscribers in the manager hold it
     last_output_ = out;
-    last_published_ = out.header.stamp;
-    have_output_ = true;
+    last_published_ = out->header.stamp;
     if (publish_tf_) {
       geometry_msgs::TransformStamped tf;
       tf.header.stamp = raw.header.stamp;
       tf.header.frame_id = world_frame_;
       tf.child_frame_id = tf_child_frame_;
-      tf.transform.rotation = out.orientation;
+      tf.transform.rotation = out->orientation;
       tf_broadcaster_.sendTransform(tf);
     }
   }
@@ -96,7 +109,7 @@ class AttitudeFilterNode {
 
   void onVoStatus(const monoquad::VoStatus::ConstPtr& msg) {
     if (have_reset_count_ && msg->reset_count != reset_count_) {
-      ROS_INFO_STREAM(ros::this_node::getName() << ": VO reset " << msg->reset_count
+      ROS_INFO_STREAM(name_ << ": VO reset " << msg->reset_count
                                                 << ", re-learning the vision heading");
       filter_.notifyVisionReset();
     }
@@ -111,7 +124,7 @@ class AttitudeFilterNode {
     logged_total_ = filter_.rejects().total();
     for (const auto& kind : filter_.rejects().byKind()) {
       if (logged_kinds_.count(kind.first) == 0 && logged_kinds_.reject(kind.first)) {
-        ROS_WARN_STREAM(ros::this_node::getName() << ": dropping input (" << kind.first
+        ROS_WARN_STREAM(name_ << ": dropping input (" << kind.first
                                                   << "), counted in /diagnostics");
       }
     }
@@ -143,41 +156,24 @@ class AttitudeFilterNode {
     for (const auto& kind : filter_.rejects().byKind()) stat.add("rejected_" + kind.first, kind.second);
   }
 
-  AttitudeFilter filter_;
-  bool publish_tf_;
+  std::string name_;
+  bool publish_tf_ = false;
   std::string world_frame_, tf_child_frame_;
+  AttitudeFilter filter_;
+  NodeDiagnostics diagnostics_;
   ros::Publisher imu_pub_;
   ros::Subscriber imu_sub_, vo_sub_, vo_status_sub_;
-  diagnostic_updater::Updater diagnostics_;
   tf2_ros::TransformBroadcaster tf_broadcaster_;
-  sensor_msgs::Imu last_output_;
+  sensor_msgs::ImuConstPtr last_output_;  // the last one published, none before the first
   ros::Time last_published_;
-  bool have_output_ = false;
   std::uint32_t reset_count_ = 0;
   bool have_reset_count_ = false;
   std::uint64_t logged_total_ = 0;
   common::RejectCounter logged_kinds_;
 };
 
-int body() {
-  ros::NodeHandle nh, pnh("~");
-  RosParamSource source(pnh);
-  common::ParamReader reader(source);
-  const attitude::AttitudeParams params = attitude::loadAttitudeParams(reader);
-  const bool publish_tf = reader.getBool("publish_tf", false);
-  const std::string world_frame = reader.getString("world_frame", "world");
-  // Not base_link: the position fuser owns world -> base_link.
-  const std::string tf_child_frame = reader.getString("tf_child_frame", "base_link_attitude");
-  printParams(reader);
-  AttitudeFilterNode node(nh, params, publish_tf, world_frame, tf_child_frame);
-  ros::spin();
-  return 0;
-}
-
 }  // namespace
 }  // namespace ros_nodes
 }  // namespace monoquad
 
-int main(int argc, char** argv) {
-  return monoquad::ros_nodes::runNode("attitude_filter", argc, argv, monoquad::ros_nodes::body);
-}
+MONOQUAD_NODE(monoquad::ros_nodes::AttitudeFilterNode, AttitudeFilterNodelet, "attitude_filter")

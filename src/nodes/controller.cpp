@@ -1,7 +1,8 @@
 // controller: the cascaded SE(3) controller and flight state machine (core:
 // monoquad_control FlightController). One /motor_command per /imu/data sample, stamped with
 // it, also while disarmed (the lockstep simulator waits for it). A watchdog sends the IMU
-// failsafe's motors-off command when /imu/data stops altogether.
+// failsafe's motors-off command when /imu/data stops altogether. A plain node or a nodelet
+// (ros/node.h).
 #include <algorithm>
 #include <cmath>
 #include <deque>
@@ -23,6 +24,8 @@
 #include "monoquad/MotorCommand.h"
 #include "monoquad/PositionTarget.h"
 #include "monoquad/control/flight_controller.h"
+#include "monoquad/ros/node.h"
+#include "monoquad/ros/node_diagnostics.h"
 #include "monoquad/ros/ros_conversions.h"
 #include "monoquad/ros/ros_params.h"
 
@@ -60,7 +63,8 @@ constexpr std::size_t kMaxPendingEstimates = 400;  // 1 s of odom / fusion/state
 
 class ControllerNode {
  public:
-  ControllerNode() : pnh_("~") {
+  explicit ControllerNode(const ros_nodes::NodeContext& context)
+      : nh_(context.nh), pnh_(context.pnh), diagnostics_(context) {
     ros_nodes::RosParamSource source(pnh_);
     common::ParamReader reader(source);
     const control::ControllerParams params = control::loadControllerParams(reader);
@@ -69,7 +73,7 @@ class ControllerNode {
     debug_every_ = reader.getInt("debug_decimation", 4, common::Range::closed(0, 400));
     world_frame_ = reader.getString("frames/world", "world");
     body_frame_ = reader.getString("frames/body", "base_link");
-    ros_nodes::printParams(reader);
+    ros_nodes::printParams(reader, context.name);
     controller_ = std::make_unique<FlightController>(params, airframe);
     imu_timeout_ = params.imu_timeout;
 
@@ -165,11 +169,11 @@ class ControllerNode {
   }
 
   void publishCommand(const control::MotorOutput& out, const ros::Time& stamp) {
-    MotorCommand cmd;
-    cmd.header.stamp = stamp;
-    cmd.header.frame_id = body_frame_;
-    for (int i = 0; i < 4; ++i) cmd.delta[i] = out.delta[i];
-    cmd.armed = out.armed;
+    MotorCommandPtr cmd(new MotorCommand);
+    cmd->header.stamp = stamp;
+    cmd->header.frame_id = body_frame_;
+    for (int i = 0; i < 4; ++i) cmd->delta[i] = out.delta[i];
+    cmd->armed = out.armed;
     motor_pub_.publish(cmd);
   }
 
@@ -261,7 +265,8 @@ class ControllerNode {
 
   void publishStatus(const ros::Time& stamp) {
     const auto& st = controller_->status();
-    ControllerStatus m;
+    ControllerStatusPtr msg(new ControllerStatus);
+    ControllerStatus& m = *msg;
     m.header.stamp = stamp;
     m.header.frame_id = world_frame_;
     m.state = static_cast<uint8_t>(st.state);
@@ -275,12 +280,13 @@ class ControllerNode {
     m.clamped_setpoint_count = st.clamped_setpoints;
     m.origin_reset_count = st.origin_resets;
     m.imu_failsafe = st.imu_failsafe;
-    status_pub_.publish(m);
+    status_pub_.publish(msg);
   }
 
   void publishDebug(const ros::Time& stamp) {
     const auto& d = controller_->debug();
-    ControllerDebug m;
+    ControllerDebugPtr msg(new ControllerDebug);
+    ControllerDebug& m = *msg;
     m.header.stamp = stamp;
     m.header.frame_id = world_frame_;
     m.accel_desired = toVector3Msg(d.accel_des_E);
@@ -290,10 +296,11 @@ class ControllerNode {
     m.rate_error = toVector3Msg(d.e_Omega);
     m.moment_desired = toVector3Msg(d.moment_des);
     m.thrust_limit_beta = d.beta;
-    debug_pub_.publish(m);
+    debug_pub_.publish(msg);
   }
 
   ros::NodeHandle nh_, pnh_;
+  ros_nodes::NodeDiagnostics diagnostics_;
   std::unique_ptr<FlightController> controller_;
   boost::recursive_mutex reconfigure_mutex_;  // the server's; callbacks run on the spin thread
   std::unique_ptr<dynamic_reconfigure::Server<ControllerConfig>> reconfigure_;
@@ -317,13 +324,7 @@ class ControllerNode {
   bool clamp_logged_ = false;
 };
 
-int run() {
-  ControllerNode node;
-  ros::spin();
-  return 0;
-}
-
 }  // namespace
 }  // namespace monoquad
 
-int main(int argc, char** argv) { return monoquad::ros_nodes::runNode("controller", argc, argv, &monoquad::run); }
+MONOQUAD_NODE(monoquad::ControllerNode, ControllerNodelet, "controller")

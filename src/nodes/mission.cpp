@@ -26,6 +26,8 @@
 #include "monoquad/common/rotation.h"
 #include "monoquad/control/setpoint_script.h"
 #include "monoquad/ros/lockstep.h"
+#include "monoquad/ros/node.h"
+#include "monoquad/ros/node_diagnostics.h"
 #include "monoquad/ros/ros_conversions.h"
 #include "monoquad/ros/ros_params.h"
 
@@ -34,15 +36,15 @@ namespace {
 
 class MissionNode {
  public:
-  MissionNode() : pnh_("~") {
-    ros_nodes::RosParamSource source(pnh_);
+  explicit MissionNode(const ros_nodes::NodeContext& context) : nh_(context.nh), diagnostics_(context) {
+    ros_nodes::RosParamSource source(context.pnh);
     common::ParamReader reader(source);
     const std::string path = reader.getString("mission_file", ros_nodes::packageFile("config/missions/hover.yaml"));
     period_ = 1.0 / reader.getDouble("rate", 50.0, common::Range::closed(1.0, 400.0));
     world_frame_ = reader.requireString("frames/world");
     // With the active-SLAM planner running, the script's points go to it as goals.
     goal_output_ = reader.getBool("goal_output", false);
-    ros_nodes::printParams(reader);
+    ros_nodes::printParams(reader, context.name);
     auto file = common::YamlParamSource::fromFile(path);
     common::ParamReader script_reader(file);
     script_ = control::SetpointScript::load(script_reader);
@@ -56,7 +58,7 @@ class MissionNode {
       setpoint_pub_ = nh_.advertise<PositionTarget>("setpoint", 10);
     }
     status_pub_ = nh_.advertise<std_msgs::String>("mission/status", 1, true);
-    lockstep_ = std::make_unique<ros_nodes::LockstepAck>(nh_);
+    lockstep_ = std::make_unique<ros_nodes::LockstepAck>(nh_, true, context.name);
     const auto hints = ros::TransportHints().tcpNoDelay();
     status_sub_ = nh_.subscribe("controller/status", 100, &MissionNode::onStatus, this, hints);
     odom_sub_ = nh_.subscribe("odom", 400, &MissionNode::onOdom, this, hints);
@@ -218,7 +220,8 @@ class MissionNode {
     setpoint_pub_.publish(m);
   }
 
-  ros::NodeHandle nh_, pnh_;
+  ros::NodeHandle nh_;
+  ros_nodes::NodeDiagnostics diagnostics_;
   control::SetpointScript script_;
   ros::Publisher setpoint_pub_, goal_pub_, status_pub_;
   std::unique_ptr<ros_nodes::LockstepAck> lockstep_;
@@ -243,13 +246,7 @@ class MissionNode {
   std::string world_frame_;
 };
 
-int run() {
-  MissionNode node;
-  ros::spin();
-  return 0;
-}
-
 }  // namespace
 }  // namespace monoquad
 
-int main(int argc, char** argv) { return monoquad::ros_nodes::runNode("mission", argc, argv, &monoquad::run); }
+MONOQUAD_NODE(monoquad::MissionNode, MissionNodelet, "mission")

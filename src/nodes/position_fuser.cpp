@@ -5,7 +5,8 @@
 // map when lost: vo/reset_request (std_msgs/Header) stamped with the IMU sample that decided it
 // when the VO listens (the reset lands on the same frame whatever the load: docs/architecture.md
 // "Time and lockstep"), else the service vo/reset (a VO without the topic). Relative names, so
-// that a launch can push the node into a namespace.
+// that a launch can push the node into a namespace. A plain node or a nodelet (ros/node.h);
+// outputs go out as shared pointers (no copy to the nodelets beside it).
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -25,6 +26,8 @@
 #include "monoquad/FusionState.h"
 #include "monoquad/VoStatus.h"
 #include "monoquad/fusion/position_fuser.h"
+#include "monoquad/ros/node.h"
+#include "monoquad/ros/node_diagnostics.h"
 #include "monoquad/ros/ros_conversions.h"
 #include "monoquad/ros/ros_params.h"
 
@@ -54,8 +57,13 @@ Eigen::Quaterniond toQuaterniond(const geometry_msgs::Quaternion& m) { return Ei
 
 class PositionFuserNode {
  public:
-  PositionFuserNode() : pnh_("~") {
-    RosParamSource source(pnh_);
+  // The data callbacks run on the node's queue, one at a time, in the order their messages were
+  // queued (two threads could swap a vo/pose and the next imu/data: a lockstep run would then
+  // depend on the load, docs/architecture.md "Time and lockstep"); the timer, whose vo/reset
+  // call blocks, on its own thread.
+  explicit PositionFuserNode(const NodeContext& context)
+      : nh_(context.nh), timer_nh_(context.nh), name_(context.name), diagnostics_(context) {
+    RosParamSource source(context.pnh);
     common::ParamReader reader(source);
     fuser_ = fusion::PositionFuser(fusion::loadFuserParams(reader));
     use_vo_covariance_ = reader.getBool("use_vo_covariance", false);
@@ -66,7 +74,7 @@ class PositionFuserNode {
     vision_frame_ = reader.requireString("frames/vision");
     orientation_std_ = reader.getDouble("orientation_std", 0.01, common::Range::positive());
     angular_velocity_std_ = reader.getDouble("angular_velocity_std", 0.005, common::Range::positive());
-    printParams(reader);
+    printParams(reader, name_);
 
     odom_pub_ = nh_.advertise<nav_msgs::Odometry>("odom", 50);
     state_pub_ = nh_.advertise<monoquad::FusionState>("fusion/state", 50);
@@ -78,16 +86,10 @@ class PositionFuserNode {
     vo_reset_client_ = nh_.serviceClient<std_srvs::Trigger>("vo/reset");
     timer_nh_.setCallbackQueue(&timer_queue_);
     timer_ = timer_nh_.createTimer(ros::Duration(0.05), &PositionFuserNode::onTimer, this);
+    timer_spinner_.start();
   }
 
-  // The data callbacks run on one thread, in the order their messages were queued (two threads
-  // could swap a vo/pose and the next imu/data: a lockstep run would then depend on the load,
-  // docs/architecture.md "Time and lockstep"); the timer, whose vo/reset call blocks, on its own.
-  void spin() {
-    ros::AsyncSpinner timer_spinner(1, &timer_queue_);
-    timer_spinner.start();
-    ros::spin();
-  }
+  ~PositionFuserNode() { timer_spinner_.stop(); }
 
  private:
   void onImu(const sensor_msgs::Imu::ConstPtr& msg) {
@@ -112,7 +114,7 @@ class PositionFuserNode {
     imu.accel_S = toEigen(msg->linear_acceleration);
     const bool accepted = fuser_.addImu(imu);
     if (accepted) {
-      last_imu_ = *msg;
+      last_imu_ = msg;
       publishOdom();
     }
     publishState(msg->header.stamp);
@@ -200,12 +202,12 @@ class PositionFuserNode {
       vo_reset_by_service_ = true;
       return;
     }
-    std_msgs::Header request;
-    request.stamp = last_arrival_stamp_;
-    request.frame_id = ros::this_node::getName();
+    std_msgs::HeaderPtr request(new std_msgs::Header);
+    request->stamp = last_arrival_stamp_;
+    request->frame_id = name_;
     vo_reset_pub_.publish(request);
     ROS_INFO("position_fuser: vo/reset_request sent: a new map from the first frame after %.3f s",
-             request.stamp.toSec());
+             request->stamp.toSec());
   }
 
   // The node's own rejects, as the core's: logged the first time of a kind, then counted
@@ -223,16 +225,17 @@ class PositionFuserNode {
       reject("non_finite_output", "non-finite estimate not published");
       return;
     }
-    nav_msgs::Odometry odom;
-    odom.header.stamp = last_imu_.header.stamp;
+    nav_msgs::OdometryPtr odom_ptr(new nav_msgs::Odometry);
+    nav_msgs::Odometry& odom = *odom_ptr;
+    odom.header.stamp = last_imu_->header.stamp;
     odom.header.frame_id = world_frame_;
     odom.child_frame_id = base_frame_;
     odom.pose.pose = toPoseMsg(out.p_ES, out.q_ES);
-    const bool imu_has_orientation_cov = last_imu_.orientation_covariance[0] > 0.0;
-    const bool imu_has_rate_cov = last_imu_.angular_velocity_covariance[0] > 0.0;
+    const bool imu_has_orientation_cov = last_imu_->orientation_covariance[0] > 0.0;
+    const bool imu_has_rate_cov = last_imu_->angular_velocity_covariance[0] > 0.0;
     setCovarianceBlock(odom.pose.covariance, out.cov_p);
     setCovarianceBlock(odom.pose.covariance,
-                       imu_has_orientation_cov ? covarianceBlock(last_imu_.orientation_covariance)
+                       imu_has_orientation_cov ? covarianceBlock(last_imu_->orientation_covariance)
                                                : diagonalCovariance(orientation_std_),
                        3);
     // REP-105: the twist is expressed in child_frame_id (base_link).
@@ -240,13 +243,13 @@ class PositionFuserNode {
     const Eigen::Vector3d v_S = R_ES.transpose() * out.v_ES;
     const Eigen::Matrix3d cov_v_S = R_ES.transpose() * out.cov_v * R_ES;
     odom.twist.twist.linear = toVector3Msg(v_S);
-    odom.twist.twist.angular = last_imu_.angular_velocity;
+    odom.twist.twist.angular = last_imu_->angular_velocity;
     setCovarianceBlock(odom.twist.covariance, cov_v_S);
     setCovarianceBlock(odom.twist.covariance,
-                       imu_has_rate_cov ? covarianceBlock(last_imu_.angular_velocity_covariance)
+                       imu_has_rate_cov ? covarianceBlock(last_imu_->angular_velocity_covariance)
                                         : diagonalCovariance(angular_velocity_std_),
                        3);
-    odom_pub_.publish(odom);
+    odom_pub_.publish(odom_ptr);
 
     if (publish_tf_) {
       geometry_msgs::TransformStamped tf;
@@ -259,7 +262,8 @@ class PositionFuserNode {
 
   void publishState(const ros::Time& stamp) {
     const FuserStatus s = fuser_.status();
-    monoquad::FusionState msg;
+    monoquad::FusionStatePtr msg_ptr(new monoquad::FusionState);
+    monoquad::FusionState& msg = *msg_ptr;
     msg.header.stamp = stamp;
     msg.header.frame_id = world_frame_;
     msg.phase = static_cast<std::uint8_t>(s.phase);
@@ -287,11 +291,13 @@ class PositionFuserNode {
     msg.vo_stage = static_cast<std::uint8_t>(s.vo_stage);
     msg.scale_handed_over = s.scale_handed_over;
     msg.handover_count = s.handover_count;
-    state_pub_.publish(msg);
+    state_pub_.publish(msg_ptr);
   }
 
   ros::CallbackQueue timer_queue_;  // before the handle that uses it: destroyed after it
-  ros::NodeHandle nh_, pnh_, timer_nh_;
+  ros::NodeHandle nh_, timer_nh_;
+  std::string name_;
+  NodeDiagnostics diagnostics_;
   std::mutex mutex_;
   fusion::PositionFuser fuser_;
   common::RejectCounter node_rejects_;
@@ -304,7 +310,7 @@ class PositionFuserNode {
   ros::WallTime last_imu_arrival_;
   ros::Time last_imu_arrival_clock_;
   bool imu_silent_reported_ = false;
-  sensor_msgs::Imu last_imu_;
+  sensor_msgs::ImuConstPtr last_imu_;  // the last one integrated
 
   ros::Publisher odom_pub_, state_pub_;
   ros::Subscriber imu_sub_, vo_sub_, status_sub_;
@@ -313,17 +319,12 @@ class PositionFuserNode {
   ros::ServiceClient vo_reset_client_;
   bool vo_reset_by_service_ = false;  // the VO does not listen on vo/reset_request: the timer calls vo/reset
   ros::Timer timer_;
+  ros::AsyncSpinner timer_spinner_{1, &timer_queue_};
   tf2_ros::TransformBroadcaster tf_broadcaster_;
 };
-
-int body() {
-  PositionFuserNode node;
-  node.spin();
-  return 0;
-}
 
 }  // namespace
 }  // namespace ros_nodes
 }  // namespace monoquad
 
-int main(int argc, char** argv) { return monoquad::ros_nodes::runNode("position_fuser", argc, argv, monoquad::ros_nodes::body); }
+MONOQUAD_NODE(monoquad::ros_nodes::PositionFuserNode, PositionFuserNodelet, "position_fuser")

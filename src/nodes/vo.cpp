@@ -16,6 +16,8 @@
 // on lockstep/ack; the depth filter then runs inline (map/mapping_thread false in vo.launch)
 // so a run is a function of its seed. Otherwise (the vehicle, a bag) outputs go out as soon as
 // the frame is processed.
+// A plain node or a nodelet (ros/node.h): in a manager with the camera driver an image reaches
+// the VO as the driver's shared pointer, never copied; outputs go out as shared pointers.
 #include <cmath>
 #include <deque>
 #include <memory>
@@ -33,6 +35,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "monoquad/ros/lockstep.h"
+#include "monoquad/ros/node.h"
+#include "monoquad/ros/node_diagnostics.h"
 #include "monoquad/ros/ros_params.h"
 #include "monoquad/ros/vo_publisher.h"
 #include "monoquad/ros/vo_reset.h"
@@ -67,8 +71,8 @@ struct FrameOutput {
 
 class VoNode {
  public:
-  VoNode() : pnh_("~") {
-    ros_nodes::RosParamSource source(pnh_);
+  explicit VoNode(const ros_nodes::NodeContext& context) : nh_(context.nh), diagnostics_(context) {
+    ros_nodes::RosParamSource source(context.pnh);
     common::ParamReader reader(source);
     settings_ = vo::OdometrySettings::fromParams(reader);
     settings_.T_SC = ros_nodes::loadAirframeParams(reader).T_S_camera;
@@ -79,14 +83,14 @@ class VoNode {
     gate_ = vo::FrameGate(gate);
     latency_ = reader.getDouble("lockstep/latency", 0.0, common::Range::closed(0.0, 1.0));
     const std::string vision_frame = reader.requireString("frames/vision");
-    ros_nodes::printParams(reader);
+    ros_nodes::printParams(reader, context.name);
     if (latency_ > 0 && settings_.mapping_thread) {
       ROS_WARN("vo: lockstep/latency > 0 with map/mapping_thread true: the depth filter's timing depends on the "
                "load, so lockstep runs are not repeatable");
     }
     publisher_ = std::make_unique<ros_nodes::VoPublisher>(nh_, vision_frame);
     image_pub_ = nh_.advertise<sensor_msgs::Image>("vo/image", 1);
-    lockstep_ = std::make_unique<ros_nodes::LockstepAck>(nh_);
+    lockstep_ = std::make_unique<ros_nodes::LockstepAck>(nh_, true, context.name);
     const auto hints = ros::TransportHints().tcpNoDelay();
     info_sub_ = nh_.subscribe("camera/camera_info", 10, &VoNode::onCameraInfo, this, hints);
     imu_sub_ = nh_.subscribe("imu/data", 200, &VoNode::onImu, this, hints);
@@ -278,18 +282,18 @@ class VoNode {
         cv::circle(bgr, c, 3 << f.level, colour, 1, cv::LINE_AA);
       }
     }
-    sensor_msgs::Image msg;
-    msg.header = header;
-    msg.height = static_cast<std::uint32_t>(bgr.rows);
-    msg.width = static_cast<std::uint32_t>(bgr.cols);
-    msg.encoding = "bgr8";
-    msg.step = static_cast<std::uint32_t>(bgr.cols * 3);
-    msg.data.assign(bgr.datastart, bgr.dataend);
+    sensor_msgs::ImagePtr msg(new sensor_msgs::Image);
+    msg->header = header;
+    msg->height = static_cast<std::uint32_t>(bgr.rows);
+    msg->width = static_cast<std::uint32_t>(bgr.cols);
+    msg->encoding = "bgr8";
+    msg->step = static_cast<std::uint32_t>(bgr.cols * 3);
+    msg->data.assign(bgr.datastart, bgr.dataend);
     image_pub_.publish(msg);
   }
 
   ros::NodeHandle nh_;
-  ros::NodeHandle pnh_;
+  ros_nodes::NodeDiagnostics diagnostics_;
   vo::OdometrySettings settings_;
   vo::FrameGate gate_;
   double latency_ = 0;
@@ -308,13 +312,7 @@ class VoNode {
   std::unique_ptr<ros_nodes::VoResetRequests> resets_;
 };
 
-int body() {
-  VoNode node;
-  ros::spin();
-  return 0;
-}
-
 }  // namespace
 }  // namespace monoquad
 
-int main(int argc, char** argv) { return monoquad::ros_nodes::runNode("vo", argc, argv, monoquad::body); }
+MONOQUAD_NODE(monoquad::VoNode, VoNodelet, "vo")

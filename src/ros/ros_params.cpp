@@ -74,8 +74,8 @@ bool RosParamSource::getDoubleList(const std::string& name, std::vector<double>&
   return true;
 }
 
-void printParams(const common::ParamReader& reader) {
-  ROS_INFO_STREAM(ros::this_node::getName() << " parameters:\n" << reader.summary());
+void printParams(const common::ParamReader& reader, const std::string& node) {
+  ROS_INFO_STREAM(node << " parameters:\n" << reader.summary());
 }
 
 std::string packageFile(const std::string& relative) {
@@ -95,25 +95,32 @@ common::Airframe loadAirframeParams(common::ParamReader& reader) {
 namespace {
 // To the log and /rosout, and to stderr so it shows even when the launch sends the node's
 // output to a log file only.
-void fatal(const std::string& what) {
-  ROS_FATAL_STREAM(ros::this_node::getName() << ": " << what);
-  std::cerr << ros::this_node::getName() << ": " << what << std::endl;
+void fatal(const std::string& node, const std::string& what) {
+  ROS_FATAL_STREAM(node << ": " << what);
+  std::cerr << node << ": " << what << std::endl;
 }
 }  // namespace
+
+bool runConfigured(const std::string& node, const std::function<void()>& body) {
+  try {
+    body();
+    return true;
+  } catch (const common::ParamError& e) {
+    fatal(node, "configuration error: " + std::string(e.what()));
+  } catch (const common::AirframeError& e) {
+    fatal(node, "airframe error: " + std::string(e.what()));
+  }
+  return false;
+}
 
 int runNode(const std::string& name, int argc, char** argv, int (*body)()) {
   ros::init(argc, argv, name);
   // Keeps the node up while `body` unwinds: when the last NodeHandle goes, roscpp shuts down
-  // and the fatal message below would never be printed.
+  // and the fatal message would never be printed.
   ros::NodeHandle keep_alive;
-  try {
-    return body();
-  } catch (const common::ParamError& e) {
-    fatal("configuration error: " + std::string(e.what()));
-  } catch (const common::AirframeError& e) {
-    fatal("airframe error: " + std::string(e.what()));
-  }
-  return 2;
+  int status = 2;
+  runConfigured(ros::this_node::getName(), [&] { status = body(); });
+  return status;
 }
 
 }  // namespace ros_nodes

@@ -5,6 +5,8 @@
 #include <sensor_msgs/PointCloud2.h>
 #include <sensor_msgs/point_cloud2_iterator.h>
 
+#include <boost/make_shared.hpp>
+
 #include "monoquad/ros/ros_conversions.h"
 
 namespace monoquad {
@@ -21,16 +23,19 @@ VoPublisher::VoPublisher(ros::NodeHandle& nh, const std::string& vision_frame) :
 
 void VoPublisher::publishPose(double stamp, const Eigen::Isometry3d& T_VS,
                               const Eigen::Matrix<double, 6, 6>& covariance) {
-  geometry_msgs::PoseWithCovarianceStamped pose;
+  // Shared pointers: a subscriber in the same nodelet manager gets the message itself.
+  geometry_msgs::PoseWithCovarianceStampedPtr msg(new geometry_msgs::PoseWithCovarianceStamped);
+  geometry_msgs::PoseWithCovarianceStamped& pose = *msg;
   pose.header.stamp = ros::Time(stamp);
   pose.header.frame_id = vision_frame_;
   pose.pose.pose = toPoseMsg(T_VS.translation(), Eigen::Quaterniond(T_VS.linear()).normalized());
   setCovarianceBlock(pose.pose.covariance, covariance);
-  pose_pub_.publish(pose);
+  pose_pub_.publish(msg);
 }
 
 void VoPublisher::publishMap(double stamp, const std::vector<MapPointOut>& points) {
-  monoquad::MapPoints map;
+  monoquad::MapPointsPtr map_msg(new monoquad::MapPoints);
+  monoquad::MapPoints& map = *map_msg;
   map.header.stamp = ros::Time(stamp);
   map.header.frame_id = vision_frame_;
   map.points.resize(points.size());
@@ -51,14 +56,14 @@ void VoPublisher::publishMap(double stamp, const std::vector<MapPointOut>& point
     *y = static_cast<float>(p.p_V.y());
     *z = static_cast<float>(p.p_V.z());
   }
-  map_pub_.publish(map);
+  map_pub_.publish(map_msg);
   points_pub_.publish(cloud);
 }
 
 void VoPublisher::publishStatus(double stamp, monoquad::VoStatus status) {
   status.header.stamp = ros::Time(stamp);
   status.header.frame_id = vision_frame_;
-  status_pub_.publish(status);
+  status_pub_.publish(boost::make_shared<monoquad::VoStatus>(std::move(status)));
 }
 
 }  // namespace ros_nodes

@@ -2,9 +2,13 @@
 // ticks on one topic (the answer its output must follow), takes only ticks newer than the last
 // one, and acknowledges each on lockstep/ack (std_msgs/Header: stamp = the tick, frame_id = the
 // node's name) once it has published what the tick released.
+// The simulator counts one acknowledger per publishing process. Nodelets in one manager share
+// that publisher: the process acknowledges a tick once all of its acknowledging nodes have.
 #pragma once
 
+#include <memory>
 #include <optional>
+#include <string>
 
 #include <ros/ros.h>
 
@@ -13,19 +17,29 @@ namespace ros_nodes {
 
 class LockstepAck {
  public:
-  // advertise_now false: lockstep/ack is advertised at the first tick (a node that may start
-  // after the simulator must not be waited for before it has ticked).
-  explicit LockstepAck(ros::NodeHandle& nh, bool advertise_now = true);
+  // advertise_now false: lockstep/ack is advertised, and the node counted, at its first tick
+  // (a node that may start after the simulator must not be waited for before it has ticked).
+  // node: this node's name (frame_id of its acks; in a manager the nodelet's).
+  explicit LockstepAck(ros::NodeHandle& nh, bool advertise_now = true,
+                       const std::string& node = ros::this_node::getName());
+  ~LockstepAck();
+  LockstepAck(const LockstepAck&) = delete;
+  LockstepAck& operator=(const LockstepAck&) = delete;
 
   // True for a tick newer than the last one; false for a repeated, older or non-finite stamp.
   bool accept(const ros::Time& stamp);
   void ack(const ros::Time& stamp);
   // Forgets the last tick (the clock went back: a restarted simulation or a replay).
-  void restart() { last_.reset(); }
+  void restart();
+
+  struct Group;  // the process's acknowledging nodes on one lockstep/ack topic
 
  private:
+  void join();
+
   ros::NodeHandle nh_;
-  ros::Publisher pub_;
+  std::string node_;
+  std::shared_ptr<Group> group_;  // empty until joined
   std::optional<double> last_;
 };
 

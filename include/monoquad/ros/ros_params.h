@@ -2,6 +2,7 @@
 // and the start-up helpers every node uses (load, validate, print once, exit cleanly on error).
 #pragma once
 
+#include <functional>
 #include <string>
 
 #include <ros/ros.h>
@@ -26,8 +27,9 @@ class RosParamSource : public common::ParamSource {
   ros::NodeHandle nh_;
 };
 
-// Prints the parameters a reader has read, once, at start-up.
-void printParams(const common::ParamReader& reader);
+// Prints the parameters a reader has read, once, at start-up. node: the name the lines start
+// with (in a nodelet manager the nodelet's, not the process's).
+void printParams(const common::ParamReader& reader, const std::string& node = ros::this_node::getName());
 
 // Airframe from ~urdf_path and ~propulsion_path (defaults: the package's config/ files).
 common::Airframe loadAirframeParams(common::ParamReader& reader);
@@ -39,7 +41,10 @@ std::string packageFile(const std::string& relative);
 std::string resolvePath(const std::string& path);
 
 // Runs `body`; a ParamError or AirframeError is printed as a fatal configuration error naming
-// the parameter and the node exits with status 2 instead of crashing.
+// the node and the parameter, and the answer is false instead of a crash.
+bool runConfigured(const std::string& node, const std::function<void()>& body);
+
+// ros::init, then `body` as runConfigured does: a configuration error exits with status 2.
 int runNode(const std::string& name, int argc, char** argv, int (*body)());
 
 }  // namespace ros_nodes
