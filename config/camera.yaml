@@ -19,6 +19,8 @@ calibration_error:
   focal_scale: 1.0          # published fx, fy = K's times this (0.9..1.1)
   D_offset: []              # added to the published D: [] or one value per D coefficient
 time_offset: 0.0            # [s] image stamp - true middle of the exposure (+ = stamped late), |.| <= 0.05
+transfer_latency: 0.01      # [s] stamp (or exposure end) to image published: readout and transfer, 0..0.05;
+                            # quad_sim renders meanwhile, alongside the physics and the other nodes
 
 render:
   frame_rate: 40.0          # [Hz] up to 80 (the uEye of thesis 4.5 ran at up to 80 fps)

@@ -20,6 +20,7 @@ calibration_error:
   focal_scale: 1.01
   D_offset: [0.003, -0.001, 0.0, 0.0]
 time_offset: 0.005          # [s] stamp = true middle of the exposure + 5 ms
+transfer_latency: 0.01      # [s] stamp to image published (as config/camera.yaml)
 
 render:
   frame_rate: 40.0

@@ -18,7 +18,8 @@ startup:
   timeout: 60.0               # [s] wall: longest wait for the expected nodes/publishers
   settle: 1.0                 # [s] wall: then let the rest of the node graph connect
 shutdown:
-  linger: 4.0                 # [s] wall up after the scenario's end (the launch ends with this node): flight_monitor's final report takes seconds on a loaded machine
+  linger: 0.5                 # [s] wall up after the scenario's end and the reports (the launch ends with this node)
+  report_timeout: 60.0        # [s] wall at most, waiting for every sim/report_done publisher's end-of-run report
 dynamics:
   rate: 1000                  # [Hz] physics steps
   linear_drag: [0.05, 0.05, 0.10]   # [N/(m/s)] body-axis drag of the frame

@@ -26,14 +26,15 @@ import rospy
 import yaml
 from monoquad.msg import ControllerStatus, FusionState, PositionTarget, SimContact, VoStatus
 from nav_msgs.msg import Odometry
-from std_msgs.msg import String
+from std_msgs.msg import Header, String
 
 from monoquad_eval import align_by_heading, quat_to_rpy
 
 HOLD_STATES = (ControllerStatus.STATE_POSITION_HOLD, ControllerStatus.STATE_TRACKING)
 OPEN_LOOP = ControllerStatus.STATE_OPEN_LOOP_HOVER
 IMU_PERIOD_NS = 2500000  # the simulator's 400 Hz samples
-FINAL_WAIT = 10.0  # [s wall] at most, for the per-sample streams to reach the end of the window
+FINAL_WAIT = 120.0  # [s wall] at most, for the per-sample streams to reach the end of the window
+DRAINED = 2.0  # [s wall] without any message: the streams have stopped (an estimator died)
 
 
 def vec(p):
@@ -61,8 +62,11 @@ class FlightMonitor:
         self.contacts = []  # (stamp [ns], event, impact speed)
         self.vo = {}  # stamp [ns] -> (stage, reset_count) of vo/status
         self.newest_ns = {}  # stream -> newest stamp [ns] received, for the final wait
+        self.last_receipt = time.time()  # [s wall] of the newest per-sample message
         self.end_ns = None  # stamp of the end of the scored window, once the truth reached it
         self.pub = rospy.Publisher("flight/report", String, queue_size=1, latch=True)
+        # quad_sim ends the launch once this says the final report is written.
+        self.done_pub = rospy.Publisher("sim/report_done", Header, queue_size=1, latch=True)
         # Unbounded queues: a loaded machine delays these threads, it must not make them drop.
         rospy.Subscriber("ground_truth/odom", Odometry, self.on_truth, queue_size=None, tcp_nodelay=True)
         rospy.Subscriber("odom", Odometry, self.on_odom, queue_size=None, tcp_nodelay=True)
@@ -114,6 +118,7 @@ class FlightMonitor:
     def received(self, stream, msg):
         """Called with self.lock held."""
         self.newest_ns[stream] = max(self.newest_ns.get(stream, -1), msg.header.stamp.to_nsec())
+        self.last_receipt = time.time()
 
     def on_contact(self, msg):
         with self.lock:
@@ -272,14 +277,20 @@ class FlightMonitor:
 
     def publish_final(self):
         """The end-of-run report, once every per-sample stream that has sent anything has reached
-        the end of the window (or after FINAL_WAIT, should one have stopped)."""
+        the end of the window (or has stopped: nothing received for DRAINED), then
+        sim/report_done."""
         deadline = time.time() + FINAL_WAIT
         while time.time() < deadline and not rospy.is_shutdown():
             with self.lock:
                 if all(stamp >= self.end_ns for stamp in self.newest_ns.values()):
                     break
+                if time.time() - self.last_receipt > DRAINED:
+                    rospy.logwarn("flight_monitor: final report without the end of " + ", ".join(
+                        k for k, v in self.newest_ns.items() if v < self.end_ns) + " (stopped)")
+                    break
             time.sleep(0.01)
         self.publish(final=True)
+        self.done_pub.publish(Header(stamp=rospy.Time(0, self.end_ns), frame_id=rospy.get_name()))
 
     def publish(self, _event=None, final=False):
         # Scored on a snapshot, so the callbacks are not held up (and drop nothing) meanwhile.

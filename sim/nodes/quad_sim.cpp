@@ -7,9 +7,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <future>
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <vector>
 
@@ -76,6 +78,7 @@ struct SimNodeConfig {
   std::string expect_nodes;  // space-separated node names (resolved in this node's namespace)
   double startup_timeout = 60.0, startup_settle = 1.0;
   double shutdown_linger = 0.2;  // [s wall] up after the last sample
+  double report_timeout = 60.0;  // [s wall] at most, for the end-of-run reports (sim/report_done)
 };
 
 struct Frames {
@@ -98,6 +101,10 @@ class QuadSimNode {
   void onMotorCommand(const MotorCommand::ConstPtr& msg);
   void onAck(const ros::MessageEvent<const std_msgs::Header>& event);
   bool allAcked(double t) const;
+  void onReportDone(const ros::MessageEvent<const std_msgs::Header>& event) {
+    reports_done_.insert(event.getPublisherName());
+  }
+  void waitForReports(double timeout);
   void onFusionState(const FusionState::ConstPtr& msg) { last_fusion_stamp_ = msg->header.stamp.toSec(); }
   void onVoStatus(const VoStatus::ConstPtr& msg) {
     if (std::isfinite(msg->header.stamp.toSec())) last_vo_stamp_ = std::max(last_vo_stamp_, msg->header.stamp.toSec());
@@ -108,13 +115,15 @@ class QuadSimNode {
   void waitFor(const ros::Subscriber& sub, Done done);
   void publishImu(const sim::StepEvents& e);
   void paceStalledImu(double t);
-  void publishCamera(double t);
+  bool frameDue(double t_frame, double t) const;
+  void startFrame(double t_frame);
+  void publishCamera();
   void publishStatus(double t);
 
   ros::NodeHandle nh_;
   std::unique_ptr<sim::Simulation> sim_;
   ros::Publisher clock_pub_, imu_pub_, odom_pub_, button_pub_, contact_pub_, status_pub_, image_pub_, info_pub_;
-  ros::Subscriber cmd_sub_, vo_sub_, fusion_sub_, ack_sub_;
+  ros::Subscriber cmd_sub_, vo_sub_, fusion_sub_, ack_sub_, report_sub_;
   Frames frames_;
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_;
   std::unique_ptr<sim::CameraRenderer> renderer_;
@@ -128,8 +137,17 @@ class QuadSimNode {
   double last_cmd_stamp_ = -INFINITY, last_vo_stamp_ = -INFINITY, last_fusion_stamp_ = -INFINITY;
   std::optional<double> last_frame_stamp_;  // of the last frame published
   std::map<std::string, double> acks_;  // lockstep/ack publisher -> newest stamp
+  std::set<std::string> reports_done_;  // sim/report_done publishers that sent theirs
   std::optional<bool> pending_button_;  // sent after the command of the next IMU sample
   std::optional<double> pending_frame_;  // true exposure middle of the frame waiting to be sent
+  // The frame being rendered (on its own thread) and transferred: one at a time, so the
+  // renderer's state (auto exposure, noise) advances in frame order.
+  struct FrameInFlight {
+    double stamp = 0.0;       // [s] published stamp
+    double publish_at = 0.0;  // [s] sim time it goes out
+    std::future<cv::Mat> image;  // not valid without a renderer (camera_info only)
+  };
+  std::optional<FrameInFlight> in_flight_;
   std::uint64_t status_count_ = 0;
   std::uint64_t status_every_ = 40;  // IMU samples per /sim/status (10 Hz)
   std::uint64_t disarmed_ = 0, lockstep_timeouts_ = 0;
@@ -236,27 +254,51 @@ void QuadSimNode::publishImu(const sim::StepEvents& e) {
   tf_->sendTransform(tf);
 }
 
-// t: the true middle of the exposure; the messages carry the published stamp (time_offset).
-void QuadSimNode::publishCamera(double t) {
-  // Lockstep: frame j + 1 waits for the VO's status of frame j.
-  if (wait_vo_ && last_frame_stamp_) {
-    waitFor(vo_sub_, [&] { return last_vo_stamp_ >= *last_frame_stamp_ - kSameStamp; });
-  }
-  const double stamp_s = published_camera_.stamp(t);
-  const ros::Time stamp(stamp_s);
-  camera_info_.header.stamp = stamp;
+// A frame is rendered once the physics has passed the end of its exposure and its stamp (a late
+// stamp is the time the image arrives).
+bool QuadSimNode::frameDue(double t_frame, double t) const {
+  return t >= published_camera_.stamp(t_frame) - kSameStamp &&
+         (!renderer_ || t >= renderer_->subframeTimes(t_frame).back() - kSameStamp);
+}
+
+// t_frame: the true middle of the exposure; the messages carry the published stamp (time_offset).
+// The image goes out camera/transfer_latency later; camera_info alone (no rendering, the VO
+// emulator's trigger) has nothing to transfer and goes out at once.
+void QuadSimNode::startFrame(double t_frame) {
+  FrameInFlight frame;
+  frame.stamp = published_camera_.stamp(t_frame);
+  frame.publish_at = renderer_ ? std::max(frame.stamp, renderer_->subframeTimes(t_frame).back()) +
+                                     published_camera_.transfer_latency
+                               : frame.stamp;
   if (renderer_) {
     std::vector<Eigen::Isometry3d> T_E_C;
     const Eigen::Isometry3d& T_S_C = sim_->dynamics().airframe().T_S_camera;
-    for (double ts : renderer_->subframeTimes(t)) {
+    for (double ts : renderer_->subframeTimes(t_frame)) {
       const sim::TruthSample s = sim_->truthAt(ts);
       Eigen::Isometry3d T_E_S = Eigen::Isometry3d::Identity();
       T_E_S.linear() = s.q_ES.toRotationMatrix();
       T_E_S.translation() = s.p_ES;
       T_E_C.push_back(T_E_S * T_S_C);
     }
-    cv::Mat image;
-    renderer_->render(T_E_C, t, image);
+    sim::CameraRenderer* renderer = renderer_.get();
+    frame.image = std::async(std::launch::async, [renderer, T_E_C = std::move(T_E_C), t_frame] {
+      cv::Mat image;
+      renderer->render(T_E_C, t_frame, image);
+      return image;
+    });
+  }
+  in_flight_ = std::move(frame);
+}
+
+void QuadSimNode::publishCamera() {
+  FrameInFlight& frame = *in_flight_;
+  // Lockstep: frame j + 1 waits for the VO's status of frame j.
+  if (wait_vo_ && last_frame_stamp_) {
+    waitFor(vo_sub_, [&] { return last_vo_stamp_ >= *last_frame_stamp_ - kSameStamp; });
+  }
+  camera_info_.header.stamp = ros::Time(frame.stamp);
+  if (frame.image.valid()) {
+    const cv::Mat image = frame.image.get();
     sensor_msgs::Image msg;
     msg.header = camera_info_.header;
     msg.height = image.rows;
@@ -268,7 +310,8 @@ void QuadSimNode::publishCamera(double t) {
     image_pub_.publish(msg);
   }
   info_pub_.publish(camera_info_);
-  last_frame_stamp_ = stamp_s;
+  last_frame_stamp_ = frame.stamp;
+  in_flight_.reset();
 }
 
 void QuadSimNode::publishStatus(double t) {
@@ -312,6 +355,7 @@ SimNodeConfig QuadSimNode::loadParams() {
   c.startup_timeout = reader.getDouble("startup/timeout", 60.0, Range::nonNegative());
   c.startup_settle = reader.getDouble("startup/settle", 1.0, Range::closed(0.0, 60.0));
   c.shutdown_linger = reader.getDouble("shutdown/linger", 0.2, Range::closed(0.0, 60.0));
+  c.report_timeout = reader.getDouble("shutdown/report_timeout", 60.0, Range::closed(0.0, 600.0));
   frames_.world = reader.requireString("frames/world");
   frames_.body_truth = reader.requireString("frames/body_truth");
   frames_.imu = reader.requireString("frames/imu");
@@ -329,9 +373,12 @@ SimNodeConfig QuadSimNode::loadParams() {
   c.camera = sim::CameraModel::fromParams(cam_reader);
   c.published = sim::PublishedCamera::fromParams(cam_reader, c.camera);
   c.render_settings = sim::RenderSettings::fromParams(cam_reader);
-  // A frame waits for its stamp; the next one must not be due before it went out.
+  // A frame waits for its stamp and its transfer; the next one must not be due before it went out.
   if (!(c.published.time_offset < 1.0 / c.render_settings.frame_rate)) {
     throw common::ParamError(cam_reader.prefix() + "/time_offset: must be shorter than the frame period");
+  }
+  if (!(std::max(c.published.time_offset, 0.0) + c.published.transfer_latency < 1.0 / c.render_settings.frame_rate)) {
+    throw common::ParamError(cam_reader.prefix() + "/transfer_latency: with time_offset, must be shorter than the frame period");
   }
   c.params.camera_rate = c.render_settings.frame_rate;
   for (const ParamReader* r : {&reader, &dyn_reader, &imu_reader, &cam_reader}) ros_nodes::printParams(*r);
@@ -378,6 +425,7 @@ void QuadSimNode::advertise() {
   vo_sub_ = nh_.subscribe("vo/status", 10, &QuadSimNode::onVoStatus, this, hints);
   fusion_sub_ = nh_.subscribe("fusion/state", 10, &QuadSimNode::onFusionState, this, hints);
   ack_sub_ = nh_.subscribe("lockstep/ack", 10, &QuadSimNode::onAck, this, hints);
+  report_sub_ = nh_.subscribe("sim/report_done", 10, &QuadSimNode::onReportDone, this, hints);
 }
 
 // Time must not start before the nodes this run depends on are connected: otherwise a fast
@@ -453,6 +501,21 @@ void QuadSimNode::onImuSample(const sim::StepEvents& e) {
   if (!wait_command_ && !wait_fusion_ && !wait_ack_) ros::getGlobalCallbackQueue()->callAvailable();
 }
 
+// The launch ends with this node, so it stays up until every node that reports on the run
+// (flight_monitor: it is not in the lockstep and may lag behind on a loaded machine) has
+// written its end-of-run report.
+void QuadSimNode::waitForReports(double timeout) {
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(timeout);
+  while (ros::ok() && reports_done_.size() < report_sub_.getNumPublishers()) {
+    if (ros::WallTime::now() > deadline) {
+      ROS_WARN("quad_sim: %zu of %u end-of-run reports in after %.0f s: ending without the others",
+               reports_done_.size(), report_sub_.getNumPublishers(), timeout);
+      return;
+    }
+    ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.01));
+  }
+}
+
 void QuadSimNode::stepAll() {
   wall_start_ = ros::WallTime::now();
   while (ros::ok() && !sim_->finished()) {
@@ -462,13 +525,11 @@ void QuadSimNode::stepAll() {
     if (e.contact) publishContact(*e.contact);
     if (e.button) pending_button_ = *e.button;
     if (e.camera_time) pending_frame_ = *e.camera_time;
-    // A frame is published once the physics has passed the end of its exposure and its stamp
-    // (a late stamp is the time the image arrives).
-    if (pending_frame_ && t >= published_camera_.stamp(*pending_frame_) - kSameStamp &&
-        (!renderer_ || t >= renderer_->subframeTimes(*pending_frame_).back() - kSameStamp)) {
-      publishCamera(*pending_frame_);
+    if (pending_frame_ && !in_flight_ && frameDue(*pending_frame_, t)) {
+      startFrame(*pending_frame_);
       pending_frame_.reset();
     }
+    if (in_flight_ && t >= in_flight_->publish_at - kSameStamp) publishCamera();
     if (e.imu) onImuSample(e);
   }
 }
@@ -482,6 +543,7 @@ int QuadSimNode::run() {
   waitForGraph(config);
   stepAll();
   publishStatus(sim_->time());
+  waitForReports(config.report_timeout);
   const double wall = (ros::WallTime::now() - wall_start_).toSec();
   ROS_INFO("quad_sim: done, %.1f s simulated in %.1f s wall (x%.1f); %lu commands rejected, %lu lockstep "
            "timeouts", sim_->time(), wall, sim_->time() / std::max(wall, 1e-9),

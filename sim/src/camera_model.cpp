@@ -72,7 +72,7 @@ CameraModel CameraModel::fromParams(common::ParamReader& reader) {
 
 PublishedCamera PublishedCamera::fromParams(common::ParamReader& reader, const CameraModel& truth) {
   // A 10 % focal error or 50 ms of offset is no calibration any more: a typo.
-  constexpr double kMaxFocalError = 0.1, kMaxTimeOffset = 0.05;
+  constexpr double kMaxFocalError = 0.1, kMaxTimeOffset = 0.05, kMaxTransferLatency = 0.05;
   PublishedCamera p;
   p.info = truth;
   const double scale = reader.getDouble("calibration_error/focal_scale", 1.0,
@@ -93,6 +93,7 @@ PublishedCamera PublishedCamera::fromParams(common::ParamReader& reader, const C
     throw ParamError(reader.prefix() + "/calibration_error/D_offset: the published camera is invalid: " + e.what());
   }
   p.time_offset = reader.getDouble("time_offset", 0.0, common::Range::closed(-kMaxTimeOffset, kMaxTimeOffset));
+  p.transfer_latency = reader.getDouble("transfer_latency", 0.0, common::Range::closed(0.0, kMaxTransferLatency));
   return p;
 }
 

@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """rostest node: waits until a monitor's latched YAML report (default flight/report, relative: a test in a namespace reads its own) says the
-scenario is complete, then checks each figure against its bound.
+scenario is complete, then checks each figure against its bound. It publishes sim/report_done
+once it has the complete report, so that quad_sim does not end the launch before.
 
 ~bounds: {figure: {max: x} | {min: x} | {equals: x}}, figure may be a dotted path
           ("pushes.0.recovery_s"); a missing or null figure fails.
@@ -12,7 +13,7 @@ import unittest
 import rospy
 import rostest
 import yaml
-from std_msgs.msg import String
+from std_msgs.msg import Header, String
 
 
 def lookup(report, path):
@@ -33,6 +34,7 @@ class CheckReport(unittest.TestCase):
         bounds = rospy.get_param("~bounds", {})
         timeout = rospy.get_param("~timeout", 300.0)
         reports = []
+        done = rospy.Publisher("sim/report_done", Header, queue_size=1, latch=True)
         rospy.Subscriber(topic, String, lambda m: reports.append(yaml.safe_load(m.data)))
 
         start = time.time()
@@ -40,6 +42,7 @@ class CheckReport(unittest.TestCase):
             if reports and reports[-1].get("complete"):
                 break
             time.sleep(0.2)
+        done.publish(Header(frame_id=rospy.get_name()))
         self.assertTrue(reports, f"no report on {topic}")
         report = reports[-1]
         print(yaml.safe_dump(report, sort_keys=False))

@@ -61,8 +61,13 @@ struct PublishedCamera {
   // image is stamped late, as a driver that stamps on arrival does. Kalibr's timeshift_cam_imu
   // (t_imu = t_cam + shift) is -time_offset.
   double time_offset = 0.0;
+  // [s] from the stamp (or the end of the exposure, if later) until the image is published:
+  // the readout and transfer of a real camera. quad_sim renders the frame meanwhile, in parallel
+  // with the physics and the other nodes' work on those IMU samples.
+  double transfer_latency = 0.0;
 
-  // Reads calibration_error/focal_scale, calibration_error/D_offset and time_offset from the
+  // Reads calibration_error/focal_scale, calibration_error/D_offset, time_offset and
+  // transfer_latency from the
   // reader (quad_sim's "camera/" namespace); throws common::ParamError naming the parameter.
   static PublishedCamera fromParams(common::ParamReader& reader, const CameraModel& truth);
 
