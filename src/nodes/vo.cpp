@@ -14,12 +14,15 @@
 // estimator publishing fusion/state, a frame's outputs are released on the first fusion/state
 // stamped at or after image stamp + latency, as the emulator's, then every tick is acknowledged
 // on lockstep/ack; the depth filter then runs inline (map/mapping_thread false in vo.launch)
-// so a run is a function of its seed. Otherwise (the vehicle, a bag) outputs go out as soon as
-// the frame is processed.
+// so a run is a function of its seed. In lockstep a frame is processed on a thread of its own
+// while the ticks before its release are acknowledged (the simulator's other nodes go on
+// meanwhile); a tick that releases it waits for it. Otherwise (the vehicle, a bag) a frame is
+// processed in the callback and its outputs go out at once.
 // A plain node or a nodelet (ros/node.h): in a manager with the camera driver an image reaches
 // the VO as the driver's shared pointer, never copied; outputs go out as shared pointers.
 #include <cmath>
 #include <deque>
+#include <future>
 #include <memory>
 #include <optional>
 #include <string>
@@ -66,12 +69,15 @@ struct FrameOutput {
   double stamp = 0;
   vo::FrameResult result;
   std::vector<ros_nodes::MapPointOut> map;  // keyframes only
+  bool processed = false;                    // by the odometry (else a rejected frame's status)
   std::uint32_t frame_count = 0;
 };
 
 class VoNode {
  public:
-  explicit VoNode(const ros_nodes::NodeContext& context) : nh_(context.nh), diagnostics_(context) {
+  // Every VO callback on the VO's own thread (ros_nodes::OwnThread): a frame takes tens of ms.
+  explicit VoNode(const ros_nodes::NodeContext& context)
+      : thread_(context.nh), nh_(thread_.nh()), diagnostics_(context) {
     ros_nodes::RosParamSource source(context.pnh);
     common::ParamReader reader(source);
     settings_ = vo::OdometrySettings::fromParams(reader);
@@ -97,7 +103,10 @@ class VoNode {
     image_sub_ = nh_.subscribe("camera/image_raw", 4, &VoNode::onImage, this, hints);
     tick_sub_ = nh_.subscribe("fusion/state", 100, &VoNode::onTick, this, hints);
     resets_ = std::make_unique<ros_nodes::VoResetRequests>(nh_, "vo");
+    thread_.start();
   }
+
+  ~VoNode() { thread_.stop(); }
 
  private:
   void log(const vo::Rejection& r) {
@@ -153,6 +162,7 @@ class VoNode {
     vo::GatedFrame& frame = std::get<vo::GatedFrame>(gated);
     if (frame.restart) {
       ROS_WARN("vo: image time jumped back to %.3f s (a restart or a replay): new map", frame.stamp);
+      collect();
       if (odometry_) odometry_->reset();
       waiting_.clear();
       queue_.clear();
@@ -188,14 +198,30 @@ class VoNode {
   // Still one status per frame (a lockstep simulator waits for it), without a pose; none for
   // a stamp that is not new (the consumers drop those).
   void rejectFrame(double stamp) {
+    collect();
     if (!std::isfinite(stamp) || (last_stamp_ && stamp <= *last_stamp_)) return;
     FrameOutput out;
+    out.stamp = stamp;
     out.result.stage = odometry_ ? odometry_->stage() : vo::Stage::kPaused;
     out.result.reset_count = odometry_ ? odometry_->resetCount() : 0;
-    emit(stamp, std::move(out));
+    emit(std::move(out));
+  }
+
+  // Runs the odometry on a frame (in lockstep on the worker thread: it touches only the
+  // odometry and what it is given).
+  FrameOutput track(const WaitingFrame& w, const Eigen::Quaterniond& q_ES, bool reset, bool draw) {
+    if (reset) odometry_->reset();
+    FrameOutput out;
+    out.stamp = w.frame.stamp;
+    out.processed = true;
+    out.result = odometry_->process(w.frame.mono8, w.frame.stamp, q_ES);
+    if (out.result.keyframe) out.map = mapPoints();
+    if (draw) publishImage(w.header, w.frame.mono8);
+    return out;
   }
 
   void process(const WaitingFrame& w, const Eigen::Quaterniond& q_ES) {
+    collect();
     if (!odometry_ || odometry_camera_ != gate_.camera()) {
       if (odometry_) ROS_WARN("vo: camera_info changed: new map on the new camera");
       odometry_camera_ = gate_.camera();
@@ -203,21 +229,30 @@ class VoNode {
       ROS_INFO("vo: camera %d x %d, %s", odometry_camera_->width(), odometry_camera_->height(),
                odometry_camera_->model() == vo::Camera::Model::kEquidistant ? "equidistant" : "plumb_bob");
     }
-    if (resets_->dueAt(w.frame.stamp)) odometry_->reset();
-    FrameOutput out;
-    out.result = odometry_->process(w.frame.mono8, w.frame.stamp, q_ES);
-    ++frame_count_;
-    if (out.result.keyframe) out.map = mapPoints();
-    if (image_pub_.getNumSubscribers() > 0) publishImage(w.header, w.frame.mono8);
-    emit(w.frame.stamp, std::move(out));
+    const bool reset = resets_->dueAt(w.frame.stamp);
+    const bool draw = image_pub_.getNumSubscribers() > 0;
+    if (!lockstep()) {
+      emit(track(w, q_ES, reset, draw));
+      return;
+    }
+    job_stamp_ = w.frame.stamp;
+    job_ = std::async(std::launch::async, [this, w, q_ES, reset, draw] { return track(w, q_ES, reset, draw); });
+  }
+
+  bool lockstep() const { return latency_ > 0 && tick_sub_.getNumPublishers() > 0; }
+
+  // Waits for the frame on the worker, if any, and queues its outputs (in frame order: every
+  // other use of the odometry or the output queue comes after this).
+  void collect() {
+    if (job_.valid()) emit(job_.get());
   }
 
   // Publishes a frame's outputs now, or queues them for their lockstep tick.
-  void emit(double stamp, FrameOutput out) {
-    last_stamp_ = stamp;
-    out.stamp = stamp;
+  void emit(FrameOutput out) {
+    last_stamp_ = out.stamp;
+    if (out.processed) ++frame_count_;
     out.frame_count = frame_count_;
-    if (latency_ <= 0 || tick_sub_.getNumPublishers() == 0) {
+    if (!lockstep()) {
       publish(out);
       return;
     }
@@ -235,6 +270,7 @@ class VoNode {
   void onTick(const monoquad::FusionState::ConstPtr& msg) {
     if (!lockstep_->accept(msg->header.stamp)) return;  // a repeated state (the fuser's IMU watchdog)
     const double t = msg->header.stamp.toSec();
+    if (job_.valid() && job_stamp_ + latency_ <= t) collect();
     while (!queue_.empty() && queue_.front().stamp + latency_ <= t) {
       publish(queue_.front());
       queue_.pop_front();
@@ -292,6 +328,7 @@ class VoNode {
     image_pub_.publish(msg);
   }
 
+  ros_nodes::OwnThread thread_;  // first: destroyed after everything its callbacks use
   ros::NodeHandle nh_;
   ros_nodes::NodeDiagnostics diagnostics_;
   vo::OdometrySettings settings_;
@@ -310,6 +347,9 @@ class VoNode {
   ros::Publisher image_pub_;
   ros::Subscriber info_sub_, imu_sub_, image_sub_, tick_sub_;
   std::unique_ptr<ros_nodes::VoResetRequests> resets_;
+  // The frame on the worker thread (lockstep); last, so that it is joined before the rest goes.
+  std::future<FrameOutput> job_;
+  double job_stamp_ = 0;
 };
 
 }  // namespace
