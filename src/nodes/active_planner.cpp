@@ -88,8 +88,10 @@ struct MinJerk {
 
 class ActivePlannerNode {
  public:
+  // Every planner callback on the planner's own thread (ros_nodes::OwnThread): a cycle can take
+  // tens of ms.
   explicit ActivePlannerNode(const ros_nodes::NodeContext& context)
-      : nh_(context.nh), lockstep_(nh_, false, context.name), diagnostics_(context) {
+      : thread_(context.nh), nh_(thread_.nh()), lockstep_(nh_, false, context.name), diagnostics_(context) {
     ros_nodes::RosParamSource source(context.pnh);
     common::ParamReader reader(source);
     active_ = reader.getBool("active", true);
@@ -137,7 +139,10 @@ class ActivePlannerNode {
     tick_sub_ = nh_.subscribe("motor_command", 100, &ActivePlannerNode::onTick, this, hints);
     ROS_INFO("active_planner: %s, dt %.3f s, horizon %d, budget %d (%s)", active_ ? "active" : "passive",
              params.dt, params.horizon, params.budget, planning::searchMethodName(params.method));
+    thread_.start();
   }
+
+  ~ActivePlannerNode() { thread_.stop(); }
 
  private:
   // Inputs in stamp order; equal stamps in topic order (the estimate before what uses it).
@@ -499,6 +504,7 @@ class ActivePlannerNode {
     Eigen::Vector3d p, v, a;
   };
 
+  ros_nodes::OwnThread thread_;  // first: destroyed after everything its callbacks use
   ros::NodeHandle nh_;
   // lockstep/ack advertised at the first tick: a simulator waits for every connected ack
   // publisher, and without a controller (sim_estimation) no tick would ever come.

@@ -16,7 +16,6 @@
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <geometry_msgs/TransformStamped.h>
 #include <nav_msgs/Odometry.h>
-#include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <sensor_msgs/Imu.h>
 #include <std_msgs/Header.h>
@@ -62,7 +61,7 @@ class PositionFuserNode {
   // depend on the load, docs/architecture.md "Time and lockstep"); the timer, whose vo/reset
   // call blocks, on its own thread.
   explicit PositionFuserNode(const NodeContext& context)
-      : nh_(context.nh), timer_nh_(context.nh), name_(context.name), diagnostics_(context) {
+      : timer_thread_(context.nh), nh_(context.nh), name_(context.name), diagnostics_(context) {
     RosParamSource source(context.pnh);
     common::ParamReader reader(source);
     fuser_ = fusion::PositionFuser(fusion::loadFuserParams(reader));
@@ -84,12 +83,11 @@ class PositionFuserNode {
     reset_srv_ = nh_.advertiseService("fusion/reset", &PositionFuserNode::onReset, this);
     vo_reset_pub_ = nh_.advertise<std_msgs::Header>("vo/reset_request", 5);
     vo_reset_client_ = nh_.serviceClient<std_srvs::Trigger>("vo/reset");
-    timer_nh_.setCallbackQueue(&timer_queue_);
-    timer_ = timer_nh_.createTimer(ros::Duration(0.05), &PositionFuserNode::onTimer, this);
-    timer_spinner_.start();
+    timer_ = timer_thread_.nh().createTimer(ros::Duration(0.05), &PositionFuserNode::onTimer, this);
+    timer_thread_.start();
   }
 
-  ~PositionFuserNode() { timer_spinner_.stop(); }
+  ~PositionFuserNode() { timer_thread_.stop(); }
 
  private:
   void onImu(const sensor_msgs::Imu::ConstPtr& msg) {
@@ -294,8 +292,8 @@ class PositionFuserNode {
     state_pub_.publish(msg_ptr);
   }
 
-  ros::CallbackQueue timer_queue_;  // before the handle that uses it: destroyed after it
-  ros::NodeHandle nh_, timer_nh_;
+  OwnThread timer_thread_;  // first: destroyed after everything its timer uses
+  ros::NodeHandle nh_;
   std::string name_;
   NodeDiagnostics diagnostics_;
   std::mutex mutex_;
@@ -319,7 +317,6 @@ class PositionFuserNode {
   ros::ServiceClient vo_reset_client_;
   bool vo_reset_by_service_ = false;  // the VO does not listen on vo/reset_request: the timer calls vo/reset
   ros::Timer timer_;
-  ros::AsyncSpinner timer_spinner_{1, &timer_queue_};
   tf2_ros::TransformBroadcaster tf_broadcaster_;
 };
 

@@ -8,6 +8,7 @@
 #include <memory>
 #include <string>
 
+#include <ros/callback_queue.h>
 #include <ros/ros.h>
 
 #include "monoquad/ros/ros_params.h"
@@ -29,6 +30,28 @@ struct NodeContext {
   ros::NodeHandle pnh;  // parameters (~)
   std::string name;     // the node's resolved name ("/vo"), in a manager the nodelet's, not the manager's
   CpuScope cpu_scope = CpuScope::kProcess;
+};
+
+// A callback queue served by a thread of its own, for the handle nh() makes: callbacks that
+// take long (a VO frame, a planning cycle, a blocking service call) then hold up no other node
+// (a nodelet manager's workers serve every nodelet's queue, and one that is busy with a long
+// callback makes the next queue given to it wait: the IMU chain by up to a VO frame). The
+// handle's callbacks still run one at a time, in the order they were queued. The owner calls
+// start() once its callbacks may run and stop() first thing in its destructor.
+class OwnThread {
+ public:
+  explicit OwnThread(const ros::NodeHandle& nh) : nh_(nh) { nh_.setCallbackQueue(&queue_); }
+  ~OwnThread() { stop(); }
+  OwnThread(const OwnThread&) = delete;
+  OwnThread& operator=(const OwnThread&) = delete;
+  ros::NodeHandle& nh() { return nh_; }
+  void start() { spinner_.start(); }
+  void stop() { spinner_.stop(); }
+
+ private:
+  ros::CallbackQueue queue_;  // before the handle and the spinner: destroyed after them
+  ros::NodeHandle nh_;
+  ros::AsyncSpinner spinner_{1, &queue_};
 };
 
 // main() of a plain node: ros::init, the node, ros::spin; a configuration error exits with 2.
