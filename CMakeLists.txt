@@ -16,32 +16,44 @@ if(MONOQUAD_MODULES STREQUAL "all")
   set(MONOQUAD_MODULES ${MONOQUAD_ALL_MODULES})
 endif()
 
-# What the nodes use (a module that needs more adds it here, where its nodes use it; package.xml
-# already lists what the VO and the planner will need: cv_bridge, image_transport, Ceres).
-find_package(catkin REQUIRED COMPONENTS
-  roscpp roslib rostest std_msgs std_srvs sensor_msgs nav_msgs geometry_msgs visualization_msgs
-  rosgraph_msgs diagnostic_updater dynamic_reconfigure tf2_ros message_generation nodelet pluginlib)
+# MONOQUAD_CORE_ONLY: the core libraries and their gtests alone, without catkin or ROS (no
+# messages, nodes, rostests or install rules), as the arm64 cross-build needs them
+# (scripts/cross_arm64.sh); the modules' CMakeLists are the same in both builds.
+option(MONOQUAD_CORE_ONLY "build only the core libraries and their gtests, without catkin/ROS" OFF)
+
+if(MONOQUAD_CORE_ONLY)
+  enable_testing()
+  find_package(GTest REQUIRED)
+else()
+  # What the nodes use (a module that needs more adds it here, where its nodes use it; package.xml
+  # already lists what the VO and the planner will need: cv_bridge, image_transport, Ceres).
+  find_package(catkin REQUIRED COMPONENTS
+    roscpp roslib rostest std_msgs std_srvs sensor_msgs nav_msgs geometry_msgs visualization_msgs
+    rosgraph_msgs diagnostic_updater dynamic_reconfigure tf2_ros message_generation nodelet pluginlib)
+endif()
 find_package(Eigen3 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs features2d video calib3d)
 find_package(Bullet REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(yaml-cpp REQUIRED)
 
-catkin_python_setup()  # python/monoquad_eval (setup.py)
+if(NOT MONOQUAD_CORE_ONLY)
+  catkin_python_setup()  # python/monoquad_eval (setup.py)
 
-file(GLOB MONOQUAD_MSG_FILES RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/msg ${CMAKE_CURRENT_SOURCE_DIR}/msg/*.msg)
-add_message_files(FILES ${MONOQUAD_MSG_FILES})
-generate_messages(DEPENDENCIES std_msgs geometry_msgs)
+  file(GLOB MONOQUAD_MSG_FILES RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/msg ${CMAKE_CURRENT_SOURCE_DIR}/msg/*.msg)
+  add_message_files(FILES ${MONOQUAD_MSG_FILES})
+  generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
-file(GLOB MONOQUAD_CFG_FILES RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/cfg/*.cfg)
-if(MONOQUAD_CFG_FILES)
-  generate_dynamic_reconfigure_options(${MONOQUAD_CFG_FILES})
+  file(GLOB MONOQUAD_CFG_FILES RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/cfg/*.cfg)
+  if(MONOQUAD_CFG_FILES)
+    generate_dynamic_reconfigure_options(${MONOQUAD_CFG_FILES})
+  endif()
+
+  catkin_package(
+    INCLUDE_DIRS include sim/include
+    CATKIN_DEPENDS message_runtime roscpp std_msgs sensor_msgs nav_msgs geometry_msgs
+    DEPENDS EIGEN3)
 endif()
-
-catkin_package(
-  INCLUDE_DIRS include sim/include
-  CATKIN_DEPENDS message_runtime roscpp std_msgs sensor_msgs nav_msgs geometry_msgs
-  DEPENDS EIGEN3)
 
 # Include directories are per target: a core library sees the project's core headers, Eigen
 # and what it links (OpenCV's and yaml-cpp's targets carry their own); only monoquad_ros and the
@@ -55,14 +67,22 @@ add_custom_target(monoquad_layering ALL
   COMMENT "monoquad: checking that core code includes no ROS header")
 
 # monoquad_add_gtest(<target> SOURCES <files...> LIBS <libs...>): a gtest binary run by
-# run_tests, with gtest's main() and MONOQUAD_SOURCE_DIR defined for test data paths.
+# run_tests (ctest with MONOQUAD_CORE_ONLY), with gtest's main() and MONOQUAD_SOURCE_DIR defined
+# for test data paths.
 function(monoquad_add_gtest target)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   if(CATKIN_ENABLE_TESTING)
     catkin_add_gtest(${target} ${ARG_SOURCES})
-    target_compile_definitions(${target} PRIVATE MONOQUAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-    target_link_libraries(${target} ${ARG_LIBS} gtest_main)
+    target_link_libraries(${target} gtest_main)
+  elseif(MONOQUAD_CORE_ONLY)
+    add_executable(${target} ${ARG_SOURCES})
+    target_link_libraries(${target} GTest::gtest_main)
+    add_test(NAME ${target} COMMAND ${target})  # through CMAKE_CROSSCOMPILING_EMULATOR if set
+  else()
+    return()
   endif()
+  target_compile_definitions(${target} PRIVATE MONOQUAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(${target} ${ARG_LIBS})
 endfunction()
 
 # monoquad_module(<module> [SOURCE_DIR dir] [LIBS libs...] [INCLUDES dirs...] [TEST_LIBS libs...]
@@ -78,6 +98,9 @@ endfunction()
 #     models feed them); in a MONOQUAD_MODULES subset without it they leave the default build.
 function(monoquad_module module)
   cmake_parse_arguments(ARG "" "SOURCE_DIR" "LIBS;INCLUDES;TEST_LIBS;NODES" ${ARGN})
+  if(MONOQUAD_CORE_ONLY)
+    set(ARG_NODES "")  # nodes need ROS
+  endif()
   if(NOT ARG_SOURCE_DIR)
     set(ARG_SOURCE_DIR src/${module})
   endif()
@@ -138,7 +161,9 @@ function(monoquad_module module)
 endfunction()
 
 # ROS-side helpers shared by every node (library monoquad_ros, headers include/monoquad/ros/).
-add_subdirectory(src/ros)
+if(NOT MONOQUAD_CORE_ONLY)
+  add_subdirectory(src/ros)
+endif()
 
 # One folder per module; each defines its core library monoquad_<module>, its nodes
 # (sources in src/nodes/) and its tests (sources in test/<module>/).
@@ -201,6 +226,7 @@ if(CATKIN_ENABLE_TESTING)
     add_rostest(${t})
   endforeach()
 endif()
-install(PROGRAMS scripts/flight_report scripts/flight_report.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-
-install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+if(NOT MONOQUAD_CORE_ONLY)
+  install(PROGRAMS scripts/flight_report scripts/flight_report.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+  install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+endif()
