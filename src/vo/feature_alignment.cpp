@@ -87,7 +87,8 @@ bool FeatureAligner::align(const cv::Mat& img, const float* patch_with_border, E
   // from sums over the template once, scaled by the current alpha each iteration; an
   // iteration only samples the image and sums the residual products.
   constexpr int kArea = kPatch * kPatch;
-  float T[kArea], g0[kArea], g1[kArea];
+  using PatchArray = Eigen::Array<float, kArea, 1>;
+  PatchArray T, g0, g1;
   for (int r = 0; r < kPatch; ++r) {
     for (int c = 0; c < kPatch; ++c) {
       const float* p = patch_with_border + (r + 1) * kBordered + (c + 1);
@@ -103,37 +104,21 @@ bool FeatureAligner::align(const cv::Mat& img, const float* patch_with_border, E
       }
     }
   }
-  // Template sums: g g^T, g T, g, T^2, T.
-  float s00 = 0, s01 = 0, s11 = 0, s0T = 0, s1T = 0, s0 = 0, s1 = 0, sTT = 0, sT = 0;
-  for (int k = 0; k < kArea; ++k) {
-    s00 += g0[k] * g0[k];
-    s01 += g0[k] * g1[k];
-    s11 += g1[k] * g1[k];
-    s0T += g0[k] * T[k];
-    s1T += g1[k] * T[k];
-    s0 += g0[k];
-    s1 += g1[k];
-    sTT += T[k] * T[k];
-    sT += T[k];
-  }
+  // Template sums: g g^T, g T, g, T^2, T (Eigen's reductions: a plain float loop stays scalar,
+  // the compiler may not reorder the additions).
+  const float s00 = (g0 * g0).sum(), s01 = (g0 * g1).sum(), s11 = (g1 * g1).sum();
+  const float s0T = (g0 * T).sum(), s1T = (g1 * T).sum(), s0 = g0.sum(), s1 = g1.sum();
+  const float sTT = (T * T).sum(), sT = T.sum();
   const Eigen::Vector2d start = px;
   double alpha = 1.0, beta = 0.0;
   constexpr float kHalf = 0.5f * kPatch;
-  float I[kArea];
+  PatchArray I;
   for (int it = 0; it < settings_.max_iterations; ++it) {
     const float u = static_cast<float>(px.x()), v = static_cast<float>(px.y());
     if (!patchInside(img, u, v, kHalf)) return false;
-    interpolatePatch<kPatch, kPatch>(img, u - kHalf + 0.5f, v - kHalf + 0.5f, I);
-    const float a = static_cast<float>(alpha), b0 = static_cast<float>(beta);
-    float sse = 0, se0 = 0, se1 = 0, seT = 0, se = 0;
-    for (int k = 0; k < kArea; ++k) {
-      const float e = I[k] - a * T[k] - b0;
-      sse += e * e;
-      se0 += e * g0[k];
-      se1 += e * g1[k];
-      seT += e * T[k];
-      se += e;
-    }
+    interpolatePatch<kPatch, kPatch>(img, u - kHalf + 0.5f, v - kHalf + 0.5f, I.data());
+    const PatchArray e = I - static_cast<float>(alpha) * T - static_cast<float>(beta);
+    const float sse = (e * e).sum(), se0 = (e * g0).sum(), se1 = (e * g1).sum(), seT = (e * T).sum(), se = e.sum();
     Eigen::Vector2d d;
     if (edge_dir) {
       Eigen::Matrix3d H;

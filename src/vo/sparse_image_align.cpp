@@ -27,6 +27,15 @@ constexpr double kMinBiasStep = 0.01;
 
 using Vector8d = Eigen::Matrix<double, kParams, 1>;
 using Matrix8d = Eigen::Matrix<double, kParams, kParams>;
+using PatchArray = Eigen::Array<float, kPatchArea, 1>;
+
+// huberWeight of every residual of a patch, as Eigen array operations: the branch and the
+// division become vector blends and divisions.
+PatchArray huberWeights(const PatchArray& e, float sigma) {
+  const float ks = static_cast<float>(kHuberK) * sigma;
+  const PatchArray a = e.abs();
+  return (a <= ks).select(PatchArray::Ones(), ks / a);
+}
 
 struct RefPatch {
   Eigen::Vector3d p_ref;                              // point in the reference camera
@@ -98,14 +107,19 @@ void computeResiduals(const std::vector<RefPatch>& patches, const Frame& cur, in
   out.i_cur.resize(out.patch.size() * kPatchArea);
 }
 
+// Robust scale of the residuals e (abs_e: a reused buffer).
+double residualSigma(const std::vector<float>& e, std::vector<double>& abs_e) {
+  abs_e.assign(e.begin(), e.end());
+  for (double& a : abs_e) a = std::abs(a);
+  return robustSigma(abs_e);
+}
+
 double huberCost(const std::vector<float>& e, double sigma) {
   constexpr float k = kHuberK;
   const float inv = static_cast<float>(1.0 / sigma);
-  double cost = 0;
-  for (float r : e) {
-    const float a = std::abs(r) * inv;
-    cost += a <= k ? 0.5f * a * a : k * (a - 0.5f * k);
-  }
+  // Eigen's reduction: a plain float loop stays scalar (the additions may not be reordered).
+  const auto a = Eigen::Map<const Eigen::ArrayXf>(e.data(), static_cast<Eigen::Index>(e.size())).abs() * inv;
+  const double cost = (a <= k).select(0.5f * a * a, k * (a - 0.5f * k)).sum();
   return cost / std::max<std::size_t>(1, e.size());
 }
 
@@ -119,27 +133,23 @@ AlignResult SparseImageAlign::align(const Frame& ref, const Frame& cur, Eigen::I
   Residuals res, res_new;  // current and trial, buffers reused
   std::vector<RefPatch> patches;
   std::vector<double> abs_e;
-  using PatchVector = Eigen::Matrix<float, kPatchArea, 1>;
   const int top = std::min<int>(settings_.max_level, static_cast<int>(ref.pyramid().size()) - 1);
   for (int level = top; level >= settings_.min_level; --level) {
     referencePatches(ref, level, patches);
     if (patches.empty()) continue;
     computeResiduals(patches, cur, level, T_cur_ref, alpha, beta, res);
-    abs_e.assign(res.e.begin(), res.e.end());
-    for (double& a : abs_e) a = std::abs(a);
     // The scale of this level's residuals fixes the weights and the cost it is judged by.
-    const double sigma = std::max(1.0, robustSigma(abs_e));
+    const double sigma = std::max(1.0, residualSigma(res.e, abs_e));
     const float sigma_f = static_cast<float>(sigma);
     double cost = huberCost(res.e, sigma);
     // Inverse compositional: the geometric block of the normal equations depends only on the
     // reference (and the weights, taken from this level's first residuals), so it is built
     // once per level; each iteration only adds the brightness terms and the gradient.
     Matrix6d H_geo = Matrix6d::Zero();
-    PatchVector w;
     for (std::size_t j = 0; j < res.patch.size(); ++j) {
       const RefPatch& patch = patches[res.patch[j]];
-      for (int k = 0; k < kPatchArea; ++k) w[k] = huberWeight(res.e[j * kPatchArea + k], sigma_f);
-      const Eigen::Matrix<float, 6, kPatchArea> Jw = patch.J * w.asDiagonal();
+      const PatchArray w = huberWeights(Eigen::Map<const PatchArray>(res.e.data() + j * kPatchArea), sigma_f);
+      const Eigen::Matrix<float, 6, kPatchArea> Jw = patch.J * w.matrix().asDiagonal();
       H_geo += Jw.lazyProduct(patch.J.transpose()).cast<double>();
     }
     for (int it = 0; it < settings_.max_iterations && !res.patch.empty(); ++it) {
@@ -149,21 +159,19 @@ AlignResult SparseImageAlign::align(const Frame& ref, const Frame& cur, Eigen::I
       double s_ii = 0, s_i = 0, s_w = 0;
       for (std::size_t j = 0; j < res.patch.size(); ++j) {
         const RefPatch& patch = patches[res.patch[j]];
-        const Eigen::Map<const PatchVector> e(res.e.data() + j * kPatchArea), I(res.i_cur.data() + j * kPatchArea);
+        const Eigen::Map<const PatchArray> e(res.e.data() + j * kPatchArea), I(res.i_cur.data() + j * kPatchArea);
+        const PatchArray w = huberWeights(e, sigma_f);
         Eigen::Matrix<float, kPatchArea, 3> W;  // columns w e, w I, w
-        for (int k = 0; k < kPatchArea; ++k) {
-          const float wk = huberWeight(e[k], sigma_f);
-          W(k, 0) = wk * e[k];
-          W(k, 1) = wk * I[k];
-          W(k, 2) = wk;
-        }
+        W.col(0) = (w * e).matrix();
+        W.col(1) = (w * I).matrix();
+        W.col(2) = w.matrix();
         const Eigen::Matrix<float, 6, 3> JW = patch.J.lazyProduct(W);
         b.head<6>() += JW.col(0).cast<double>();
         h_alpha -= JW.col(1).cast<double>();
         h_beta -= JW.col(2).cast<double>();
-        b[6] -= W.col(0).dot(I);
+        b[6] -= W.col(0).dot(I.matrix());
         b[7] -= W.col(0).sum();
-        s_ii += W.col(1).dot(I);
+        s_ii += W.col(1).dot(I.matrix());
         s_i += W.col(1).sum();
         s_w += W.col(2).sum();
       }
@@ -201,11 +209,10 @@ AlignResult SparseImageAlign::align(const Frame& ref, const Frame& cur, Eigen::I
       // Converged when neither the pose nor the brightness moves any more.
       if (z.head<6>().norm() < settings_.min_step && std::abs(z[6]) < kMinGainStep && std::abs(z[7]) < kMinBiasStep) break;
     }
-    result.n_features = static_cast<int>(res.patch.size());
-    abs_e.assign(res.e.begin(), res.e.end());
-    for (double& x : abs_e) x = std::abs(x);
-    result.residual_sigma = robustSigma(abs_e);
   }
+  // From the residuals of the last level aligned (only the finest level's are reported).
+  result.n_features = static_cast<int>(res.patch.size());
+  result.residual_sigma = residualSigma(res.e, abs_e);
   result.alpha = alpha;
   result.beta = beta;
   return result;
