@@ -6,6 +6,8 @@
 
 #include <Eigen/Cholesky>
 
+#include "monoquad/common/random.h"
+
 namespace monoquad {
 namespace sim {
 
@@ -246,14 +248,14 @@ void VoEmulator::startTracking(const VoFrameInput& in, const Eigen::Isometry3d& 
 
 void VoEmulator::makePose(const VoFrameInput& in, VoOutput& out) {
   std::normal_distribution<double> n01(0.0, 1.0);
-  const Eigen::Vector3d n_p(n01(noise_rng_), n01(noise_rng_), n01(noise_rng_));
-  const Eigen::Vector3d n_r(n01(noise_rng_), n01(noise_rng_), n01(noise_rng_));
+  const Eigen::Vector3d n_p = common::randomVector3(n01, noise_rng_);
+  const Eigen::Vector3d n_r = common::randomVector3(n01, noise_rng_);
   if (map_->bad && map_->tracked_frames < params_.bad_init_frames) {
     // The "discontinuous pose giant jump" after a faulty triangulation (thesis 5.2.2).
     std::uniform_real_distribution<double> uni(0.0, 1.0);
     if (uni(event_rng_) < params_.bad_init_jump_probability) {
       std::normal_distribution<double> dir(0.0, 1.0);
-      Eigen::Vector3d d(dir(event_rng_), dir(event_rng_), dir(event_rng_));
+      const Eigen::Vector3d d = common::randomVector3(dir, event_rng_);
       map_->jump += params_.bad_init_jump * d.normalized();
     }
   }

@@ -9,6 +9,7 @@
 
 #include "monoquad/attitude/accel_calibration.h"
 #include "monoquad/common/constants.h"
+#include "monoquad/common/random.h"
 #include "monoquad/common/rotation.h"
 
 using namespace monoquad;
@@ -22,7 +23,7 @@ namespace {
 Eigen::Vector3d reading(const AccelModel& truth, const Eigen::Matrix3d& R_ES, double noise, std::mt19937& rng) {
   std::normal_distribution<double> n(0.0, noise);
   const Eigen::Vector3d a = R_ES.transpose() * Eigen::Vector3d(0, 0, kGravity);
-  return truth.scaleMatrix() * a + truth.bias + Eigen::Vector3d(n(rng), n(rng), n(rng));
+  return truth.scaleMatrix() * a + truth.bias + common::randomVector3(n, rng);
 }
 
 // The six poses: each axis up, then down.
@@ -192,8 +193,8 @@ TEST(StillnessDetector, TakesOnePosePerStillStretch) {
   auto hold = [&](const Eigen::Matrix3d& R, double seconds, double shake) {
     std::normal_distribution<double> s(0.0, shake);
     for (double end = t + seconds; t < end; t += dt) {
-      const Eigen::Vector3d w(gyro_noise(rng), gyro_noise(rng), gyro_noise(rng));
-      const Eigen::Vector3d f = reading(truth, R, 0.05, rng) + Eigen::Vector3d(s(rng), s(rng), s(rng));
+      const Eigen::Vector3d w = common::randomVector3(gyro_noise, rng);
+      const Eigen::Vector3d f = reading(truth, R, 0.05, rng) + common::randomVector3(s, rng);
       const auto e = detector.add(t, w, f);
       taken += e == StillnessDetector::Event::kPoseTaken;
       same += e == StillnessDetector::Event::kSamePose;

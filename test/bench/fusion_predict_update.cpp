@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "../support/fusion_sim_data.h"
+#include "monoquad/common/random.h"
 
 using namespace monoquad;
 using namespace monoquad::fusion;
@@ -66,7 +67,7 @@ int main() {
   const Eigen::Matrix3d R_ES = common::fromRollPitchYaw(0.1, -0.2, 0.3);
   const Eigen::Matrix3d R_as = noise.sigma_as * noise.sigma_as * Eigen::Matrix3d::Identity();
   std::vector<Eigen::Vector3d> z(1024);
-  for (auto& v : z) v = Eigen::Vector3d(n01(rng), n01(rng), n01(rng)) * 0.1;
+  for (auto& v : z) v = common::randomVector3(n01, rng) * 0.1;
 
   std::vector<double> t_step(kIter), t_dense(kIter), t_vision(kIter / 10), t_vision_dense(kIter / 10);
   double sink = 0.0;

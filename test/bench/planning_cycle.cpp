@@ -14,6 +14,7 @@
 #include <Eigen/Geometry>
 
 #include "monoquad/common/params.h"
+#include "monoquad/common/random.h"
 #include "monoquad/planning/planner.h"
 
 using namespace monoquad;
@@ -41,7 +42,8 @@ std::vector<MapPoint> makeMap(int n, std::mt19937& rng) {
     m.p_E = {r.x0 + u(rng) * (r.x1 - r.x0), r.y0 + u(rng) * (r.y1 - r.y0), 0.0};
     const double sigma = 0.005 + 0.01 * u(rng);
     m.cov_E = sigma * sigma * Eigen::Matrix3d::Identity();
-    m.first_view_E = m.p_E + Eigen::Vector3d(0.3 * (u(rng) - 0.5), 0.3 * (u(rng) - 0.5), 1.0 + 0.5 * u(rng));
+    const Eigen::Vector3d view = common::randomVector3(u, rng);
+    m.first_view_E = m.p_E + Eigen::Vector3d(0.3 * (view.x() - 0.5), 0.3 * (view.y() - 0.5), 1.0 + 0.5 * view.z());
     map.push_back(m);
   }
   return map;

@@ -3,6 +3,7 @@
 #include <random>
 
 #include "monoquad/common/constants.h"
+#include "monoquad/common/random.h"
 #include "monoquad/common/rotation.h"
 
 using namespace monoquad::common;
@@ -10,7 +11,7 @@ using namespace monoquad::common;
 namespace {
 Quat randomQuat(std::mt19937& rng) {
   std::normal_distribution<double> n(0.0, 1.0);
-  return quatNormalized(Quat(n(rng), n(rng), n(rng), n(rng)));
+  return quatNormalized(randomVector<4>(n, rng));
 }
 }  // namespace
 
@@ -30,7 +31,7 @@ TEST(Rotation, RotateVectorMatchesSandwichAndMatrix) {
   std::normal_distribution<double> n(0.0, 1.0);
   for (int i = 0; i < 200; ++i) {
     const Quat q = randomQuat(rng);
-    const Eigen::Vector3d v(n(rng), n(rng), n(rng));
+    const Eigen::Vector3d v = randomVector3(n, rng);
     const Quat sandwich = quatMultiply(quatMultiply(q, quatPure(v)), quatConjugate(q));
     EXPECT_NEAR(sandwich[0], 0.0, 1e-12);
     EXPECT_TRUE(quatRotate(q, v).isApprox(sandwich.tail<3>(), 1e-12));

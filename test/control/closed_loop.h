@@ -18,6 +18,7 @@
 
 #include "monoquad/common/airframe.h"
 #include "monoquad/common/constants.h"
+#include "monoquad/common/random.h"
 #include "monoquad/common/rotation.h"
 #include "monoquad/control/flight_controller.h"
 #include "monoquad/sim/dynamics.h"
@@ -132,7 +133,7 @@ class ClosedLoop {
 
   void controlStep() {
     std::normal_distribution<double> n(0.0, 1.0);
-    auto noise3 = [&](double s) { return Eigen::Vector3d(s * n(rng_), s * n(rng_), s * n(rng_)); };
+    auto noise3 = [&](double s) { return Eigen::Vector3d(s * common::randomVector3(n, rng_)); };
     // Estimate: history of true states, delivered `odom_delay` late.
     history_.push_back({t_, x_});
     while (history_.size() > 2 && history_[1].t <= t_ - cfg_.odom_delay - 1e-9) history_.pop_front();

@@ -8,6 +8,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "monoquad/common/constants.h"
+#include "monoquad/common/random.h"
 #include "monoquad/common/rotation.h"
 #include "monoquad/fusion/scale_kf.h"
 
@@ -200,9 +201,9 @@ TEST(Update, JosephFormSymmetricPositive) {
   std::normal_distribution<double> n(0.0, 1.0);
   for (int k = 0; k < 4000; ++k) {
     kf.predict(0.0025);
-    kf.updateAccel(Eigen::Vector3d(n(rng), n(rng), n(rng)) * 0.1, common::fromRollPitchYaw(0.01 * k, 0.2, 0.0));
+    kf.updateAccel(common::randomVector3(n, rng) * 0.1, common::fromRollPitchYaw(0.01 * k, 0.2, 0.0));
     if (k % 10 == 0) {
-      kf.updateVision(ScaleKf::visionModel(kf.x()) + 0.005 * Eigen::Vector3d(n(rng), n(rng), n(rng)), 0.0);
+      kf.updateVision(ScaleKf::visionModel(kf.x()) + 0.005 * common::randomVector3(n, rng), 0.0);
     }
   }
   EXPECT_GT(minEigen(kf.P()), 0.0);

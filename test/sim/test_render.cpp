@@ -12,6 +12,7 @@
 #include "monoquad/common/rotation.h"
 #include "monoquad/sim/camera_renderer.h"
 #include "render_test_util.h"
+#include "monoquad/common/random.h"
 #include "monoquad/sim/texture.h"
 
 using namespace monoquad::sim;
@@ -85,8 +86,8 @@ TEST(Render, MarkersRenderWhereTheCameraModelProjectsThem) {
     const double mpp = sigma_px * h / cam.fx / spec.marker_sigma;
     const double half = 0.5 * spec.width * mpp;
     const auto world = World::fromTexture(tex, mpp, {-half, half});
-    const Eigen::Isometry3d T_E_C =
-        downward((U(rng) - 0.5) * 0.3 * h, (U(rng) - 0.5) * 0.3 * h, h, 2 * M_PI * U(rng), tilt);
+    const Eigen::Vector3d u = monoquad::common::randomVector3(U, rng);  // x, y, yaw
+    const Eigen::Isometry3d T_E_C = downward((u.x() - 0.5) * 0.3 * h, (u.y() - 0.5) * 0.3 * h, h, 2 * M_PI * u.z(), tilt);
     CameraRenderer renderer(cam, world, settings, 7);
     cv::Mat img;
     renderer.render({T_E_C}, 0.0, img);

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "monoquad/common/random.h"
 #include "monoquad/common/rotation.h"
 #include <random>
 
@@ -119,7 +120,7 @@ double featureAlignmentError(bool noise, int& found, int& tried, bool floor_patc
     const auto px_true = cur.visible(f.point->p_V, 12);
     if (!px_true || f.type != FeatureType::kCorner) continue;
     ++tried;
-    Eigen::Vector2d px = *px_true + Eigen::Vector2d(N(rng), N(rng));
+    Eigen::Vector2d px = *px_true + monoquad::common::randomVector<2>(N, rng);
     const auto match = aligner.findMatch(*f.point, cur, px);
     if (!match) continue;
     ++found;
@@ -188,7 +189,7 @@ TEST(PoseOptimizer, ConvergesFromAPerturbedPoseAndDropsOutliers) {
   int outliers = 0;
   for (std::size_t i = 0; i < frame->features.size(); ++i) {
     Feature& f = frame->features[i];
-    f.px = *frame->camera().project(frame->T_CV * f.point->p_V) + Eigen::Vector2d(N(rng), N(rng));
+    f.px = *frame->camera().project(frame->T_CV * f.point->p_V) + monoquad::common::randomVector<2>(N, rng);
     if (i % 20 == 0) {
       f.px += Eigen::Vector2d(15, -9);
       ++outliers;

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include "monoquad/common/random.h"
 #include "monoquad/vo/camera.h"
 #include "vo_test_util.h"
 
@@ -42,7 +43,8 @@ void checkJacobian(const Camera& cam) {
   std::uniform_real_distribution<double> U(0, 1);
   double worst = 0;
   for (int i = 0; i < 500; ++i) {
-    const Eigen::Vector2d px(U(rng) * (cam.width() - 1), U(rng) * (cam.height() - 1));
+    const Eigen::Vector2d px = monoquad::common::randomVector<2>(U, rng).cwiseProduct(
+        Eigen::Vector2d(cam.width() - 1, cam.height() - 1));
     const Eigen::Vector3d p = cam.unproject(px) * (0.3 + 4 * U(rng));
     const Eigen::Matrix<double, 2, 3> J = cam.projectJacobian(p);
     Eigen::Matrix<double, 2, 3> Jn;
