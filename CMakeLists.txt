@@ -7,6 +7,10 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# No fused multiply-add contraction: GCC fuses a * b + c by default wherever the target has FMA
+# (arm64 always, x86-64 with -march=native), which rounds differently from x86-64's baseline, so
+# the same seed would fly, render and test differently on the Odroid-class board.
+add_compile_options(-ffp-contract=off)
 
 # Modules to build (default: all that exist). A developer may build a subset:
 #   -DMONOQUAD_MODULES="common;attitude"

@@ -23,7 +23,7 @@
   <!-- Nodelets. -->
   <arg name="nodelets" default="true" doc="true: the onboard nodes as nodelets in one manager; false: each its own process"/>
   <arg name="manager_name" default="onboard_manager" doc="the nodelet manager's node name"/>
-  <arg name="manager_threads" default="4" doc="the manager's worker threads"/>
+  <arg name="manager_threads" default="1" doc="the manager's worker threads"/>
   <arg name="camera_nodelet" default="" doc="a camera driver nodelet type (e.g. PKG/NAME) loaded into the manager as node `camera` (its parameters under /camera); empty: the driver runs on its own"/>
   <arg name="manager" value="$(eval manager_name if str(nodelets).lower() == 'true' else '')"/>
 

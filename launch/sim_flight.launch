@@ -70,6 +70,7 @@
   <param name="mission/goal_output" value="$(arg active)"/>
   <include if="$(arg active)" file="$(find monoquad)/launch/include/planner.launch">
     <arg name="manager" value="$(arg manager)"/>
+    <arg name="lockstep" value="$(eval str(realtime).lower() != 'true')"/>
   </include>
 
   <node pkg="monoquad" type="flight_monitor.py" name="flight_monitor" output="screen">

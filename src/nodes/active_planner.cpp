@@ -5,10 +5,11 @@
 // the velocity and the constant acceleration (6.4) that the controller's carry-forward turns
 // into the planned point dt later. active:=false passes the goal through as a minimum-jerk
 // setpoint instead.
-// Lockstep (docs/architecture.md "Time and lockstep"), as the mission node: while a controller
-// publishes motor_command, the planner ticks on it, consumes the inputs stamped before the
-// tick in stamp order and acknowledges the tick on lockstep/ack; without a controller it
-// consumes every input as it arrives. A plain node or a nodelet (ros/node.h).
+// Lockstep (docs/architecture.md "Time and lockstep"; parameter `lockstep`, the simulator's
+// realtime:=false), as the mission node: while a controller publishes motor_command, the planner
+// ticks on it, consumes the inputs stamped before the tick in stamp order and acknowledges the
+// tick on lockstep/ack; without a controller, and always outside lockstep (the vehicle), it
+// consumes every input as it arrives and does not subscribe to the 400 Hz tick. A plain node or a nodelet (ros/node.h).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -108,6 +109,7 @@ class ActivePlannerNode {
     passive_min_duration_ = reader.getDouble("passive/min_duration", 1.0, common::Range::positive());
     max_position_std_ = reader.getDouble("max_position_std", 0.5, common::Range::positive());
     markers_ = reader.getBool("markers", true);
+    const bool lockstep = reader.getBool("lockstep", false);
     common::ParamReader planner_reader(source, "planner");
     planning::PlannerParams params = planning::PlannerParams::fromParams(planner_reader);
     // On the simulator's clock the run must not depend on the machine's load: the wall-time
@@ -136,7 +138,7 @@ class ActivePlannerNode {
     subs_.push_back(nh_.subscribe("vo/status", 100, &ActivePlannerNode::onVoStatus, this, hints));
     subs_.push_back(nh_.subscribe("vo/pose", 100, &ActivePlannerNode::onVoPose, this, hints));
     subs_.push_back(nh_.subscribe("fusion/state", 400, &ActivePlannerNode::onFusion, this, hints));
-    tick_sub_ = nh_.subscribe("motor_command", 100, &ActivePlannerNode::onTick, this, hints);
+    if (lockstep) tick_sub_ = nh_.subscribe("motor_command", 100, &ActivePlannerNode::onTick, this, hints);
     ROS_INFO("active_planner: %s, dt %.3f s, horizon %d, budget %d (%s)", active_ ? "active" : "passive",
              params.dt, params.horizon, params.budget, planning::searchMethodName(params.method));
     thread_.start();

@@ -101,7 +101,8 @@ class VoNode {
     info_sub_ = nh_.subscribe("camera/camera_info", 10, &VoNode::onCameraInfo, this, hints);
     imu_sub_ = nh_.subscribe("imu/data", 200, &VoNode::onImu, this, hints);
     image_sub_ = nh_.subscribe("camera/image_raw", 4, &VoNode::onImage, this, hints);
-    tick_sub_ = nh_.subscribe("fusion/state", 100, &VoNode::onTick, this, hints);
+    // Outside lockstep nothing waits for a tick: no 400 Hz wake-ups of this thread for it.
+    if (latency_ > 0) tick_sub_ = nh_.subscribe("fusion/state", 100, &VoNode::onTick, this, hints);
     resets_ = std::make_unique<ros_nodes::VoResetRequests>(nh_, "vo");
     thread_.start();
   }
