@@ -41,7 +41,10 @@ cv::Mat generateRich(const TextureSpec& s) {
   // About one shape per (5 feature sizes)^2, at least a few.
   const int n_shapes = std::max(8, static_cast<int>(area_m2 / (25.0 * f_m * f_m) * 0.6));
   for (int i = 0; i < n_shapes; ++i) {
-    const cv::Point c(rng.uniform(0, s.width), rng.uniform(0, s.height));
+    // Draws in statements of their own: the order of a call's arguments is unspecified (x86-64's
+    // GCC evaluates them last first, arm64's first to last), and the floor must be the same on both.
+    const int c_y = rng.uniform(0, s.height);
+    const cv::Point c(rng.uniform(0, s.width), c_y);
     // Log-uniform sizes from 1 to 8 feature sizes.
     const double r = f_px * std::exp(rng.uniform(0.0, std::log(8.0)));
     const cv::Scalar grey(rng.uniform(10.0, 245.0));
@@ -50,8 +53,9 @@ cv::Mat generateRich(const TextureSpec& s) {
         cv::circle(img, c, std::max(1, static_cast<int>(r)), grey, cv::FILLED);
         break;
       case 1: {
-        const cv::RotatedRect box(c, cv::Size2f(2 * r, 2 * r * rng.uniform(0.3, 1.0)),
-                                  rng.uniform(0.0, 180.0));
+        const double angle_deg = rng.uniform(0.0, 180.0);
+        const double aspect = rng.uniform(0.3, 1.0);
+        const cv::RotatedRect box(c, cv::Size2f(2 * r, 2 * r * aspect), angle_deg);
         cv::Point2f corners[4];
         box.points(corners);
         std::vector<cv::Point> poly(corners, corners + 4);
