@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 
 #include "monoquad/common/params.h"
+#include "monoquad/power/adc_reading.h"
 #include "monoquad/power/lipo.h"
 #include "monoquad/power/overlay_params.h"
 #include "monoquad/power/power_system.h"
@@ -184,6 +186,38 @@ TEST(Load, CubicInSpeedPlusSpinUp) {
   const double spin_up = loadPower(l, half, rate) - loadPower(l, half, still);
   EXPECT_NEAR(spin_up, 4 * l.rotor_inertia * l.full_speed * l.full_speed * 0.5 * 10.0 / l.motor_efficiency, 1e-9);
   EXPECT_NEAR(loadPower(l, half, braking), loadPower(l, half, still), 1e-12);
+}
+
+}  // namespace
+}  // namespace power
+}  // namespace monoquad
+
+namespace monoquad {
+namespace power {
+namespace {
+
+TEST(Adc, ScaledReadingAndBadFiles) {
+  const std::string path = ::testing::TempDir() + "/monoquad_adc_raw";
+  {
+    std::ofstream f(path);
+    f << "2730\n";
+  }
+  AdcChannel c{path, 0.0045, 30.0};
+  const auto v = readAdc(c);
+  ASSERT_TRUE(v);
+  EXPECT_NEAR(*v, (2730 - 30) * 0.0045, 1e-12);
+  {
+    std::ofstream f(path);
+    f << "nan\n";
+  }
+  EXPECT_FALSE(readAdc(c));
+  {
+    std::ofstream f(path);
+    f << "garbage\n";
+  }
+  EXPECT_FALSE(readAdc(c));
+  c.path = path + "_missing";
+  EXPECT_FALSE(readAdc(c));
 }
 
 }  // namespace
