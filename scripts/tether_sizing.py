@@ -96,34 +96,31 @@ def plots(rows, args, out_dir):
     power_lock = [r[5] for r in rows]
     tag = f"{args.length:g} m twin tether ({2 * args.length:g} m copper)"
 
-    fig, ax = plt.subplots(figsize=(7, 4))
-    ok = [m <= args.mass for m in mass_g]
-    ax.bar(swg, mass_g, color=["tab:green" if o else "tab:gray" for o in ok])
-    ax.axhline(args.mass, color="k", ls="--", lw=1, label=f"{args.mass:g} g budget")
-    ax.set_yscale("log")
-    ax.set_xlabel("SWG")
-    ax.set_ylabel("copper mass [g] (7.1)")
-    ax.set_title(f"Figure 7.2: copper mass, {tag}")
-    ax.legend()
-    ax.grid(True, which="both", alpha=0.3)
-    fig.tight_layout()
-    p72 = os.path.join(out_dir, "power_fig7_2_tether_mass.png")
-    fig.savefig(p72, dpi=110)
+    def bar_figure(values, ok, bar_label, limit, limit_label, ylabel, title, name, extra=None):
+        """Bars per gauge, green where the budget is met, the budget as a dashed line."""
+        fig, ax = plt.subplots(figsize=(7, 4))
+        ax.bar(swg, values, color=["tab:green" if o else "tab:gray" for o in ok], label=bar_label)
+        if extra:
+            extra(ax)
+        ax.axhline(limit, color="r", ls="--", lw=1, label=limit_label)
+        ax.set_yscale("log")
+        ax.set_xlabel("SWG")
+        ax.set_ylabel(ylabel)
+        ax.set_title(title)
+        ax.legend()
+        ax.grid(True, which="both", alpha=0.3)
+        fig.tight_layout()
+        path = os.path.join(out_dir, name)
+        fig.savefig(path, dpi=110)
+        return path
 
-    fig, ax = plt.subplots(figsize=(7, 4))
-    ok = [p >= args.power for p in power]
-    ax.bar(swg, power, color=["tab:green" if o else "tab:gray" for o in ok], label="P_o = V^2 / 4R (7.3)")
-    ax.plot(swg, power_lock, "k.-", lw=1, label=f"above the converter's {args.lockout:g} V lockout")
-    ax.axhline(args.power, color="r", ls="--", lw=1, label=f"{args.power:g} W required")
-    ax.set_yscale("log")
-    ax.set_xlabel("SWG")
-    ax.set_ylabel("maximum output power [W]")
-    ax.set_title(f"Figure 7.3: tether output power at {args.voltage:g} V, {tag}")
-    ax.legend()
-    ax.grid(True, which="both", alpha=0.3)
-    fig.tight_layout()
-    p73 = os.path.join(out_dir, "power_fig7_3_tether_power.png")
-    fig.savefig(p73, dpi=110)
+    p72 = bar_figure(mass_g, [m <= args.mass for m in mass_g], "M_c (7.1)", args.mass, f"{args.mass:g} g budget",
+                     "copper mass [g]", f"Figure 7.2: copper mass, {tag}", "power_fig7_2_tether_mass.png")
+    p73 = bar_figure(power, [p >= args.power for p in power], "P_o = V^2 / 4R (7.3)", args.power,
+                     f"{args.power:g} W required", "maximum output power [W]",
+                     f"Figure 7.3: tether output power at {args.voltage:g} V, {tag}", "power_fig7_3_tether_power.png",
+                     lambda ax: ax.plot(swg, power_lock, "k.-", lw=1,
+                                        label=f"above the converter's {args.lockout:g} V lockout"))
     return p72, p73
 
 

@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
 #include <limits>
 
 #include "closed_loop.h"
@@ -128,8 +130,15 @@ TEST(PowerControl, SupplyLossHoldsThenLandsOnTheBackupBattery) {
 
 TEST(PowerControl, TakeOffSpikeTripsTheConverterOnlyWithoutTheBackup) {
   // A throttle step at launch (no spin-up ramp), the thesis' manual take-off of figure 7.4.
+  // MONOQUAD_POWER_TRACE=file.csv writes the bus over the take-off (docs/power.md's figures).
   ControllerParams p = defaultParams();
   p.spin_up_time = 0.0;
+  const char* trace_path = std::getenv("MONOQUAD_POWER_TRACE");
+  std::ofstream trace;
+  if (trace_path) {
+    trace.open(trace_path);
+    trace << "backup,t,bus_voltage,load_current,load_power,converter_current,battery_current,converter_on\n";
+  }
   for (bool backup : {false, true}) {
     ClosedLoop loop(p, poweredPlant(backup ? "power: {model: tether}" : "power: {model: tether, tether: {backup: false}}"));
     double peak_converter = 0.0, peak_load = 0.0;
@@ -138,9 +147,16 @@ TEST(PowerControl, TakeOffSpikeTripsTheConverterOnlyWithoutTheBackup) {
     loop.setButton(true);
     loop.run(0.2);
     loop.setButton(false);
-    loop.run(0.3, [&] {
-      peak_converter = std::max(peak_converter, loop.power()->converter_current);
-      peak_load = std::max(peak_load, loop.power()->load_power);
+    const double t_press = loop.time();
+    loop.run(0.6, [&] {
+      const power::PowerState& st = *loop.power();
+      peak_converter = std::max(peak_converter, st.converter_current);
+      peak_load = std::max(peak_load, st.load_power);
+      if (trace_path) {
+        trace << backup << "," << loop.time() - t_press << "," << st.bus_voltage << "," << st.load_current << ","
+              << st.load_power << "," << st.converter_current << "," << st.battery_current << ","
+              << (st.converter == power::ConverterState::kOn) << "\n";
+      }
     });
     std::printf("[ figure ] throttle-step take-off %s backup battery: peak load %.0f W, peak converter current %.1f A, "
                 "%lu converter trips\n",
