@@ -19,8 +19,10 @@ PowerGuardParams loadPowerGuardParams(common::ParamReader& r) {
   return p;
 }
 
+// BatteryState carries float32: the nominal voltage rounded the same way makes the simulator's
+// ideal bus compensate by exactly 1 (commands bit-identical to a run without power/state).
 PowerGuard::PowerGuard(const PowerGuardParams& params, double nominal_voltage)
-    : params_(params), nominal_voltage_(nominal_voltage) {}
+    : params_(params), nominal_voltage_(static_cast<float>(nominal_voltage)) {}
 
 std::optional<std::string> PowerGuard::set(const PowerInput& in) {
   if (!std::isfinite(in.voltage) || !std::isfinite(in.t)) return std::string("power_not_finite");

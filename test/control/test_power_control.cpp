@@ -188,6 +188,10 @@ TEST(PowerControl, BadReadingsRejectedAndCounted) {
   EXPECT_DOUBLE_EQ(ctrl.power().commandScale(1.0), 1.0);
   in.voltage = 10.0;
   EXPECT_TRUE(ctrl.setPower(in));
-  EXPECT_NEAR(ctrl.power().commandScale(1.0), 11.1 / 10.0, 1e-12);
+  EXPECT_NEAR(ctrl.power().commandScale(1.0), 11.1 / 10.0, 1e-6);
   EXPECT_DOUBLE_EQ(ctrl.power().commandScale(1.0 + 1.0), 1.0);  // stale: no compensation
+  in.t = 3.0;
+  in.voltage = static_cast<float>(testAirframe().propulsion.nominal_voltage);  // the ideal bus, as sent
+  for (int i = 0; i < 10; ++i, in.t += 0.02) ASSERT_TRUE(ctrl.setPower(in));
+  EXPECT_EQ(ctrl.power().commandScale(in.t), 1.0);  // exactly: nothing changes on the ideal bus
 }
