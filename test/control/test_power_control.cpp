@@ -171,6 +171,25 @@ TEST(PowerControl, TakeOffSpikeTripsTheConverterOnlyWithoutTheBackup) {
   }
 }
 
+TEST(PowerControl, SpinUpRampTakesOffWithoutTheBackup) {
+  // The controller's own launch (state_machine/spin_up_time 0.3 s): the tether alone carries it.
+  ClosedLoop loop(defaultParams(), poweredPlant("power: {model: tether, tether: {backup: false}}"));
+  double peak_converter = 0.0;
+  loop.setHand(true);
+  loop.run(0.5);
+  loop.setButton(true);
+  loop.run(0.2);
+  loop.setButton(false);
+  loop.run(0.6, [&] { peak_converter = std::max(peak_converter, loop.power()->converter_current); });
+  std::printf("[ figure ] 0.3 s spin-up ramp without backup battery: peak converter current %.1f A, %lu trips\n",
+              peak_converter, static_cast<unsigned long>(loop.power()->converter_trips));
+  EXPECT_EQ(loop.power()->converter_trips, 0u);
+  loop.setHand(false);
+  loop.run(3.0);
+  EXPECT_EQ(loop.controller().state(), FlightState::kPositionHold);
+  EXPECT_EQ(loop.power()->converter_trips, 0u);
+}
+
 TEST(PowerControl, BadReadingsRejectedAndCounted) {
   FlightController ctrl(defaultParams(), testAirframe());
   PowerInput in;
