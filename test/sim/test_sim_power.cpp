@@ -1,5 +1,7 @@
 // The power model in the simulation (docs/power.md): the scenario's power block, thrust on the
 // bus voltage, the converter events, the tether's weight on the free vehicle.
+#include <glob.h>
+
 #include <gtest/gtest.h>
 
 #include "monoquad/power/overlay_params.h"
@@ -47,6 +49,23 @@ power:
   EXPECT_EQ(p.source, power::Source::kTether);
   EXPECT_FALSE(p.tether.backup);
   EXPECT_TRUE(Scenario::fromYaml(kFree, 1).power_yaml.empty());
+}
+
+TEST(SimPower, ShippedPowerScenariosBuildTheirModel) {
+  glob_t g;
+  ASSERT_EQ(glob(test_support::sourceFile("config/sim_scenarios/*.yaml").c_str(), 0, nullptr, &g), 0);
+  int powered = 0;
+  for (std::size_t i = 0; i < g.gl_pathc; ++i) {
+    const Scenario s = Scenario::load(g.gl_pathv[i], 1);
+    if (s.power_yaml.empty()) continue;
+    ++powered;
+    SimulationParams p;
+    p.dynamics = testing::dynamicsParams();
+    p.power = powerFor(s);
+    EXPECT_NO_THROW(Simulation(testing::airframe(), s, p, 1)) << g.gl_pathv[i];
+  }
+  globfree(&g);
+  EXPECT_EQ(powered, 4);  // tether_hover, tether_square, tether_supply_loss, battery_hover
 }
 
 TEST(SimPower, ThrustFollowsTheBusVoltage) {
