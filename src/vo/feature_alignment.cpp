@@ -1,6 +1,7 @@
 #include "monoquad/vo/feature_alignment.h"
 
 #include <cmath>
+#include <cstdint>
 #include <utility>
 
 #include <Eigen/Cholesky>
@@ -18,6 +19,15 @@ constexpr int kBordered = kAlignBordered;
 constexpr float kHalfBordered = 0.5f * kBordered;
 // Offset [reference px] at which the warp is measured by finite differences.
 constexpr double kWarpStep = 5.0;
+// warpPatch's fixed point: positions with kFixedBits fractional bits, bilinear weights with
+// kWeightBits (rounded), samples scaled back to DN by kSampleScale.
+constexpr int kFixedBits = 16;
+constexpr double kFixedOne = 1 << kFixedBits;
+constexpr int kWeightBits = 8;
+constexpr int kWeightShift = kFixedBits - kWeightBits;
+constexpr int kWeightMask = (1 << kWeightBits) - 1;
+constexpr int kWeightRound = 1 << (kWeightShift - 1);
+constexpr float kSampleScale = 1.f / (1 << (2 * kWeightBits));
 // Largest warp determinant kept on a level before moving a level up (SVO's choice: 3).
 constexpr double kMaxDeterminant = 3.0;
 
@@ -38,11 +48,21 @@ bool warpPatch(const cv::Mat& ref_img, const Eigen::Matrix2d& A_cur_ref, const E
     const Eigen::Vector2d p = p00 + step_c * c + step_r * r;
     if (!patchInside(ref_img, static_cast<float>(p.x()), static_cast<float>(p.y()), 0.f)) return false;
   }
-  const float cx = static_cast<float>(step_c.x()), cy = static_cast<float>(step_c.y());
+  // Bilinear samples in fixed point (integer steps and weights, no float-to-int conversion per
+  // sample): positions in 1/65536 px, weights rounded to 1/256 px.
+  auto fixed = [](double x) { return static_cast<int>(std::lround(x * kFixedOne)); };
+  const int dx = fixed(step_c.x()), dy = fixed(step_c.y());
+  const std::size_t stride = ref_img.step;
   for (int r = 0; r < kBordered; ++r) {
     const Eigen::Vector2d p_row = p00 + step_r * r;
-    const float x0 = static_cast<float>(p_row.x()), y0 = static_cast<float>(p_row.y());
-    for (int c = 0; c < kBordered; ++c) patch[r * kBordered + c] = interpolate(ref_img, x0 + cx * c, y0 + cy * c);
+    int xf = fixed(p_row.x()) + kWeightRound, yf = fixed(p_row.y()) + kWeightRound;
+    for (int c = 0; c < kBordered; ++c, xf += dx, yf += dy) {
+      const int ax = (xf >> kWeightShift) & kWeightMask, ay = (yf >> kWeightShift) & kWeightMask;
+      const std::uint8_t* p = ref_img.ptr<std::uint8_t>(yf >> kFixedBits) + (xf >> kFixedBits);
+      const int top = (p[0] << kWeightBits) + ax * (p[1] - p[0]);
+      const int bottom = (p[stride] << kWeightBits) + ax * (p[stride + 1] - p[stride]);
+      patch[r * kBordered + c] = static_cast<float>((top << kWeightBits) + ay * (bottom - top)) * kSampleScale;
+    }
   }
   return true;
 }
@@ -165,11 +185,6 @@ std::optional<Feature> FeatureAligner::findMatch(const Point& point, const Frame
   if (!A.allFinite()) return std::nullopt;
   const int max_level = static_cast<int>(cur.pyramid().size()) - 1;
   const int level = searchLevel(A, max_level);
-  float patch[kBordered * kBordered];
-  if (!warpPatch(ref.pyramid()[ref_feature.level], A, ref_feature.px, ref_feature.level, level, patch)) return std::nullopt;
-
-  const double scale = std::ldexp(1.0, level);
-  Eigen::Vector2d px_level = px_cur / scale;
   std::optional<Eigen::Vector2d> edge_dir;
   Eigen::Vector2d grad_cur = Eigen::Vector2d::Zero();
   if (ref_feature.type == FeatureType::kEdgelet) {
@@ -177,19 +192,29 @@ std::optional<Feature> FeatureAligner::findMatch(const Point& point, const Frame
     grad_cur = (A.inverse().transpose() * ref_feature.grad).normalized();
     edge_dir = grad_cur;
   }
-  if (!align(cur.pyramid()[level], patch, px_level, edge_dir)) return std::nullopt;
-  px_cur = px_level * scale;
-  // A coarse level bounds the accuracy at its pixel size: finish on level 0 with the level-0
-  // reference patch, wherever the view keeps about the reference's scale.
-  if (level > 0 || ref_feature.level > 0) {
-    // The same local warp, from level-0 reference pixels.
-    const Eigen::Matrix2d A0 = A * std::ldexp(1.0, -ref_feature.level);
-    Eigen::Vector2d px0 = px_cur;
-    if (A0.allFinite() && searchLevel(A0, max_level) == 0 &&
-        warpPatch(ref.pyramid()[0], A0, ref_feature.px, 0, 0, patch) &&
-        align(cur.pyramid()[0], patch, px0, edge_dir)) {
-      px_cur = px0;
+  float patch[kBordered * kBordered];
+  // A coarse level bounds the accuracy at its pixel size: the match ends on level 0 with the
+  // level-0 reference patch (the same local warp, from level-0 reference pixels) wherever the
+  // view keeps about the reference's scale. The prediction is usually good enough to start
+  // there; the coarse level is the fallback (a wider basin).
+  const Eigen::Matrix2d A0 = A * std::ldexp(1.0, -ref_feature.level);
+  const bool on_level0 = (level > 0 || ref_feature.level > 0) && searchLevel(A0, max_level) == 0;
+  auto alignLevel0 = [&](Eigen::Vector2d& px) {
+    return warpPatch(ref.pyramid()[0], A0, ref_feature.px, 0, 0, patch) && align(cur.pyramid()[0], patch, px, edge_dir);
+  };
+  Eigen::Vector2d px0 = px_cur;
+  if (on_level0 && alignLevel0(px0)) {
+    px_cur = px0;
+  } else {
+    if (!warpPatch(ref.pyramid()[ref_feature.level], A, ref_feature.px, ref_feature.level, level, patch)) {
+      return std::nullopt;
     }
+    const double scale = std::ldexp(1.0, level);
+    Eigen::Vector2d px_level = px_cur / scale;
+    if (!align(cur.pyramid()[level], patch, px_level, edge_dir)) return std::nullopt;
+    px_cur = px_level * scale;
+    px0 = px_cur;
+    if (on_level0 && alignLevel0(px0)) px_cur = px0;
   }
   if (!cur.camera().inImage(px_cur)) return std::nullopt;
   Feature f;

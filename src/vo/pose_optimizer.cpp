@@ -13,6 +13,10 @@ namespace vo {
 
 namespace {
 
+// A pose step below this [rad, VO units] has converged: over a scene one VO unit away it moves
+// a pixel by less than 1e-3 px.
+constexpr double kConvergedStep = 1e-6;
+
 // Reprojection residual of a feature (2-D for corners; edgelets fill the first row with the
 // error along the gradient and the second with zero) and its Jacobian w.r.t. p_C.
 int residual(const Camera& cam, const Feature& f, const Eigen::Vector3d& p_C, Eigen::Vector2d& r,
@@ -78,7 +82,7 @@ PoseRefinement refinePose(Frame& frame, const PoseOptimizerSettings& settings) {
     const Vector6d xi = H.ldlt().solve(b);
     if (!xi.allFinite()) break;
     frame.T_CV = expSE3(xi) * frame.T_CV;
-    if (xi.norm() < 1e-10) break;
+    if (xi.norm() < kConvergedStep) break;
   }
   std::vector<double> inlier_r;
   H.setZero();

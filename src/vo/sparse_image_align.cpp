@@ -28,6 +28,9 @@ constexpr double kMinBiasStep = 0.01;
 using Vector8d = Eigen::Matrix<double, kParams, 1>;
 using Matrix8d = Eigen::Matrix<double, kParams, kParams>;
 using PatchArray = Eigen::Array<float, kPatchArea, 1>;
+// d I_ref / d twist, a row per pixel: products with J^T are then row-major times column-major,
+// which Eigen's lazy products vectorise along the 16 pixels.
+using PatchJacobian = Eigen::Matrix<float, kPatchArea, 6>;
 
 // huberWeight of every residual of a patch, as Eigen array operations: the branch and the
 // division become vector blends and divisions.
@@ -40,7 +43,7 @@ PatchArray huberWeights(const PatchArray& e, float sigma) {
 struct RefPatch {
   Eigen::Vector3d p_ref;                              // point in the reference camera
   float intensity[kPatchArea];                        // reference patch
-  Eigen::Matrix<float, 6, kPatchArea> J;              // d I_ref / d twist per pixel (columns)
+  PatchJacobian J;                                    // d I_ref / d twist per pixel
 };
 
 // Reference patches and their Jacobians on one level.
@@ -69,7 +72,7 @@ void referencePatches(const Frame& ref, int level, std::vector<RefPatch>& patche
         const float* p = with_border + (r + 1) * kBordered + c + 1;
         patch.intensity[k] = p[0];
         const float gx = 0.5f * (p[1] - p[-1]), gy = 0.5f * (p[kBordered] - p[-kBordered]);
-        patch.J.col(k) = (gx * J_pxf.row(0) + gy * J_pxf.row(1)).transpose();
+        patch.J.row(k) = gx * J_pxf.row(0) + gy * J_pxf.row(1);
       }
     }
   }
@@ -85,9 +88,7 @@ void computeResiduals(const std::vector<RefPatch>& patches, const Frame& cur, in
                       const Eigen::Isometry3d& T, double alpha, double beta, Residuals& out) {
   const cv::Mat& img = cur.pyramid()[level];
   const double scale = std::ldexp(1.0, -level);
-  out.e.clear();
-  out.i_cur.clear();
-  out.patch.clear();
+  out.patch.clear();  // e and i_cur are only resized: no zero fill of the reused buffers
   const float a = static_cast<float>(alpha), b = static_cast<float>(beta);
   out.e.resize(patches.size() * kPatchArea);
   out.i_cur.resize(patches.size() * kPatchArea);
@@ -149,8 +150,8 @@ AlignResult SparseImageAlign::align(const Frame& ref, const Frame& cur, Eigen::I
     for (std::size_t j = 0; j < res.patch.size(); ++j) {
       const RefPatch& patch = patches[res.patch[j]];
       const PatchArray w = huberWeights(Eigen::Map<const PatchArray>(res.e.data() + j * kPatchArea), sigma_f);
-      const Eigen::Matrix<float, 6, kPatchArea> Jw = patch.J * w.matrix().asDiagonal();
-      H_geo += Jw.lazyProduct(patch.J.transpose()).cast<double>();
+      const PatchJacobian Jw = w.matrix().asDiagonal() * patch.J;
+      H_geo += Jw.transpose().lazyProduct(patch.J).cast<double>();
     }
     for (int it = 0; it < settings_.max_iterations && !res.patch.empty(); ++it) {
       Matrix8d H = Matrix8d::Zero();
@@ -165,7 +166,7 @@ AlignResult SparseImageAlign::align(const Frame& ref, const Frame& cur, Eigen::I
         W.col(0) = (w * e).matrix();
         W.col(1) = (w * I).matrix();
         W.col(2) = w.matrix();
-        const Eigen::Matrix<float, 6, 3> JW = patch.J.lazyProduct(W);
+        const Eigen::Matrix<float, 6, 3> JW = patch.J.transpose().lazyProduct(W);
         b.head<6>() += JW.col(0).cast<double>();
         h_alpha -= JW.col(1).cast<double>();
         h_beta -= JW.col(2).cast<double>();

@@ -9,22 +9,10 @@
 namespace monoquad {
 namespace vo {
 
-// Bilinear intensity of a CV_8UC1 image at (u, v) (pixel centres at integers); the caller
-// keeps (u, v) at least one pixel inside the image.
-inline float interpolate(const cv::Mat& img, float u, float v) {
-  const int x = static_cast<int>(u), y = static_cast<int>(v);
-  const float ax = u - x, ay = v - y;
-  const std::uint8_t* p = img.ptr<std::uint8_t>(y) + x;
-  const std::size_t step = img.step;
-  const float top = p[0] + ax * (static_cast<float>(p[1]) - p[0]);
-  const float bottom = p[step] + ax * (static_cast<float>(p[step + 1]) - p[step]);
-  return top + ay * (bottom - top);
-}
-
 // Bilinear samples of a Rows x Cols patch at unit spacing whose first sample is at (u, v),
 // row-major into `out`. The samples share one fractional offset, so the four weights are
 // computed once and the loop runs on integer pixel rows (the compiler vectorises it). The
-// caller keeps the patch at least one pixel inside the image (as for interpolate).
+// caller keeps the patch at least one pixel inside the image. Pixel centres are at integers.
 template <int Rows, int Cols>
 inline void interpolatePatch(const cv::Mat& img, float u, float v, float* out) {
   const int x = static_cast<int>(std::floor(u)), y = static_cast<int>(std::floor(v));
