@@ -19,8 +19,6 @@ constexpr double kInitialSigmaFraction = 1.0 / 6.0;
 // The epipolar search covers mu -/+ this many sigma.
 constexpr double kSearchSigmas = 2.0;
 constexpr double kMinInverseDepth = 1e-6;
-// Epipolar search samples per evaluation of the lens model (at 0.7 px per sample: 5.6 px).
-constexpr int kProjectStride = 8;
 // Update times kept for takeUpdateTimes (bounded when nobody takes them).
 constexpr std::size_t kKeptUpdateTimes = 256;
 
@@ -327,34 +325,19 @@ std::optional<double> DepthFilter::measure(const Seed& seed, const Frame& kf, co
   Eigen::Vector2d best_px = Eigen::Vector2d::Zero();
   constexpr float kHalf = 0.5f * kAlignPatch;
   PatchArray vals;
-  auto pixelAt = [&](int i) {
-    return frame.camera().project(T_cur_ref * (ref.f / (rho_far + (rho_near - rho_far) * i / n)));
-  };
-  // The lens model is evaluated every kProjectStride samples; the samples between lie on the
-  // chord, which over a few pixels is the epipolar curve (the match is refined along it).
-  std::optional<Eigen::Vector2d> chord_start = pixelAt(0);
-  for (int i0 = 0; i0 < n; i0 += kProjectStride) {
-    const int i1 = std::min(i0 + kProjectStride, n);
-    const std::optional<Eigen::Vector2d> chord_end = pixelAt(i1);
-    for (int i = i0; i < i1 || (i == n && i1 == n); ++i) {
-      std::optional<Eigen::Vector2d> px;
-      if (chord_start && chord_end) {
-        px = *chord_start + (*chord_end - *chord_start) * (static_cast<double>(i - i0) / (i1 - i0));
-      } else {
-        px = pixelAt(i);
-      }
-      if (!px) continue;
-      const float u = static_cast<float>(px->x() * scale), v = static_cast<float>(px->y() * scale);
-      if (!patchInside(img, u, v, kHalf + 1)) continue;
-      // One set of bilinear weights for the patch, sums as Eigen reductions (vectorised).
-      interpolatePatch<kAlignPatch, kAlignPatch>(img, u - kHalf + 0.5f, v - kHalf + 0.5f, vals.data());
-      const double ssd = (vals - vals.mean() - tmpl).square().sum();
-      if (ssd < best_score) {
-        best_score = ssd;
-        best_px = Eigen::Vector2d(u, v);
-      }
+  for (int i = 0; i <= n; ++i) {
+    const double rho = rho_far + (rho_near - rho_far) * i / n;
+    const auto px = frame.camera().project(T_cur_ref * (ref.f / rho));
+    if (!px) continue;
+    const float u = static_cast<float>(px->x() * scale), v = static_cast<float>(px->y() * scale);
+    if (!patchInside(img, u, v, kHalf + 1)) continue;
+    // One set of bilinear weights for the patch, sums as Eigen reductions (vectorised).
+    interpolatePatch<kAlignPatch, kAlignPatch>(img, u - kHalf + 0.5f, v - kHalf + 0.5f, vals.data());
+    const double ssd = (vals - vals.mean() - tmpl).square().sum();
+    if (ssd < best_score) {
+      best_score = ssd;
+      best_px = Eigen::Vector2d(u, v);
     }
-    chord_start = chord_end;
   }
   if (!(best_score < settings_.max_zmssd * kAlignPatch * kAlignPatch)) return std::nullopt;
   const Eigen::Vector2d dir = (*px_near - *px_far).normalized();
