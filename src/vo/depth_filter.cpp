@@ -310,13 +310,12 @@ std::optional<double> DepthFilter::measure(const Seed& seed, const Frame& kf, co
   float patch[kAlignBordered * kAlignBordered];
   if (!warpPatch(kf.pyramid()[ref.level], A, ref.px, ref.level, level, patch)) return std::nullopt;
   // Zero-mean template (inner 8 x 8).
-  float tmpl[kAlignPatch * kAlignPatch];
-  float tmpl_mean = 0;
+  using PatchArray = Eigen::Array<float, kAlignPatch * kAlignPatch, 1>;
+  PatchArray tmpl;
   for (int r = 0; r < kAlignPatch; ++r) {
-    for (int c = 0; c < kAlignPatch; ++c) tmpl_mean += tmpl[r * kAlignPatch + c] = patch[(r + 1) * kAlignBordered + c + 1];
+    for (int c = 0; c < kAlignPatch; ++c) tmpl[r * kAlignPatch + c] = patch[(r + 1) * kAlignBordered + c + 1];
   }
-  tmpl_mean /= kAlignPatch * kAlignPatch;
-  for (float& t : tmpl) t -= tmpl_mean;
+  tmpl -= tmpl.mean();
 
   const cv::Mat& img = frame.pyramid()[level];
   const double scale = std::ldexp(1.0, -level);
@@ -325,25 +324,16 @@ std::optional<double> DepthFilter::measure(const Seed& seed, const Frame& kf, co
   double best_score = std::numeric_limits<double>::infinity();
   Eigen::Vector2d best_px = Eigen::Vector2d::Zero();
   constexpr float kHalf = 0.5f * kAlignPatch;
+  PatchArray vals;
   for (int i = 0; i <= n; ++i) {
     const double rho = rho_far + (rho_near - rho_far) * i / n;
     const auto px = frame.camera().project(T_cur_ref * (ref.f / rho));
     if (!px) continue;
     const float u = static_cast<float>(px->x() * scale), v = static_cast<float>(px->y() * scale);
     if (!patchInside(img, u, v, kHalf + 1)) continue;
-    float vals[kAlignPatch * kAlignPatch];
-    float mean = 0;
-    for (int r = 0; r < kAlignPatch; ++r) {
-      for (int c = 0; c < kAlignPatch; ++c) {
-        mean += vals[r * kAlignPatch + c] = interpolate(img, u + c - kHalf + 0.5f, v + r - kHalf + 0.5f);
-      }
-    }
-    mean /= kAlignPatch * kAlignPatch;
-    double ssd = 0;
-    for (int k = 0; k < kAlignPatch * kAlignPatch; ++k) {
-      const double d = vals[k] - mean - tmpl[k];
-      ssd += d * d;
-    }
+    // One set of bilinear weights for the patch, sums as Eigen reductions (vectorised).
+    interpolatePatch<kAlignPatch, kAlignPatch>(img, u - kHalf + 0.5f, v - kHalf + 0.5f, vals.data());
+    const double ssd = (vals - vals.mean() - tmpl).square().sum();
     if (ssd < best_score) {
       best_score = ssd;
       best_px = Eigen::Vector2d(u, v);
