@@ -10,7 +10,7 @@ detector:
   border: 8                    # [px] from the image edge
 init:
   min_tracks: 50               # fewer KLT tracks: restart from the current frame
-  min_disparity: 12.0          # [px] median disparity after removing the IMU rotation
+  min_disparity: 6.0           # [px] median disparity after removing the IMU rotation
   ransac_threshold: 1.5        # [px] homography inliers (at the image centre)
   min_inlier_ratio: 0.7
   max_normal_error_deg: 12.0   # floor normal against gravity
@@ -41,7 +41,7 @@ depth_filter:
 tracking:
   max_features: 120            # matched per frame
   min_features: 40             # fewer inliers: tracking failed
-  close_keyframes: 5           # keyframes whose points are reprojected
+  close_keyframes: 12          # keyframes whose points are reprojected (closest first; 12: all of the map)
   structure_points: 20         # points refined per frame
   relocalize_timeout: 0.5      # [s] RELOCALIZING -> LOST (thesis 5.2.3)
 map:

@@ -29,6 +29,22 @@ double median(std::vector<double> v) {
   return *mid;
 }
 
+// Translation t of X2 = R X1 + t (in units of the reference's distance to the plane n^T X1 = 1)
+// from bearing pairs on the plane, with R and n known: f2 x (R f1 + t n^T f1) = 0 is linear in
+// t, three unknowns (the homography has eight).
+Eigen::Vector3d translationOverPlane(const std::vector<Eigen::Vector3d>& f1, const std::vector<Eigen::Vector3d>& f2,
+                                     const std::vector<std::size_t>& use, const Eigen::Matrix3d& R,
+                                     const Eigen::Vector3d& n) {
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  for (std::size_t k : use) {
+    const Eigen::Matrix3d J = n.dot(f1[k]) * common::skew(f2[k]);
+    A += J.transpose() * J;
+    b -= J.transpose() * (f2[k].cross(R * f1[k]));
+  }
+  return A.ldlt().solve(b);
+}
+
 }  // namespace
 
 Initializer::Initializer(const InitSettings& settings, const DetectorSettings& detector_settings)
@@ -150,19 +166,17 @@ bool Initializer::solve(const std::shared_ptr<Frame>& frame, const Eigen::Matrix
   }
   if (best < 0) return false;
 
+  // The homography's solution agrees with the IMU: the motion is then solved again with the
+  // IMU's rotation and gravity's floor normal (three unknowns instead of eight), which at the
+  // small parallax of an early initialisation is far less noisy than the decomposition.
   Eigen::Isometry3d T_21 = Eigen::Isometry3d::Identity();
-  Eigen::Matrix3d R;
-  Eigen::Vector3d t;  // translation over the reference's distance to the floor
-  cv::cv2eigen(rotations[best], R);
-  cv::cv2eigen(translations[best], t);
-  T_21.linear() = R;
-  T_21.translation() = t;
+  T_21.linear() = R_21_prior;
+  const Eigen::Vector3d nrm = down_C1;
+  T_21.translation() = translationOverPlane(f1, f2, inliers, R_21_prior, nrm);
 
   // Inliers of the homography lie on the floor within the threshold: their depth from the
   // plane (n^T X = 1 in these units) is exact where two-ray triangulation at this small
   // parallax is not. Points off the floor are outliers here; the depth filter maps them later.
-  Eigen::Vector3d nrm;
-  cv::cv2eigen(normals[best], nrm);
   std::vector<std::size_t> good;
   std::vector<double> depths1, depths2;
   for (std::size_t k : inliers) {

@@ -78,7 +78,7 @@ int main(int argc, char** argv) {
     const double t = i * dt;
     if (t > duration + 1e-9) break;
     const sim::KinematicState s = scene.render(t, image, T_ES);
-    const vo::FrameResult r = odometry.process(image, t, s.q_ES);
+    const vo::FrameResult r = odometry.process(image, scene.stamp(t), scene.imuOrientation(t));
     ++frames;
     initialised |= r.T_VS.has_value();
     if (initialised) {

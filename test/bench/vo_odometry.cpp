@@ -3,10 +3,14 @@
 // essential-matrix RANSAC initialisation + PnP RANSAC tracking, its own triangulation).
 // Prints per-stage timing (median, p99, thread CPU and wall) and accuracy against the truth:
 // ATE RMSE after a Sim(3) alignment per map (% of the distance travelled), rotation error RMS,
-// tracking ratio after initialisation, time to initialise.
+// tracking ratio after initialisation, time to initialise, scale drift, the largest error of
+// the relative pose between consecutive TRACKING frames.
 //   bench_vo_odometry [scenario.yaml] [duration s] [camera.yaml] [threaded 0/1] [frame rate Hz] [vo.yaml]
+//                     [world.yaml] [baseline 0/1] [frames.csv]
 // The VO runs with vo.yaml's parameters (config/vo.yaml by default), the threaded argument
-// overriding map/mapping_thread.
+// overriding map/mapping_thread; world.yaml replaces the scenario's world ("" or "-": keep it);
+// baseline 0 skips the OpenCV baseline (14 ms a frame: long runs); frames.csv receives the
+// VO's stage, counts, estimate and truth per frame (for plots).
 // Frames are rendered on the fly (not timed); the IMU orientation given is the truth. The
 // frame rate defaults to the camera file's render/frame_rate (40 Hz; the uEye ran at up to 80).
 #include <algorithm>
@@ -46,6 +50,8 @@ struct Track {
   std::vector<int> map;
   std::vector<Eigen::Vector3d> p_est, p_true;
   std::vector<Eigen::Matrix3d> R_est, R_true;
+  std::vector<bool> follows_previous;  // tracked, and the previous frame was tracked in the same map
+  bool tracked_previous = false;
   int frames_after_init = 0, tracked_after_init = 0;
   double first_track_time = -1;
 };
@@ -54,7 +60,22 @@ struct Track {
 struct Accuracy {
   double ate_rmse = 0, path = 0, rot_rms_deg = 0;
   int maps = 0;
+  // Largest |s R dp_est - dp_true| between consecutive tracked frames (after the map's Sim(3)),
+  // and when.
+  double max_step_error = 0, max_step_error_time = 0;
+  // Scale drift: the Sim(3) scale of consecutive stretches of kDriftStretch metres of path
+  // against the map's; the slope of a line through them per kDriftPath metres [% of the
+  // map's scale], and the largest stretch's deviation [%].
+  double drift_per_path = 0, drift_max_dev = 0;
+  int stretches = 0;
 };
+
+constexpr double kDriftStretch = 5.0;  // [m]
+constexpr double kDriftPath = 50.0;    // [m] issue 13: scale drift <= 1 % per 50 m
+
+double sim3Scale(const Eigen::Matrix3Xd& src, const Eigen::Matrix3Xd& dst) {
+  return Eigen::umeyama(src, dst, true).block<3, 3>(0, 0).col(0).norm();
+}
 
 Accuracy score(const Track& tr) {
   Accuracy acc;
@@ -74,6 +95,45 @@ Accuracy score(const Track& tr) {
     const Eigen::Matrix4d S = Eigen::umeyama(src, dst, true);
     const double s = S.block<3, 3>(0, 0).col(0).norm();
     const Eigen::Matrix3d R = S.block<3, 3>(0, 0) / s;
+    // Scale of each stretch of path against the map's, against the path at its middle.
+    std::vector<double> along, ratio;
+    double walked = 0, stretch = 0;
+    for (std::size_t a = 0, k = 1; k < idx.size(); ++k) {
+      const double step = (tr.p_true[idx[k]] - tr.p_true[idx[k - 1]]).norm();
+      walked += step;
+      stretch += step;
+      if (stretch < kDriftStretch) continue;
+      const auto cols = static_cast<Eigen::Index>(k - a + 1);
+      const double s_k = sim3Scale(src.middleCols(a, cols), dst.middleCols(a, cols));
+      along.push_back(walked - 0.5 * stretch);
+      ratio.push_back(s_k / s - 1);
+      a = k;
+      stretch = 0;
+    }
+    if (ratio.size() >= 2) {
+      const double n_r = static_cast<double>(ratio.size());
+      double mx = 0, my = 0;
+      for (std::size_t j = 0; j < ratio.size(); ++j) {
+        mx += along[j] / n_r;
+        my += ratio[j] / n_r;
+      }
+      double sxy = 0, sxx = 0;
+      for (std::size_t j = 0; j < ratio.size(); ++j) {
+        sxy += (along[j] - mx) * (ratio[j] - my);
+        sxx += (along[j] - mx) * (along[j] - mx);
+      }
+      acc.drift_per_path = std::max(acc.drift_per_path, std::abs(100 * kDriftPath * sxy / sxx));
+    }
+    for (double r : ratio) acc.drift_max_dev = std::max(acc.drift_max_dev, 100 * std::abs(r));
+    acc.stretches += static_cast<int>(ratio.size());
+    for (std::size_t k = 1; k < idx.size(); ++k) {
+      if (!tr.follows_previous[idx[k]]) continue;
+      const Eigen::Vector3d e = s * R * (src.col(k) - src.col(k - 1)) - (dst.col(k) - dst.col(k - 1));
+      if (e.norm() > acc.max_step_error) {
+        acc.max_step_error = e.norm();
+        acc.max_step_error_time = tr.t[idx[k]];
+      }
+    }
     for (std::size_t k = 0; k < idx.size(); ++k) {
       const Eigen::Vector3d e = S.block<3, 3>(0, 0) * src.col(k) + S.block<3, 1>(0, 3) - dst.col(k);
       sse += e.squaredNorm();
@@ -93,13 +153,17 @@ void printTiming(const char* name, const Stats& s) {
   std::printf("  %-34s median %7.3f ms   p99 %7.3f ms\n", name, 1e3 * s.quantile(0.5), 1e3 * s.quantile(0.99));
 }
 
-void printAccuracy(const char* name, const Track& tr, double duration) {
+void printAccuracy(const char* name, const Track& tr, double motion_start) {
   const Accuracy a = score(tr);
-  std::printf("  %-12s tracked %5.1f %% of %d frames after init (first pose at %.2f s), %d map(s)\n", name,
-              tr.frames_after_init ? 100.0 * tr.tracked_after_init / tr.frames_after_init : 0.0, tr.frames_after_init,
-              tr.first_track_time, a.maps);
+  std::printf("  %-12s tracked %6.2f %% of %d frames after init (first pose at %.2f s, %.3f s after the motion starts), %d map(s)\n",
+              name, tr.frames_after_init ? 100.0 * tr.tracked_after_init / tr.frames_after_init : 0.0,
+              tr.frames_after_init, tr.first_track_time, tr.first_track_time - motion_start, a.maps);
   std::printf("  %-12s ATE %.2f mm RMSE over %.2f m = %.4f %% of the path, rotation error RMS %.3f deg\n", "",
               1e3 * a.ate_rmse, a.path, a.path > 0 ? 100 * a.ate_rmse / a.path : 0.0, a.rot_rms_deg);
+  std::printf("  %-12s largest frame-to-frame error %.2f mm (at %.2f s); scale drift %.2f %% per %.0f m "
+              "(%d stretches of %.0f m, largest deviation %.2f %%)\n",
+              "", 1e3 * a.max_step_error, a.max_step_error_time, a.drift_per_path, kDriftPath, a.stretches, kDriftStretch,
+              a.drift_max_dev);
 }
 
 // Stock-OpenCV monocular VO: FAST + pyramidal KLT frame to frame; initialisation by the
@@ -309,8 +373,12 @@ int main(int argc, char** argv) {
   const std::string camera_path = argc > 3 ? argv[3] : root + "/config/camera.yaml";
   const bool threaded = argc > 4 ? std::stoi(argv[4]) != 0 : true;
   const std::string vo_path = argc > 6 ? argv[6] : root + "/config/vo.yaml";
+  const std::string world_path = argc > 7 && std::string(argv[7]) != "-" ? argv[7] : "";
+  const bool run_baseline = argc > 8 ? std::stoi(argv[8]) != 0 : true;
+  std::FILE* csv = argc > 9 ? std::fopen(argv[9], "w") : nullptr;
+  if (csv) std::fprintf(csv, "t,stage,n_tracked,keyframe,map,px,py,pz,qw,qx,qy,qz,tx,ty,tz,tqw,tqx,tqy,tqz\n");
   vo::bench::BenchScene scene(scenario_path, camera_path, vo_path,
-                              argc > 5 ? std::optional<double>(std::stod(argv[5])) : std::nullopt);
+                              argc > 5 ? std::optional<double>(std::stod(argv[5])) : std::nullopt, world_path);
   const double duration = argc > 2 ? std::stod(argv[2]) : std::min(30.0, scene.scenario.duration);
   const sim::RenderSettings& render_settings = scene.render_settings;
   const vo::Camera& camera = *scene.camera;
@@ -323,7 +391,7 @@ int main(int argc, char** argv) {
   Stats tracking_cpu, depth_filter, depth_filter_kf;  // TRACKING frames (keyframes included); depth-filter updates
   std::uint64_t depth_filter_dropped = 0;
   Track vo_track, base_track;
-  int lost = 0, keyframes = 0;
+  int lost = 0, keyframes = 0, relocalizing = 0;
   const double dt = 1.0 / render_settings.frame_rate;
   const double motion_start = scene.scenario.motion.rest;
   cv::Mat image;
@@ -334,7 +402,7 @@ int main(int argc, char** argv) {
   for (double t = 0; t < duration; t += dt, ++frames) {
     const sim::KinematicState s = scene.render(t, image, T_ES);
 
-    const vo::FrameResult r = odometry.process(image, t, s.q_ES);
+    const vo::FrameResult r = odometry.process(image, scene.stamp(t), scene.imuOrientation(t));
     total_cpu.add(r.times.total_cpu);
     total.add(r.times.total);
     pyramid.add(r.times.pyramid);
@@ -356,12 +424,15 @@ int main(int argc, char** argv) {
       mapping.add(r.times.mapping);
     }
     keyframes += r.keyframe;
+    relocalizing += r.stage == vo::Stage::kRelocalizing;
     if (vo_track.first_track_time >= 0) {
       ++vo_track.frames_after_init;
       vo_track.tracked_after_init += r.T_VS.has_value();
     }
     if (r.T_VS) {
       if (vo_track.first_track_time < 0) vo_track.first_track_time = t;
+      vo_track.follows_previous.push_back(vo_track.tracked_previous && !vo_track.map.empty() &&
+                                          vo_track.map.back() == static_cast<int>(r.reset_count));
       vo_track.t.push_back(t);
       vo_track.map.push_back(static_cast<int>(r.reset_count));
       vo_track.p_est.push_back(r.T_VS->translation());
@@ -369,11 +440,21 @@ int main(int argc, char** argv) {
       vo_track.p_true.push_back(s.p_ES);
       vo_track.R_true.push_back(T_ES.linear());
     }
+    vo_track.tracked_previous = r.T_VS.has_value();
+    if (csv) {
+      const Eigen::Isometry3d T = r.T_VS.value_or(Eigen::Isometry3d::Identity());
+      const Eigen::Quaterniond q(T.linear()), qt(T_ES.linear());
+      std::fprintf(csv, "%.4f,%d,%d,%d,%u,%.6f,%.6f,%.6f,%.7f,%.7f,%.7f,%.7f,%.6f,%.6f,%.6f,%.7f,%.7f,%.7f,%.7f\n", t,
+                   static_cast<int>(r.stage), r.n_tracked, r.keyframe ? 1 : 0, r.reset_count, T.translation().x(),
+                   T.translation().y(), T.translation().z(), q.w(), q.x(), q.y(), q.z(), s.p_ES.x(), s.p_ES.y(),
+                   s.p_ES.z(), qt.w(), qt.x(), qt.y(), qt.z());
+    }
     if (r.stage == vo::Stage::kLost) {
       ++lost;
       odometry.reset();
     }
 
+    if (!run_baseline) continue;
     const double b0 = vo::threadCpuSeconds();
     const auto T_CW = baseline.process(image);
     base_cpu.add(vo::threadCpuSeconds() - b0);
@@ -385,6 +466,7 @@ int main(int argc, char** argv) {
       if (!base_tracking) ++base_map;
       if (base_track.first_track_time < 0) base_track.first_track_time = t;
       const Eigen::Isometry3d T_M_S = T_CW->inverse() * airframe.T_S_camera.inverse();
+      base_track.follows_previous.push_back(base_tracking);
       base_track.t.push_back(t);
       base_track.map.push_back(base_map);
       base_track.p_est.push_back(T_M_S.translation());
@@ -395,8 +477,9 @@ int main(int argc, char** argv) {
     base_tracking = T_CW.has_value();
   }
 
-  std::printf("bench_vo_odometry: %s, %.1f s, %d frames at %.0f Hz, %s mapping\n", scenario_path.c_str(), duration,
-              frames, render_settings.frame_rate, threaded ? "threaded" : "inline");
+  std::printf("bench_vo_odometry: %s, world %s, camera %s, %.1f s, %d frames at %.0f Hz, %s mapping\n",
+              scenario_path.c_str(), scene.world_name.c_str(), camera_path.c_str(), duration, frames,
+              render_settings.frame_rate, threaded ? "threaded" : "inline");
   std::printf("semi-direct VO, tracking thread CPU per frame (stages: TRACKING frames that are not keyframes):\n");
   printTiming("pyramid", pyramid);
   printTiming("sparse image alignment", alignment);
@@ -409,7 +492,7 @@ int main(int argc, char** argv) {
   printTiming("total (thread CPU, TRACKING frames)", tracking_cpu);
   std::printf("  onboard budget (x6, Odroid-class), TRACKING frames: median %.2f ms, p99 %.2f ms\n",
               6e3 * tracking_cpu.quantile(0.5), 6e3 * tracking_cpu.quantile(0.99));
-  std::printf("  keyframes %d, LOST %d (auto reset)\n", keyframes, lost);
+  std::printf("  keyframes %d, RELOCALIZING frames %d, LOST %d (auto reset)\n", keyframes, relocalizing, lost);
   // The mapping thread keeps up when its updates take less than a frame period and the
   // bounded queue dropped no frame.
   const double period = 1.0 / render_settings.frame_rate;
@@ -426,11 +509,14 @@ int main(int argc, char** argv) {
               1e3 * depth_sum / std::max<std::size_t>(1, depth_filter.v.size() + depth_filter_kf.v.size()), 1e3 * period,
               static_cast<unsigned long long>(depth_filter_dropped),
               depth_filter_dropped == 0 && depth_filter.quantile(0.99) < period ? "keeps up" : "falls behind");
-  std::printf("OpenCV baseline (FAST + KLT + essential / PnP RANSAC):\n");
-  printTiming("total (thread CPU)", base_cpu);
-  std::printf("  ratio VO / baseline median CPU: %.2f\n", total_cpu.quantile(0.5) / std::max(1e-9, base_cpu.quantile(0.5)));
+  if (run_baseline) {
+    std::printf("OpenCV baseline (FAST + KLT + essential / PnP RANSAC):\n");
+    printTiming("total (thread CPU)", base_cpu);
+    std::printf("  ratio VO / baseline median CPU: %.2f\n", total_cpu.quantile(0.5) / std::max(1e-9, base_cpu.quantile(0.5)));
+  }
   std::printf("accuracy against the truth (motion starts at %.1f s):\n", motion_start);
-  printAccuracy("semi-direct", vo_track, duration);
-  printAccuracy("baseline", base_track, duration);
+  printAccuracy("semi-direct", vo_track, motion_start);
+  if (run_baseline) printAccuracy("baseline", base_track, motion_start);
+  if (csv) std::fclose(csv);
   return 0;
 }

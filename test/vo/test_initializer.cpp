@@ -1,6 +1,8 @@
 // Initialisation over the rendered floor: recovers the known plane (the floor) and motion,
 // scales the map to a median depth of 1, takes the prior's orientation at the origin, waits
 // for parallax, and refuses a floor that is not level with the given gravity.
+#include <cstdio>
+
 #include <gtest/gtest.h>
 
 #include "monoquad/common/rotation.h"
@@ -44,13 +46,11 @@ InitRun runInit(Initializer& init, int max_frames, const Eigen::Matrix3d& prior_
   return run;
 }
 
-}  // namespace
-
-TEST(Initializer, RecoversTheFloorAndTheMotion) {
-  Initializer init(InitSettings{}, DetectorSettings{});
-  const InitRun run = runInit(init, 80);
-  ASSERT_EQ(run.status, Initializer::Status::kSuccess);
-  EXPECT_GT(run.frames, 2);
+// The reference at the prior's orientation and the origin, the map's scale, the motion
+// (translation within max_translation_error of its length) and the floor (points' RMS height
+// within max_plane_rms, each within max_plane_error, of the camera's height).
+void expectFloorAndMotion(const Initializer& init, const InitRun& run, double max_translation_error,
+                          double max_plane_rms, double max_plane_error) {
   const auto& ref = init.reference();
   const Eigen::Isometry3d T_W_C1 = run.truth.front(), T_W_C2 = run.truth.back();
   // The reference takes the prior orientation at the origin.
@@ -77,10 +77,10 @@ TEST(Initializer, RecoversTheFloorAndTheMotion) {
   EXPECT_LT(monoquad::common::logSO3(R_12_true.transpose() * R_12).norm() * 180 / M_PI, 0.2);
   const Eigen::Vector3d dp_true = (T_W_C2.translation() - T_W_C1.translation()) / metres_per_unit;
   const Eigen::Vector3d dp = T_VC2.translation();  // V has world axes at the origin of C1
-  EXPECT_LT((dp - dp_true).norm(), 0.03 * dp_true.norm()) << dp.transpose() << " vs " << dp_true.transpose();
+  EXPECT_LT((dp - dp_true).norm(), max_translation_error * dp_true.norm())
+      << dp.transpose() << " vs " << dp_true.transpose();
 
-  // Plane: the points lie on the floor (z = 0 in the world): RMS within 0.5 %, all within 2 %
-  // of the height (the plane's normal from 15 px of parallax is good to about 0.5 deg).
+  // Plane: the points lie on the floor (z = 0 in the world).
   double worst = 0, sum2 = 0;
   for (const Feature& f : run.last->features) {
     const Eigen::Vector3d p_W = T_W_C1.translation() + metres_per_unit * f.point->p_V;
@@ -88,10 +88,38 @@ TEST(Initializer, RecoversTheFloorAndTheMotion) {
     sum2 += p_W.z() * p_W.z();
   }
   const double height = T_W_C1.translation().z();
-  EXPECT_LT(std::sqrt(sum2 / run.last->features.size()), 0.005 * height);
-  EXPECT_LT(worst, 0.02 * height);
+  const double plane_rms = std::sqrt(sum2 / run.last->features.size());
+  std::printf("after %d frames: translation error %.2f %% of %.3f, floor RMS %.3f %% (largest %.3f %%) of the height\n",
+              run.frames, 100 * (dp - dp_true).norm() / dp_true.norm(), dp_true.norm(), 100 * plane_rms / height,
+              100 * worst / height);
+  EXPECT_LT(plane_rms, max_plane_rms * height);
+  EXPECT_LT(worst, max_plane_error * height);
   // Both frames observe every point.
   for (const Feature& f : run.last->features) EXPECT_EQ(f.point->observations.size(), 2u);
+}
+
+}  // namespace
+
+TEST(Initializer, RecoversTheFloorAndTheMotion) {
+  Initializer init(InitSettings{}, DetectorSettings{});
+  const InitRun run = runInit(init, 80);
+  ASSERT_EQ(run.status, Initializer::Status::kSuccess);
+  EXPECT_GT(run.frames, 2);
+  // Motion within 3 %; the floor within 0.5 % RMS, 2 % each, of the height.
+  expectFloorAndMotion(init, run, 0.03, 0.005, 0.02);
+}
+
+TEST(Initializer, RecoversTheFloorAndTheMotionFromLittleParallax) {
+  // A third of the default disparity: the homography alone is noisy there; the IMU's rotation
+  // and gravity's normal keep the motion and the floor as good.
+  InitSettings settings;
+  settings.min_disparity = 4.0;
+  Initializer init(settings, DetectorSettings{});
+  const InitRun run = runInit(init, 80);
+  ASSERT_EQ(run.status, Initializer::Status::kSuccess);
+  // The homography's own solution: 1.2 % and 0.38 % RMS (1.1 % largest); with the IMU's
+  // rotation and gravity 0.25 % and 0.005 %.
+  expectFloorAndMotion(init, run, 0.005, 0.0005, 0.001);
 }
 
 TEST(Initializer, WaitsForParallax) {

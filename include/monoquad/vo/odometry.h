@@ -58,7 +58,10 @@ struct OdometrySettings {
   DepthFilterSettings depth_filter;
   int max_features = 120;            // matched per frame (at most one per grid cell)
   int min_features = 40;             // fewer inliers: tracking failed
-  int close_keyframes = 5;           // keyframes whose points are reprojected
+  // Keyframes whose points are reprojected, closest first: every keyframe of the default map
+  // (a seed converges on its own keyframe, by then often not among the few closest: with 5 the
+  // tracked points ran out over the floor at 0.7 m and 0.9 m/s, docs/vo.md).
+  int close_keyframes = 12;
   std::size_t max_keyframes = 12;    // the bounded map
   double keyframe_distance = 0.12;   // new keyframe beyond this distance to every close one [scene depths]
   int structure_points = 20;         // points refined per frame
