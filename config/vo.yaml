@@ -10,7 +10,7 @@ detector:
   border: 8                    # [px] from the image edge
 init:
   min_tracks: 50               # fewer KLT tracks: restart from the current frame
-  min_disparity: 6.0           # [px] median disparity after removing the IMU rotation
+  min_disparity: 9.0           # [px] median disparity after removing the IMU rotation
   ransac_threshold: 1.5        # [px] homography inliers (at the image centre)
   min_inlier_ratio: 0.7
   max_normal_error_deg: 12.0   # floor normal against gravity

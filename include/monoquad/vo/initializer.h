@@ -19,7 +19,7 @@ namespace vo {
 
 struct InitSettings {
   int min_tracks = 50;                  // fewer tracked features: restart from the current frame
-  double min_disparity = 6.0;           // [px] median disparity after removing the IMU rotation
+  double min_disparity = 9.0;           // [px] median disparity after removing the IMU rotation
   double ransac_threshold = 1.5;        // [px] homography inlier threshold (at the image centre)
   double min_inlier_ratio = 0.7;        // of the tracks
   double max_normal_error_deg = 12.0;   // floor normal against gravity
