@@ -59,3 +59,13 @@ state_machine:
   spin_up_time: 0.3             # [s] thrust ramp from zero to the commanded thrust
   arm_timeout: 60.0             # [s]
   open_loop_timeout: 5.0        # [s] estimate not back: LANDING
+# power/state (docs/power.md): thrust compensated for the bus voltage, and the power reasons to land.
+power:
+  voltage_compensation: true    # delta scaled by propulsion nominal_voltage / measured bus voltage
+  filter_hz: 20.0               # low-pass of the measured voltage
+  timeout: 0.5                  # [s] older reading: no compensation (scale 1)
+  max_scale: 1.4                # bound of the compensation
+  low_voltage: 10.5             # [V] bus under load (3.5 V per cell, 3S) ...
+  low_voltage_time: 2.0         # [s] ... this long: LANDING
+  supply_loss_hold: 10.0        # [s] tether supply away this long: LANDING on the backup battery
+  expect_state: true            # no power/state for 2 s: a diagnostic warning

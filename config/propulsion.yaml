@@ -11,6 +11,10 @@
 #   propellers (torque/thrust ratio from static bench data of 5x4.5 props: 0.012 to 0.02 m).
 # motor_time_constant: first-order lag of the ESC/motor/prop thrust response, 20 to 30 ms as
 #   measured on small ESC/motor sets (bench step responses of 22xx motors with 5 inch props).
+# nominal_voltage: the bus voltage of the fits above (a 3S pack, 3.7 V per cell). The ESC turns
+#   the command into a motor voltage delta * V_bus, so on another bus the rotor sees
+#   delta V_bus / nominal_voltage (docs/power.md); the controller compensates (config/controller.yaml
+#   power/voltage_compensation).
 # rotor_spin: +1 = counter-clockwise seen from above (angular velocity along +z of base_link),
 #   -1 = clockwise. Thesis figure 3.3 / the yaw row of C (3.24): rotors 1 and 3 make a positive
 #   yaw reaction torque, so they spin clockwise.
@@ -19,4 +23,5 @@ propulsion:
   c_o: 0.02575
   c_Q: 0.016
   motor_time_constant: 0.025
+  nominal_voltage: 11.1
   rotor_spin: [-1, 1, -1, 1]

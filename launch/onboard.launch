@@ -13,6 +13,7 @@
   <arg name="vo" default="true" doc="true: the VO node (launch/include/vo.launch); false: without it (no vo/pose: the fuser waits, no odom)"/>
   <arg name="active" default="false" doc="active-SLAM planner (docs/planning.md) between mission (goals) and controller"/>
   <arg name="gui" default="false" doc="rviz (on the ground laptop with ground_address)"/>
+  <arg name="power_monitor" default="" doc="power_monitor's YAML (config/power_monitor.yaml: the power module's ADC files, docs/power.md); empty: another node publishes power/state (or none: the controller warns)"/>
 
   <!-- Sensor topics and calibration: the drivers' names are remapped onto DESIGN.md's. -->
   <arg name="camera_topic" default="camera/image_raw" doc="the camera driver's image topic"/>
@@ -62,6 +63,9 @@
   <include file="$(find monoquad)/launch/include/controller.launch">
     <arg name="manager" value="$(arg manager)"/>
   </include>
+  <node unless="$(eval power_monitor == '')" pkg="monoquad" type="power_monitor" name="power_monitor" output="screen">
+    <rosparam command="load" file="$(arg power_monitor)"/>
+  </node>
   <include unless="$(eval mission == '')" file="$(find monoquad)/launch/include/mission.launch">
     <arg name="mission_file" value="$(arg mission)"/>
   </include>

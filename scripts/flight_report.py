@@ -79,6 +79,8 @@ EXTRACTORS = {
                                    m.processing_time, m.reset_count)),
     "vo_pose": ("vo/pose", lambda m: (stamp_ns(m),) + vec3(m.pose.pose.position)),
     "planner": ("planner/status", lambda m: (stamp_ns(m), m.plan_time, m.predicted_trace_cov)),
+    # sensor_msgs/BatteryState (docs/power.md): current < 0 drains the bus; tether/reset: converter off
+    "power": ("power/state", lambda m: (stamp_ns(m), m.voltage, -m.current, float(m.location == "tether/reset"))),
 }
 DIAGNOSTICS = "/diagnostics"  # global (architecture.md, "Namespaces")
 GYRO_BIAS_KEYS = ("gyro_bias_x [rad/s]", "gyro_bias_y [rad/s]", "gyro_bias_z [rad/s]")
@@ -1007,6 +1009,26 @@ def plot_errors(fl, plt, path):
     fig.savefig(path, dpi=90)
 
 
+def plot_power(fl, plt, path):
+    need(fl.s, "power")
+    stamps, v = fl.s["power"]
+    t = fl.t(stamps)
+    fig, axes = new_figure(plt, 3, "Bus voltage, current and power (power/state; thesis figures 7.4, 7.7)")
+    series = [(v[:, 0], "bus voltage [V]", "tab:blue"), (v[:, 1], "load current [A]", "tab:red"),
+              (v[:, 0] * v[:, 1], "load power [W]", "tab:olive")]
+    for ax, (y, label, colour) in zip(axes, series):
+        ax.plot(t, y, color=colour, lw=1)
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+    reset = v[:, 2] > 0.5
+    if np.any(reset):
+        axes[0].plot(t[reset], np.zeros(int(np.sum(reset))), "k|", label="converter reset")
+        axes[0].legend(loc="lower right", fontsize=8)
+    axes[-1].set_xlabel("time since the start of the bag [s]")
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+
+
 PLOTS = [  # (name, function, caption)
     ("trajectory_3d", plot_trajectory, "3D trajectory: ground truth, estimate and setpoint"),
     ("position_axes", plot_position_axes, "Per-axis position command against response"),
@@ -1015,6 +1037,7 @@ PLOTS = [  # (name, function, caption)
     ("scale_bias", plot_scale_bias, "Scale and IMU biases over time"),
     ("vo_quality", plot_vo_quality, "VO stage, quality and tracked features over time"),
     ("timing", plot_timing, "Per-stage timing histograms"),
+    ("power", plot_power, "Bus voltage, current and power (power/state)"),
 ]
 
 

@@ -10,7 +10,7 @@ endforeach()
 # physics keeps sub-millimetre accuracy over long runs. Only sim/src includes Bullet headers.
 set(BULLET_FLOAT64_LIBRARIES BulletDynamics-float64 BulletCollision-float64 LinearMath-float64)
 monoquad_module(sim SOURCE_DIR sim/src
-  LIBS monoquad_common ${BULLET_FLOAT64_LIBRARIES} opencv_core opencv_imgproc opencv_imgcodecs
+  LIBS monoquad_common monoquad_power ${BULLET_FLOAT64_LIBRARIES} opencv_core opencv_imgproc opencv_imgcodecs
   INCLUDES ${BULLET_INCLUDE_DIRS}
   NODES ${sim_nodes})
 target_compile_definitions(monoquad_sim PRIVATE BT_USE_DOUBLE_PRECISION)

@@ -13,6 +13,7 @@
   <arg name="expect_nodes" default="" doc="space-separated node names to wait for before time starts"/>
   <node pkg="monoquad" type="quad_sim" name="quad_sim" output="screen" required="true">
     <rosparam command="load" file="$(find monoquad)/config/quad_sim.yaml"/>
+    <rosparam command="load" file="$(find monoquad)/config/power.yaml"/>
     <rosparam command="load" ns="camera"
               file="$(eval find('monoquad') + '/config/camera' + ('' if camera == 'default' else '_' + camera) + '.yaml')"/>
     <param name="scenario_file" value="$(arg scenario_file)"/>

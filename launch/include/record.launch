@@ -17,5 +17,5 @@
         args="$(arg bag) /tf /tf_static $(arg prefix)imu/data_raw $(arg prefix)imu/data $(arg prefix)ground_truth/odom $(arg prefix)odom
               $(arg prefix)vo/pose $(arg prefix)vo/status $(arg prefix)vo/map $(arg prefix)vo/points $(arg prefix)fusion/state $(arg prefix)setpoint $(arg prefix)goal
               $(arg prefix)motor_command $(arg prefix)controller/status $(arg prefix)controller/debug $(arg prefix)planner/status $(arg prefix)planner/markers $(arg prefix)button
-              $(arg prefix)sim/contact $(arg prefix)camera/camera_info $(arg prefix)flight/report /diagnostics /rosout $(arg image_topics)"/>
+              $(arg prefix)sim/contact $(arg prefix)power/state $(arg prefix)camera/camera_info $(arg prefix)flight/report /diagnostics /rosout $(arg image_topics)"/>
 </launch>

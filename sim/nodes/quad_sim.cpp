@@ -1,8 +1,8 @@
 // quad_sim: the simulator node. Translates monoquad::sim::Simulation to ROS: /clock,
 // imu/data_raw, ground_truth/odom + TF world -> base_link_gt, button, sim/contact,
-// sim/status, camera/image_raw + camera/camera_info; listens to motor_command and, in
-// lockstep, fusion/state, vo/status and lockstep/ack (docs/architecture.md "Time and
-// lockstep", docs/sim.md). Topic names are relative (a launch can push the node into a
+// sim/status, camera/image_raw + camera/camera_info, power/state with a power model
+// (docs/power.md); listens to motor_command and, in lockstep, fusion/state, vo/status and
+// lockstep/ack (docs/architecture.md "Time and lockstep", docs/sim.md). Topic names are relative (a launch can push the node into a
 // namespace) except /clock, which ROS requires global; frame ids are parameters (frames/*).
 #include <algorithm>
 #include <cmath>
@@ -21,6 +21,7 @@
 #include <geometry_msgs/TransformStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <rosgraph_msgs/Clock.h>
+#include <sensor_msgs/BatteryState.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/Imu.h>
@@ -34,10 +35,12 @@
 #include "monoquad/SimStatus.h"
 #include "monoquad/VoStatus.h"
 #include "monoquad/common/input_guard.h"
+#include "monoquad/power/overlay_params.h"
 #include "monoquad/sim/camera_renderer.h"
 #include "monoquad/sim/simulation.h"
 #include "monoquad/sim/world.h"
 #include "monoquad/ros/ros_conversions.h"
+#include "monoquad/ros/power_state.h"
 #include "monoquad/ros/ros_params.h"
 
 namespace monoquad {
@@ -49,6 +52,7 @@ using namespace ros_conv;
 
 constexpr double kSameStamp = 1e-9;  // [s] stamps closer than this answer the same sample
 constexpr int kStatusRate = 10;      // [Hz] sim/status
+constexpr int kPowerRate = 50;       // [Hz] power/state
 
 sensor_msgs::CameraInfo cameraInfo(const sim::CameraModel& c, const std::string& frame) {
   sensor_msgs::CameraInfo info;
@@ -119,6 +123,7 @@ class QuadSimNode {
   void startFrame(double t_frame);
   void publishCamera();
   void publishStatus(double t);
+  void publishPower(double t);
 
   ros::NodeHandle nh_;
   std::unique_ptr<sim::Simulation> sim_;
@@ -150,6 +155,9 @@ class QuadSimNode {
   std::optional<FrameInFlight> in_flight_;
   std::uint64_t status_count_ = 0;
   std::uint64_t status_every_ = 40;  // IMU samples per /sim/status (10 Hz)
+  std::uint64_t power_every_ = 8;    // IMU samples per power/state (50 Hz)
+  ros::Publisher power_pub_;
+  double nominal_voltage_ = 0.0;
   std::uint64_t disarmed_ = 0, lockstep_timeouts_ = 0;
   ros::WallTime wall_start_;
   std::optional<double> stall_t_;  // sim time at the start of the current IMU stall
@@ -330,6 +338,33 @@ void QuadSimNode::publishStatus(double t) {
   status_pub_.publish(st);
 }
 
+// Without a power model: the ideal source, the nominal bus.
+void QuadSimNode::publishPower(double t) {
+  ros_conv::PowerReading r;
+  r.voltage = nominal_voltage_;
+  r.location = power::sourceName(power::Source::kIdeal);
+  if (const power::PowerState* p = sim_->powerState()) {
+    const power::Source source = sim_->powerSystem()->params().source;
+    r.voltage = p->bus_voltage;
+    r.load_current = p->load_current;
+    if (p->capacity > 0.0) {
+      r.charge = p->charge;
+      r.capacity = p->capacity;
+      r.soc = p->soc;
+    }
+    r.location = power::sourceName(source);
+    if (source == power::Source::kTether) {
+      r.location += "/" + power::converterStateName(p->converter);
+      r.supply_feeding = p->converter == power::ConverterState::kOn;
+      r.supply_lost = p->converter == power::ConverterState::kSupplyLost;
+    }
+  }
+  sensor_msgs::BatteryState m = ros_conv::toBatteryState(r);
+  m.header.stamp = ros::Time(t);
+  m.header.frame_id = frames_.imu;
+  power_pub_.publish(m);
+}
+
 SimNodeConfig QuadSimNode::loadParams() {
   ros::NodeHandle pnh("~");
   ros_nodes::RosParamSource source(pnh);
@@ -388,19 +423,33 @@ SimNodeConfig QuadSimNode::loadParams() {
 bool QuadSimNode::build(const SimNodeConfig& c) {
   try {
     const sim::Scenario scenario = sim::Scenario::load(c.scenario_file, c.seed);
+    sim::SimulationParams sim_params = c.params;
+    {  // the scenario's power block over config/power.yaml (this node's power/*)
+      ros::NodeHandle pnh("~");
+      ros_nodes::RosParamSource ros_source(pnh);
+      const auto scenario_source = common::YamlParamSource::fromString(scenario.power_yaml.empty() ? "{}" : scenario.power_yaml);
+      const power::OverlayParamSource source(scenario_source, ros_source);
+      const power::PowerParams power = power::PowerParams::fromParams(source, c.airframe.propulsion.nominal_voltage);
+      if (power.source != power::Source::kIdeal) {
+        sim_params.power = power;
+        ROS_INFO_STREAM("quad_sim: power model " << power::sourceName(power.source));
+      }
+    }
     const std::string world_path = c.world_path.empty() ? scenario.world : c.world_path;
     if (c.render) {
       renderer_ = std::make_unique<sim::CameraRenderer>(c.camera, sim::World::load(ros_nodes::resolvePath(world_path)),
                                                         c.render_settings, c.seed);
     }
-    sim_ = std::make_unique<sim::Simulation>(c.airframe, scenario, c.params, c.seed);
-  } catch (const std::runtime_error& e) {  // ScenarioError, WorldError, TrajectoryError
+    sim_ = std::make_unique<sim::Simulation>(c.airframe, scenario, sim_params, c.seed);
+  } catch (const std::runtime_error& e) {  // ScenarioError, WorldError, TrajectoryError, power's errors
     ROS_FATAL_STREAM("quad_sim: " << e.what());
     return false;
   }
   published_camera_ = c.published;
   camera_info_ = cameraInfo(c.published.info, frames_.camera);
   status_every_ = std::max(1, c.params.imu.rate / kStatusRate);
+  power_every_ = std::max(1, c.params.imu.rate / kPowerRate);
+  nominal_voltage_ = c.airframe.propulsion.nominal_voltage;
   imu_msg_.header.frame_id = frames_.imu;
   imu_msg_.orientation_covariance[0] = -1.0;  // no orientation
   for (int i = 0; i < 3; ++i) {
@@ -417,6 +466,7 @@ void QuadSimNode::advertise() {
   button_pub_ = nh_.advertise<std_msgs::Bool>("button", 10);
   contact_pub_ = nh_.advertise<SimContact>("sim/contact", 10, true);
   status_pub_ = nh_.advertise<SimStatus>("sim/status", 10);
+  power_pub_ = nh_.advertise<sensor_msgs::BatteryState>("power/state", 10);
   image_pub_ = nh_.advertise<sensor_msgs::Image>("camera/image_raw", 4);
   info_pub_ = nh_.advertise<sensor_msgs::CameraInfo>("camera/camera_info", 10);
   tf_ = std::make_unique<tf2_ros::TransformBroadcaster>();
@@ -475,6 +525,7 @@ void QuadSimNode::publishContact(const sim::ContactEvent& contact) {
 void QuadSimNode::onImuSample(const sim::StepEvents& e) {
   const double t_k = e.imu->t;
   publishImu(e);
+  if (status_count_ % power_every_ == 0) publishPower(t_k);
   if (status_count_++ % status_every_ == 0) publishStatus(t_k);
   if (pace_ > 0.0) {
     // The remaining time is read once: comparing and subtracting with two now() calls can

@@ -113,6 +113,14 @@ Scenario Scenario::fromYaml(const std::string& text, std::uint64_t seed, const s
     s.wind = readVectorEvents(root, "wind", "velocity");
     s.camera_blackouts = readIntervals(root, "camera_blackouts", "start");
     s.imu_faults = readImuFaults(root);
+    if (const YAML::Node power = root["power"]) {
+      if (!power.IsMap()) throw ScenarioError("'power' must be a map");
+      YAML::Emitter out;
+      out << YAML::BeginMap << YAML::Key << "power" << YAML::Value << power << YAML::EndMap;
+      s.power_yaml = out.c_str();
+      s.converter_resets = readIntervals(power, "converter_resets", "time");
+      s.supply_losses = readIntervals(power, "supply_losses", "start");
+    }
   } catch (const common::ParamError& e) {
     throw ScenarioError(name + ": " + e.what());
   } catch (const TrajectoryError& e) {
@@ -149,6 +157,10 @@ bool Scenario::buttonPressed(double t) const {
 
 Eigen::Vector3d Scenario::pushForce(double t) const { return sumActive(pushes, t); }
 Eigen::Vector3d Scenario::windVelocity(double t) const { return sumActive(wind, t); }
+
+bool Scenario::supplyLost(double t) const {
+  return std::any_of(supply_losses.begin(), supply_losses.end(), [t](const Interval& i) { return i.contains(t); });
+}
 
 bool Scenario::cameraBlackout(double t) const {
   for (const auto& b : camera_blackouts) {

@@ -43,6 +43,20 @@ Simulation::Simulation(const common::Airframe& airframe, const Scenario& scenari
   }
   dynamics_.reset(start);
   history_.push_back(currentTruth());
+  if (params.power && params.power->source != power::Source::kIdeal) {
+    power_.emplace(*params.power, airframe);
+    if (params.power->source == power::Source::kTether) tether_ = params.power->tether.mechanics();
+  }
+}
+
+RotorArray Simulation::poweredCommand(const RotorArray& delta, double t0, double dt) {
+  power::PowerSystem& system = power_->system();
+  system.setSupplyPresent(!scenario_.supplyLost(t0));
+  const auto& resets = scenario_.converter_resets;
+  for (; next_converter_reset_ < resets.size() && resets[next_converter_reset_].start <= t0 + 1e-12; ++next_converter_reset_) {
+    system.tripConverter();
+  }
+  return power_->command(delta, dynamics_.motors().effectiveDelta(), dt);
 }
 
 MotorCommandGate::Result Simulation::submitCommand(const RotorArray& delta, bool armed) {
@@ -108,8 +122,14 @@ const StepEvents& Simulation::step() {
     held_ = false;
     events_.released = true;
   }
-  dynamics_.setCommand(gate_.at(t0));
-  dynamics_.setExternalForce(scenario_.pushForce(t0));
+  const RotorArray command = gate_.at(t0);
+  dynamics_.setCommand(power_ ? poweredCommand(command, t0, dt) : command);
+  Eigen::Vector3d force_E = scenario_.pushForce(t0);
+  if (tether_ && !held_) {
+    const BodyState& b = dynamics_.state();
+    force_E += power::tetherForce(*tether_, b.p_ES, b.v_ES, common::kGravity);
+  }
+  dynamics_.setExternalForce(force_E);
   dynamics_.setWind(scenario_.windVelocity(t0));
   const TruthSample before = history_.back();
   if (held_) {

@@ -88,6 +88,7 @@ Airframe parseAirframe(const std::string& urdf_xml, const ParamSource& propulsio
     a.propulsion.c_o = reader.requireDouble("c_o", Range{0.0, 1.0, false, true});
     a.propulsion.c_Q = reader.requireDouble("c_Q", Range::positive());
     a.propulsion.motor_time_constant = reader.requireDouble("motor_time_constant", Range::nonNegative());
+    a.propulsion.nominal_voltage = reader.getDouble("nominal_voltage", a.propulsion.nominal_voltage, Range::positive());
     const auto spin = reader.requireDoubleList("rotor_spin", 4, Range::closed(-1.0, 1.0));
     double arm_sum = 0.0;
     for (int i = 0; i < 4; ++i) {

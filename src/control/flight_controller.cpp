@@ -74,6 +74,7 @@ ControllerParams loadControllerParams(common::ParamReader& r) {
   p.spin_up_time = r.getDouble("state_machine/spin_up_time", p.spin_up_time, Range::closed(0.0, sm.launch_time));
   sm.arm_timeout = r.getDouble("state_machine/arm_timeout", sm.arm_timeout, Range::positive());
   sm.open_loop_timeout = r.getDouble("state_machine/open_loop_timeout", sm.open_loop_timeout, Range::positive());
+  p.power = loadPowerGuardParams(r);
   return p;
 }
 
@@ -81,6 +82,7 @@ FlightController::FlightController(const ControllerParams& params, const common:
     : params_(params),
       airframe_(airframe),
       mixer_(airframe),
+      power_(params.power, airframe.propulsion.nominal_voltage),
       g_(common::kGravity),
       predictor_(params.delay_compensation, params.max_prediction) {
   accel_filter_.reset(Eigen::Vector3d::Zero());
@@ -117,6 +119,15 @@ bool FlightController::setOdometry(const Odometry& odom) {
   odom_.q_ES = common::quatNormalized(odom.q_ES);
   have_odom_ = true;
   predictor_.setEstimate(odom_.t, odom_.p_ES, common::quatRotate(odom_.q_ES, odom_.v_S));
+  return true;
+}
+
+bool FlightController::setPower(const PowerInput& power) {
+  new_reject_kind_.clear();
+  if (const std::optional<std::string> kind = power_.set(power)) {
+    reject(*kind);
+    return false;
+  }
   return true;
 }
 
@@ -395,7 +406,8 @@ MotorOutput FlightController::innerLoop(double t, const Eigen::Matrix3d& R_ES, c
   MotorOutput out;
   out.t = t;
   out.armed = true;
-  for (int i = 0; i < kRotorCount; ++i) out.delta[i] = static_cast<float>(mix.delta[i]);
+  const double scale = power_.commandScale(t);  // the bus voltage: docs/power.md
+  for (int i = 0; i < kRotorCount; ++i) out.delta[i] = static_cast<float>(std::min(1.0, mix.delta[i] * scale));
   last_safe_ = out;
   thrust_cmd_prev_ = mix.thrust_N.sum();
   z_b_prev_ = R_ES.col(2);
@@ -439,6 +451,7 @@ MotorOutput FlightController::step(const ImuSample& imu) {
   in.estimate_healthy = healthy;
   in.setpoint_fresh = have_setpoint_ && setpoint_received_at_ && t - *setpoint_received_at_ <= params_.setpoint_timeout;
   in.touchdown = touchdown(t);
+  in.power_land = power_.landRequested();
   if (machine_.update(in)) onTransition(t, R_ES);
   const FlightState state = machine_.state();
   updateStatus(state, healthy);

@@ -66,6 +66,17 @@ bool FlightStateMachine::update(const StateInputs& in) {
   was_pressed_ = in.button_pressed;
   if (state_ != before) return true;
 
+  const bool flying = state_ == FlightState::kLaunch || state_ == FlightState::kPositionHold ||
+                      state_ == FlightState::kTracking || state_ == FlightState::kOpenLoopHover;
+  if (in.power_land && flying) {
+    enter(FlightState::kLanding, in.t);
+    return true;
+  }
+  if (in.power_land && short_press && (state_ == FlightState::kDisarmed || state_ == FlightState::kArmed)) {
+    ++ignored_presses_;
+    short_press = false;
+  }
+
   switch (state_) {
     case FlightState::kDisarmed:
       if (short_press) enter(in.estimate_healthy ? FlightState::kLaunch : FlightState::kArmed, in.t);
@@ -104,7 +115,7 @@ bool FlightStateMachine::update(const StateInputs& in) {
     case FlightState::kLanding:
       if (in.touchdown || in_state >= params_.landing_max_time) {
         enter(FlightState::kDisarmed, in.t);
-      } else if (in.estimate_healthy && params_.resume_from_landing) {
+      } else if (in.estimate_healthy && params_.resume_from_landing && !in.power_land) {
         enter(FlightState::kPositionHold, in.t);
       }
       break;

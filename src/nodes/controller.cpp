@@ -14,6 +14,7 @@
 #include <dynamic_reconfigure/server.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
+#include <sensor_msgs/BatteryState.h>
 #include <sensor_msgs/Imu.h>
 #include <std_msgs/Bool.h>
 
@@ -26,6 +27,7 @@
 #include "monoquad/control/flight_controller.h"
 #include "monoquad/ros/node.h"
 #include "monoquad/ros/node_diagnostics.h"
+#include "monoquad/ros/power_state.h"
 #include "monoquad/ros/ros_conversions.h"
 #include "monoquad/ros/ros_params.h"
 
@@ -71,6 +73,7 @@ class ControllerNode {
     const common::Airframe airframe = ros_nodes::loadAirframeParams(reader);
     status_period_ = 1.0 / reader.getDouble("status_rate", 20.0, common::Range::closed(1.0, 400.0));
     debug_every_ = reader.getInt("debug_decimation", 4, common::Range::closed(0, 400));
+    expect_power_ = reader.getBool("power/expect_state", true);
     world_frame_ = reader.getString("frames/world", "world");
     body_frame_ = reader.getString("frames/body", "base_link");
     ros_nodes::printParams(reader, context.name);
@@ -86,6 +89,8 @@ class ControllerNode {
     setpoint_sub_ = nh_.subscribe("setpoint", 10, &ControllerNode::onSetpoint, this, hints);
     fusion_sub_ = nh_.subscribe("fusion/state", 10, &ControllerNode::onFusion, this, hints);
     button_sub_ = nh_.subscribe("button", 10, &ControllerNode::onButton, this, hints);
+    power_sub_ = nh_.subscribe("power/state", 10, &ControllerNode::onPower, this, hints);
+    diagnostics_.updater().add("power", this, &ControllerNode::powerDiagnostics);
     // Wall timer: it must run when the ROS clock stops as well (a simulator or bag that stalls).
     watchdog_ = nh_.createWallTimer(ros::WallDuration(imu_timeout_ / kWatchdogTicksPerTimeout),
                                     &ControllerNode::onWatchdog, this);
@@ -148,6 +153,7 @@ class ControllerNode {
     s.accel_S = toEigen(msg->linear_acceleration);
     s.valid = msg->orientation_covariance[0] >= 0.0;  // -1: the attitude filter had no new sample
     applyEstimatesBefore(s.t);
+    applyPowerBefore(s.t);
     const control::MotorOutput out = controller_->step(s);
     logReject(imu_sub_);
     publishCommand(out, msg->header.stamp);  // the lockstep acknowledgement
@@ -263,6 +269,50 @@ class ControllerNode {
 
   void onButton(const std_msgs::Bool::ConstPtr& msg) { controller_->setButton(msg->data); }
 
+  // power/state (ros/power_state.h), applied by stamp as the estimates are.
+  void onPower(const sensor_msgs::BatteryState::ConstPtr& msg) {
+    powers_.push_back(msg);
+    if (powers_.size() > kMaxPendingEstimates) powers_.pop_front();
+  }
+  void applyPowerBefore(double t) {
+    while (!powers_.empty() && powers_.front()->header.stamp.toSec() < t - kSameStamp) {
+      const sensor_msgs::BatteryState& m = *powers_.front();
+      control::PowerInput in;
+      in.t = m.header.stamp.toSec();
+      in.voltage = m.voltage;
+      in.tethered = m.location.rfind(ros_conv::kTetherLocationPrefix, 0) == 0;
+      in.supply_feeding = m.power_supply_status == sensor_msgs::BatteryState::POWER_SUPPLY_STATUS_CHARGING;
+      powers_.pop_front();
+      last_power_stamp_ = in.t;
+      controller_->setPower(in);
+      logReject(power_sub_);
+      const auto& reason = controller_->power().landReason();
+      if (reason && !land_logged_) {
+        land_logged_ = true;
+        ROS_WARN("controller: %s (bus %.2f V): landing", reason->c_str(), controller_->power().voltage().value_or(0.0));
+      }
+    }
+  }
+  // No power/state while the IMU runs: the vehicle flies without compensation or power
+  // failsafes (docs/power.md).
+  void powerDiagnostics(diagnostic_updater::DiagnosticStatusWrapper& stat) {
+    const double t = last_imu_stamp_.toSec();
+    const bool missing = !last_power_stamp_ || t - *last_power_stamp_ > kPowerSilence;
+    if (expect_power_ && !last_imu_stamp_.isZero() && missing) {
+      stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no " + power_sub_.getTopic() + ": no voltage compensation, no low-battery landing");
+      if (!power_missing_logged_) {
+        power_missing_logged_ = true;
+        ROS_WARN("controller: no %s for %.0f s: flying without voltage compensation and power failsafes",
+                 power_sub_.getTopic().c_str(), kPowerSilence);
+      }
+    } else {
+      stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "ok");
+    }
+    const auto v = controller_->power().voltage();
+    stat.add("bus_voltage", v ? *v : std::nan(""));
+    stat.add("land_requested", controller_->power().landRequested());
+  }
+
   void publishStatus(const ros::Time& stamp) {
     const auto& st = controller_->status();
     ControllerStatusPtr msg(new ControllerStatus);
@@ -305,7 +355,11 @@ class ControllerNode {
   boost::recursive_mutex reconfigure_mutex_;  // the server's; callbacks run on the spin thread
   std::unique_ptr<dynamic_reconfigure::Server<ControllerConfig>> reconfigure_;
   ros::Publisher motor_pub_, status_pub_, debug_pub_;
-  ros::Subscriber imu_sub_, odom_sub_, setpoint_sub_, fusion_sub_, button_sub_;
+  ros::Subscriber imu_sub_, odom_sub_, setpoint_sub_, fusion_sub_, button_sub_, power_sub_;
+  std::deque<sensor_msgs::BatteryState::ConstPtr> powers_;
+  static constexpr double kPowerSilence = 2.0;  // [s] of IMU time without power/state: a warning
+  bool expect_power_ = true, power_missing_logged_ = false, land_logged_ = false;
+  std::optional<double> last_power_stamp_;
   std::deque<nav_msgs::Odometry::ConstPtr> odoms_;  // not yet applied (stamped at or after the last step)
   std::deque<FusionState::ConstPtr> fusions_;
   static constexpr double kWatchdogTicksPerTimeout = 5.0;  // detection within 1.2 timeouts

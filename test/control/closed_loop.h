@@ -24,6 +24,7 @@
 #include "monoquad/sim/dynamics.h"
 #include "monoquad/sim/imu_model.h"
 #include "monoquad/sim/motor_model.h"
+#include "monoquad/sim/powered_motors.h"
 #include "../support/source_tree.h"
 
 namespace monoquad {
@@ -69,6 +70,10 @@ struct PlantConfig {
   double gyro_noise = 0.0, accel_noise = 0.0, att_noise = 0.0;
   Eigen::Vector3d accel_bias = Eigen::Vector3d::Zero();        // [m/s^2], not estimated
   unsigned seed = 1;
+  // The rotors on a battery or tether bus (sim::PoweredMotors) instead of the nominal one; the
+  // controller reads the bus every power_period as from power/state.
+  std::optional<power::PowerParams> power;
+  double power_period = 0.02;  // [s]
 };
 
 class ClosedLoop {
@@ -81,7 +86,10 @@ class ClosedLoop {
         motors_(airframe_.propulsion),
         imu_(imuParams(cfg), cfg.seed) {
     A_ = airframe_.momentMatrix();
+    if (cfg.power) powered_.emplace(*cfg.power, airframe_);
   }
+  const power::PowerState* power() const { return powered_ ? &powered_->system().state() : nullptr; }
+  power::PowerSystem* powerSystem() { return powered_ ? &powered_->system() : nullptr; }
 
   FlightController& controller() { return ctrl_; }
   PlantState& state() { return x_; }
@@ -154,6 +162,16 @@ class ClosedLoop {
         ctrl_.setOdometry(o);
       }
     }
+    if (powered_ && t_ - last_power_ >= cfg_.power_period - 1e-9) {
+      last_power_ = t_;
+      const power::PowerState& st = powered_->system().state();
+      PowerInput in;
+      in.t = t_;
+      in.voltage = st.bus_voltage;
+      in.tethered = powered_->system().params().source == power::Source::kTether;
+      in.supply_feeding = st.converter == power::ConverterState::kOn;
+      ctrl_.setPower(in);
+    }
     ImuSample imu;
     imu.t = t_;
     imu.q_ES = common::quatNormalized(common::quatMultiply(x_.q, common::quatPure(0.5 * noise3(cfg_.att_noise)) + common::quatIdentity()));
@@ -202,6 +220,7 @@ class ClosedLoop {
     if (cmd_.armed) {
       for (int i = 0; i < 4; ++i) delta[i] = cmd_.delta[i];
     }
+    if (powered_) delta = powered_->command(delta, motors_.effectiveDelta(), h);
     motors_.step(delta, h);
     const sim::RotorArray thrust = motors_.thrusts();
     for (int i = 0; i < 4; ++i) x_.T[i] = cfg_.thrust_scale * thrust[i];
@@ -251,7 +270,8 @@ class ClosedLoop {
   std::uint32_t origin_count_ = 0;
   Eigen::Vector3d origin_E_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d f_ext_ = Eigen::Vector3d::Zero();
-  double last_odom_ = -1e9, last_odom_stamp_ = -1e9;
+  double last_odom_ = -1e9, last_odom_stamp_ = -1e9, last_power_ = -1e9;
+  std::optional<sim::PoweredMotors> powered_;
   struct Hist {
     double t;
     PlantState x;

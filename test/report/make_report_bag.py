@@ -22,7 +22,7 @@ import rospy
 from geometry_msgs.msg import PoseWithCovarianceStamped, Quaternion
 from monoquad.msg import ControllerDebug, ControllerStatus, FusionState, PositionTarget, VoStatus
 from nav_msgs.msg import Odometry
-from sensor_msgs.msg import Imu
+from sensor_msgs.msg import BatteryState, Imu
 
 def diagnostic_classes():
     """diagnostic_msgs' Python classes: Debian ships the message files (diagnostic_updater
@@ -181,6 +181,10 @@ def write(path, minimal=False, ns="/"):
                     pose.pose.pose.position.x, pose.pose.pose.position.y, pose.pose.pose.position.z = \
                         scale * (p_est + origin(t) - vo_origin)
                     bag.write(ns + "vo/pose", pose, stamp)
+            if k % VO_EVERY == 0:
+                power = BatteryState(voltage=12.4 - 0.01 * t, current=-8.0 if t >= T_LAUNCH else -0.5, location="battery")
+                power.header.stamp = stamp
+                bag.write(ns + "power/state", power, stamp)
             if k % int(RATE) == 0:
                 diag = DiagnosticArray()
                 diag.header.stamp = stamp

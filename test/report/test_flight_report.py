@@ -24,7 +24,7 @@ import make_report_bag as synth  # noqa: E402
 METRICS = ["ate", "ate_no_alignment", "ate_per_origin", "ate_yaw_translation", "tracking_error", "tracking_error_estimate", "hover_rms",
            "hover_rms_estimate", "scale_convergence_time", "reinitialisations", "vo_tracking_ratio",
            "vo_reinitialisations", "scale_final", "flight_state_time", "cpu_per_node"]
-PLOTS = ["trajectory_3d", "position_axes", "attitude_axes", "errors", "scale_bias", "vo_quality", "timing"]
+PLOTS = ["trajectory_3d", "position_axes", "attitude_axes", "errors", "scale_bias", "vo_quality", "timing", "power"]
 
 
 def run_report(bag, out):
@@ -151,7 +151,7 @@ class FlightReportTest(unittest.TestCase):
         for key in ["ate", "ate_per_origin", "tracking_error", "hover_rms", "vo_tracking_ratio"]:
             self.assertIn("skipped", report["metrics"][key], key)
         self.assertIn("value", report["metrics"]["scale_convergence_time"])
-        for p in ["position_axes", "attitude_axes", "errors", "vo_quality", "timing"]:
+        for p in ["position_axes", "attitude_axes", "errors", "vo_quality", "timing", "power"]:
             self.assertIn("skipped", report["plots"][p], p)
             self.assertIn("plot " + p, report["skipped"])
             self.assertFalse(os.path.exists(os.path.join(out, p + ".png")), p)

@@ -90,7 +90,9 @@ TEST(Scenario, ShippedScenariosLoad) {
     }
   }
   globfree(&g);
-  EXPECT_EQ(flights, 9);  // hover, square, circle, figure8, disturbance, vo_dropout, low_contrast, dead_imu_nan, dead_imu_stall
+  // hover, square, circle, figure8, disturbance, vo_dropout, low_contrast, dead_imu_nan, dead_imu_stall,
+  // tether_hover, tether_square, tether_supply_loss, battery_hover (docs/power.md)
+  EXPECT_EQ(flights, 13);
   EXPECT_EQ(estimations, 7);  // figure8, cube, handheld, spiral, helix, edge_spiral, carpet_helix
 }
 

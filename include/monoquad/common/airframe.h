@@ -25,6 +25,9 @@ struct Propulsion {
   double c_o = 0.0;                  // PWM offset, normalised
   double c_Q = 0.0;                  // [m] reaction torque per thrust
   double motor_time_constant = 0.0;  // [s]
+  // [V] bus voltage the fit holds at: the ESC's command scales the voltage on the motor, so the
+  // rotor sees delta * V_bus / nominal_voltage (docs/power.md).
+  double nominal_voltage = 11.1;
 
   // T = c_T (delta - c_o)^2 for delta >= c_o, else 0. thesis (3.16)
   double thrust(double delta) const;

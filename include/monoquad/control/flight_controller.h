@@ -20,6 +20,7 @@
 #include "monoquad/control/estimate_predictor.h"
 #include "monoquad/control/mixer.h"
 #include "monoquad/control/position_controller.h"
+#include "monoquad/control/power_guard.h"
 #include "monoquad/control/state_machine.h"
 
 namespace monoquad {
@@ -66,6 +67,7 @@ struct ControllerParams {
   double landing_min_time = 1.0;          // [s] no touchdown before this long in LANDING
   double spin_up_time = 0.3;              // [s] thrust ramp at the start of LAUNCH
   StateMachineParams state_machine;
+  PowerGuardParams power;
 };
 
 // Reads every parameter (names as in config/controller.yaml) with its range; throws
@@ -145,6 +147,8 @@ class FlightController {
   bool setOdometry(const Odometry& odom);
   bool setSetpoint(const SetpointInput& sp);
   bool setFusion(const FusionInput& fusion);
+  // power/state: bus voltage for the thrust compensation, low battery and tether supply.
+  bool setPower(const PowerInput& power);
   void setButton(bool pressed) { button_pressed_ = pressed; }
 
   // The inner loop, once per IMU sample: always returns a command for sample.t. A rejected
@@ -163,6 +167,7 @@ class FlightController {
   const std::string& newRejectKind() const { return new_reject_kind_; }
   FlightState state() const { return machine_.state(); }
   const PositionController& positionController() const { return position_; }
+  const PowerGuard& power() const { return power_; }
 
  private:
   void reject(const std::string& kind);
@@ -191,6 +196,7 @@ class FlightController {
   PositionController position_;
   DesiredRateFilter rate_filter_;
   FlightStateMachine machine_;
+  PowerGuard power_;
   AccelerationLimits accel_limits_;
   double g_;
 

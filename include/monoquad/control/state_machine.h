@@ -10,6 +10,8 @@
 //   LAUNCH, POSITION_HOLD, TRACKING --estimate lost--> OPEN_LOOP_HOVER
 //   OPEN_LOOP_HOVER --estimate healthy--> POSITION_HOLD;  --open_loop_timeout--> LANDING
 //   LANDING --touchdown or landing_max_time--> DISARMED; --estimate healthy--> POSITION_HOLD
+//   LAUNCH, POSITION_HOLD, TRACKING, OPEN_LOOP_HOVER --power asks to land (low battery, tether
+//     supply lost past its hold)--> LANDING, which then does not resume; no launch while it asks
 //   any state --button held--> DISARMED
 //   any state --IMU failsafe (disarm())--> DISARMED
 #pragma once
@@ -56,6 +58,7 @@ struct StateInputs {
   bool estimate_healthy = false;
   bool setpoint_fresh = false;
   bool touchdown = false;
+  bool power_land = false;  // low battery or tether supply lost (control::PowerGuard)
 };
 
 class FlightStateMachine {

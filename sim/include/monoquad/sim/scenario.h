@@ -57,6 +57,12 @@ struct Scenario {
   std::vector<VectorEvent> wind;            // air velocity [m/s]
   std::vector<Interval> camera_blackouts;   // no image and no camera_info
   std::vector<ImuFault> imu_faults;
+  // The power model (docs/power.md): the scenario's `power` block as YAML ("power: {...}", empty
+  // without one), read over config/power.yaml; converter trips at converter_resets[i].start, the
+  // ground supply absent during supply_losses.
+  std::string power_yaml;
+  std::vector<Interval> converter_resets;
+  std::vector<Interval> supply_losses;
 
   // Throws ScenarioError naming the file and the bad field.
   static Scenario load(const std::string& path, std::uint64_t seed);
@@ -69,6 +75,7 @@ struct Scenario {
   Eigen::Vector3d windVelocity(double t) const;  // sum of active winds [m/s]
   bool cameraBlackout(double t) const;
   const ImuFault* imuFault(double t) const;  // the active one, nullptr when none
+  bool supplyLost(double t) const;
 };
 
 }  // namespace sim

@@ -11,9 +11,11 @@
 #include <optional>
 
 #include "monoquad/common/airframe.h"
+#include "monoquad/power/power_system.h"
 #include "monoquad/sim/dynamics.h"
 #include "monoquad/sim/imu_model.h"
 #include "monoquad/sim/motor_model.h"
+#include "monoquad/sim/powered_motors.h"
 #include "monoquad/sim/scenario.h"
 #include "monoquad/sim/trajectory.h"
 
@@ -27,6 +29,8 @@ struct SimulationParams {
   int button_rate = 50;         // [Hz] /button samples
   double command_timeout = 0.1; // [s] sim time a valid motor command stays in force
   double duration = 0.0;        // [s] > 0 overrides the scenario's
+  // Power model (docs/power.md); none or Source::kIdeal: the rotors see the nominal bus.
+  std::optional<power::PowerParams> power;
 };
 
 // True state of base_link at one instant.
@@ -72,6 +76,9 @@ class Simulation {
   const QuadDynamics& dynamics() const { return dynamics_; }
   const ImuModel& imu() const { return imu_; }
   const Scenario& scenario() const { return scenario_; }
+  // The power model's state after the last step; nullptr without one.
+  const power::PowerState* powerState() const { return power_ ? &power_->system().state() : nullptr; }
+  const power::PowerSystem* powerSystem() const { return power_ ? &power_->system() : nullptr; }
   static constexpr double kHistorySpan = 0.5;  // [s] kept for camera sub-frames
 
  private:
@@ -79,6 +86,8 @@ class Simulation {
   bool handCanLetGo() const;  // the rotors carry scenario.release_min_thrust of the weight
   TruthSample interpolate(const TruthSample& a, const TruthSample& b, double t) const;
   TruthSample currentTruth() const;
+  // Advances the power model over the coming step and returns the command the rotors see.
+  RotorArray poweredCommand(const RotorArray& delta, double t0, double dt);
 
   common::Airframe airframe_;
   Scenario scenario_;
@@ -93,6 +102,9 @@ class Simulation {
   std::uint64_t next_imu_ = 0, next_camera_ = 0, next_button_ = 0;
   std::deque<TruthSample> history_;  // end-of-step truth, oldest first
   StepEvents events_;
+  std::optional<PoweredMotors> power_;
+  std::optional<power::TetherMechanics> tether_;
+  std::size_t next_converter_reset_ = 0;
 };
 
 }  // namespace sim
