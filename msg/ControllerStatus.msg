@@ -23,3 +23,4 @@ uint32 rejected_input_count            # inputs dropped as malformed (NaN, stale
 uint32 clamped_setpoint_count          # setpoints clamped to the flight volume / speed limits
 uint32 origin_reset_count              # fusion origin resets the controller has followed
 bool imu_failsafe                      # no valid /imu/data for imu/timeout: motors off (docs/control.md)
+bool button_pressed                    # the last /button sample taken; a status goes out at once on each change (the lockstep's handshake, docs/architecture.md)

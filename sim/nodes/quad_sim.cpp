@@ -1,9 +1,10 @@
 // quad_sim: the simulator node. Translates monoquad::sim::Simulation to ROS: /clock,
 // imu/data_raw, ground_truth/odom + TF world -> base_link_gt, button, sim/contact,
 // sim/status, camera/image_raw + camera/camera_info, power/state with a power model
-// (docs/power.md); listens to motor_command and, in lockstep, fusion/state, vo/status and
-// lockstep/ack (docs/architecture.md "Time and lockstep", docs/sim.md). Topic names are relative (a launch can push the node into a
-// namespace) except /clock, which ROS requires global; frame ids are parameters (frames/*).
+// (docs/power.md); listens to motor_command and, in lockstep, fusion/state, vo/status,
+// lockstep/ack and controller/status (docs/architecture.md "Time and lockstep", docs/sim.md).
+// Topic names are relative (a launch can push the node into a namespace) except /clock, which
+// ROS requires global; frame ids are parameters (frames/*).
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -29,6 +30,7 @@
 #include <std_msgs/Header.h>
 #include <tf2_ros/transform_broadcaster.h>
 
+#include "monoquad/ControllerStatus.h"
 #include "monoquad/FusionState.h"
 #include "monoquad/MotorCommand.h"
 #include "monoquad/SimContact.h"
@@ -104,6 +106,7 @@ class QuadSimNode {
 
   void onMotorCommand(const MotorCommand::ConstPtr& msg);
   void onAck(const ros::MessageEvent<const std_msgs::Header>& event);
+  void onControllerStatus(const ControllerStatus::ConstPtr& msg) { controller_button_ = msg->button_pressed; }
   bool allAcked(double t) const;
   void onReportDone(const ros::MessageEvent<const std_msgs::Header>& event) {
     reports_done_.insert(event.getPublisherName());
@@ -128,7 +131,7 @@ class QuadSimNode {
   ros::NodeHandle nh_;
   std::unique_ptr<sim::Simulation> sim_;
   ros::Publisher clock_pub_, imu_pub_, odom_pub_, button_pub_, contact_pub_, status_pub_, image_pub_, info_pub_;
-  ros::Subscriber cmd_sub_, vo_sub_, fusion_sub_, ack_sub_, report_sub_;
+  ros::Subscriber cmd_sub_, vo_sub_, fusion_sub_, ack_sub_, report_sub_, controller_status_sub_;
   Frames frames_;
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_;
   std::unique_ptr<sim::CameraRenderer> renderer_;
@@ -144,6 +147,8 @@ class QuadSimNode {
   std::map<std::string, double> acks_;  // lockstep/ack publisher -> newest stamp
   std::set<std::string> reports_done_;  // sim/report_done publishers that sent theirs
   std::optional<bool> pending_button_;  // sent after the command of the next IMU sample
+  bool sent_button_ = false;            // the level last sent on button
+  bool controller_button_ = false;      // the level the controller last reported taking
   std::optional<double> pending_frame_;  // true exposure middle of the frame waiting to be sent
   // The frame being rendered (on its own thread) and transferred: one at a time, so the
   // renderer's state (auto exposure, noise) advances in frame order.
@@ -475,6 +480,7 @@ void QuadSimNode::advertise() {
   vo_sub_ = nh_.subscribe("vo/status", 10, &QuadSimNode::onVoStatus, this, hints);
   fusion_sub_ = nh_.subscribe("fusion/state", 10, &QuadSimNode::onFusionState, this, hints);
   ack_sub_ = nh_.subscribe("lockstep/ack", 10, &QuadSimNode::onAck, this, hints);
+  controller_status_sub_ = nh_.subscribe("controller/status", 10, &QuadSimNode::onControllerStatus, this, hints);
   report_sub_ = nh_.subscribe("sim/report_done", 10, &QuadSimNode::onReportDone, this, hints);
 }
 
@@ -544,6 +550,13 @@ void QuadSimNode::onImuSample(const sim::StepEvents& e) {
     b.data = *pending_button_;
     button_pub_.publish(b);
     pending_button_.reset();
+    // A change must reach the controller before sample k + 1: sent over its own connection, it
+    // could be read after that sample on a loaded machine. The controller answers a change with
+    // a controller/status that carries the new level.
+    if (b.data != sent_button_) {
+      sent_button_ = b.data;
+      if (wait_command_) waitFor(controller_status_sub_, [&] { return controller_button_ == sent_button_; });
+    }
   }
   if (!e.imu_stalled) {
     if (wait_fusion_) waitFor(fusion_sub_, [&] { return last_fusion_stamp_ >= t_k - kSameStamp; });

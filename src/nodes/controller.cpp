@@ -267,7 +267,15 @@ class ControllerNode {
     logReject(fusion_sub_);
   }
 
-  void onButton(const std_msgs::Bool::ConstPtr& msg) { controller_->setButton(msg->data); }
+  // A change of the button's level is answered at once by a status that carries it: in the
+  // lockstep, quad_sim waits for that status before the next IMU sample, so the press lands on
+  // the same sample whatever the load (docs/architecture.md "Time and lockstep").
+  void onButton(const std_msgs::Bool::ConstPtr& msg) {
+    controller_->setButton(msg->data);
+    if (msg->data == button_pressed_) return;
+    button_pressed_ = msg->data;
+    publishStatus(last_imu_stamp_);
+  }
 
   // power/state (ros/power_state.h), applied by stamp as the estimates are.
   void onPower(const sensor_msgs::BatteryState::ConstPtr& msg) {
@@ -330,6 +338,7 @@ class ControllerNode {
     m.clamped_setpoint_count = st.clamped_setpoints;
     m.origin_reset_count = st.origin_resets;
     m.imu_failsafe = st.imu_failsafe;
+    m.button_pressed = button_pressed_;
     status_pub_.publish(msg);
   }
 
@@ -358,6 +367,7 @@ class ControllerNode {
   ros::Subscriber imu_sub_, odom_sub_, setpoint_sub_, fusion_sub_, button_sub_, power_sub_;
   std::deque<sensor_msgs::BatteryState::ConstPtr> powers_;
   static constexpr double kPowerSilence = 2.0;  // [s] of IMU time without power/state: a warning
+  bool button_pressed_ = false;  // the last /button sample taken
   bool expect_power_ = true, power_missing_logged_ = false, land_logged_ = false;
   std::optional<double> last_power_stamp_;
   std::deque<nav_msgs::Odometry::ConstPtr> odoms_;  // not yet applied (stamped at or after the last step)
