@@ -2,7 +2,8 @@
 // publishes what a real VO would, behind the same topics (docs/vo_emulator.md).
 //   in:  ground_truth/odom (true pose, interpolated at each frame stamp; its stamps are also
 //        the clock that releases measurements at stamp + latency), imu/data (orientation
-//        given to the VO at (re)initialisation: the last one before the frame's stamp),
+//        given to the VO at (re)initialisation: the last one before the frame's stamp; a frame
+//        waits for the sample at or after its stamp, so that one is known),
 //        camera/camera_info (one frame per message)
 //   out: vo/pose, vo/status, vo/map, vo/points; lockstep/ack; service vo/reset and topic
 //        vo/reset_request (ros_nodes::VoResetRequests: a new map from a stated frame)
@@ -10,8 +11,10 @@
 // fusion/state, the measurements due at sample k (image stamp + latency <= t_k) are released on
 // its fusion/state k, after the attitude filter and the fuser have processed sample k, so they
 // use them from sample k + 1 whatever the load; then sample k is acknowledged on lockstep/ack.
+// A tick waits for the frames due by then to be processed (their inputs in).
 // Without an estimator the ground truth releases them and each truth sample is acknowledged.
 // Relative names; the frame id of the VO's world is the parameter frames/vision.
+#include <algorithm>
 #include <cmath>
 #include <deque>
 #include <memory>
@@ -108,8 +111,21 @@ class VoEmulatorNode {
 
   void onTick(const monoquad::FusionState::ConstPtr& msg) {
     if (!lockstep_->accept(msg->header.stamp)) return;  // a repeated state (the fuser's IMU watchdog)
-    for (const sim::VoOutput& out : queue_.popDue(msg->header.stamp.toSec())) publish(out);
-    lockstep_->ack(msg->header.stamp);
+    ticks_.push_back(msg->header.stamp);
+    releaseTicks();
+  }
+
+  // A tick releases what is due by its stamp once every frame due by then has been processed: a
+  // frame whose ground truth or IMU sample has not arrived yet holds the tick (and with it the
+  // simulator), so the release never depends on the order in which topics arrive.
+  void releaseTicks() {
+    while (!ticks_.empty()) {
+      const double t = ticks_.front().toSec();
+      if (!pending_.empty() && pending_.front() + params_.latency <= t + kSameStamp) return;
+      for (const sim::VoOutput& out : queue_.popDue(t)) publish(out);
+      lockstep_->ack(ticks_.front());
+      ticks_.pop_front();
+    }
   }
 
   void addTruth(const nav_msgs::Odometry& m) {
@@ -135,14 +151,21 @@ class VoEmulatorNode {
   }
 
   void onImu(const sensor_msgs::Imu::ConstPtr& msg) {
+    last_imu_t_ = std::max(last_imu_t_.value_or(-INFINITY), msg->header.stamp.toSec());
     const common::Quat q = toQuat(msg->orientation);
     if (!common::isUnitQuaternion(q) || msg->orientation_covariance[0] < 0.0) {
       reject("/imu/data without a valid orientation", "stamp " + std::to_string(msg->header.stamp.toSec()));
-      return;
+    } else {
+      imu_q_.insert(msg->header.stamp.toSec(), common::quatNormalized(q));
     }
-    // By stamp, not arrival: a frame takes the orientation of the last sample before it, which
-    // has arrived whatever the load (published in an earlier lockstep tick).
-    imu_q_.insert(msg->header.stamp.toSec(), common::quatNormalized(q));
+    processPending();
+  }
+
+  // A frame takes the orientation of the last /imu/data sample before its stamp. That sample is
+  // known to be in once one stamped at or after the frame has come (one connection keeps its
+  // order); the ground truth, on another connection, can arrive first on a loaded machine.
+  bool imuReached(double t) const {
+    return imu_sub_.getNumPublishers() == 0 || (last_imu_t_ && *last_imu_t_ >= t - kSameStamp);
   }
 
   void onCameraInfo(const sensor_msgs::CameraInfo::ConstPtr& msg) {
@@ -190,7 +213,8 @@ class VoEmulatorNode {
   // Processes the frames whose stamp the ground truth has reached; without an estimator's tick
   // also publishes what is due (the ground truth is the clock: topics arrive in any order).
   void processPending() {
-    while (!pending_.empty() && !truth_p_.empty() && truth_p_.newest().t >= pending_.front()) {
+    while (!pending_.empty() && !truth_p_.empty() && truth_p_.newest().t >= pending_.front() &&
+           imuReached(pending_.front())) {
       const double t = pending_.front();
       pending_.pop_front();
       const auto p = truth_p_.interpolate(t);
@@ -220,6 +244,7 @@ class VoEmulatorNode {
     if (tick_sub_.getNumPublishers() == 0 && !truth_p_.empty()) {
       for (const sim::VoOutput& out : queue_.popDue(truth_p_.newest().t)) publish(out);
     }
+    releaseTicks();
   }
 
   void restart(double t) {
@@ -229,8 +254,10 @@ class VoEmulatorNode {
     truth_q_.clear();
     imu_q_.clear();
     pending_.clear();
+    ticks_.clear();
     queue_.clear();
     last_frame_t_.reset();
+    last_imu_t_.reset();
     lockstep_->restart();
     resets_->clear();
     emulator_.reset();
@@ -270,8 +297,9 @@ class VoEmulatorNode {
   sim::LatencyQueue queue_;
   common::TimeBuffer<Eigen::Vector3d> truth_p_;
   common::TimeBuffer<common::Quat, common::QuatInterpolation> truth_q_;
-  std::deque<double> pending_;
-  std::optional<double> last_frame_t_;
+  std::deque<double> pending_;  // frame stamps waiting for their ground truth and IMU sample
+  std::deque<ros::Time> ticks_;  // fusion/state ticks not yet released and acknowledged
+  std::optional<double> last_frame_t_, last_imu_t_;
   common::TimeBuffer<common::Quat, common::QuatInterpolation> imu_q_;  // /imu/data orientation q_ES
   std::string vision_frame_;
   common::RejectCounter rejects_;
