@@ -14,7 +14,7 @@ add_compile_options(-ffp-contract=off)
 
 # Modules to build (default: all that exist). A developer may build a subset:
 #   -DMONOQUAD_MODULES="common;attitude"
-set(MONOQUAD_ALL_MODULES common sim attitude fusion control vo planning)
+set(MONOQUAD_ALL_MODULES common sim attitude fusion control vo planning flow)
 set(MONOQUAD_MODULES "all" CACHE STRING "monoquad modules to build (all, or a list)")
 if(MONOQUAD_MODULES STREQUAL "all")
   set(MONOQUAD_MODULES ${MONOQUAD_ALL_MODULES})
