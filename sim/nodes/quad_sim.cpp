@@ -1,6 +1,7 @@
 // quad_sim: the simulator node. Translates monoquad::sim::Simulation to ROS: /clock,
 // imu/data_raw, ground_truth/odom + TF world -> base_link_gt, button, sim/contact,
-// sim/status, camera/image_raw + camera/camera_info; listens to motor_command and, in
+// sim/status, camera/image_raw + camera/camera_info (with flow_sensors/enabled also range and
+// flow_camera/image_raw + camera_info, flow_sensors.h); listens to motor_command and, in
 // lockstep, fusion/state, vo/status and lockstep/ack (docs/architecture.md "Time and
 // lockstep", docs/sim.md). Topic names are relative (a launch can push the node into a
 // namespace) except /clock, which ROS requires global; frame ids are parameters (frames/*).
@@ -39,6 +40,7 @@
 #include "monoquad/sim/world.h"
 #include "monoquad/ros/ros_conversions.h"
 #include "monoquad/ros/ros_params.h"
+#include "flow_sensors.h"
 
 namespace monoquad {
 namespace {
@@ -74,6 +76,7 @@ struct SimNodeConfig {
   sim::CameraModel camera;             // the lens the images are rendered with
   sim::PublishedCamera published;      // camera_info and the stamps: the calibration's view
   sim::RenderSettings render_settings;
+  std::optional<sim_nodes::FlowSensorsConfig> flow_sensors;  // off: none
   bool expect_command = false, expect_vo = false;
   std::string expect_nodes;  // space-separated node names (resolved in this node's namespace)
   double startup_timeout = 60.0, startup_settle = 1.0;
@@ -127,6 +130,7 @@ class QuadSimNode {
   Frames frames_;
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_;
   std::unique_ptr<sim::CameraRenderer> renderer_;
+  std::unique_ptr<sim_nodes::FlowSensors> flow_sensors_;
   sensor_msgs::CameraInfo camera_info_;
   sim::PublishedCamera published_camera_;
   sensor_msgs::Imu imu_msg_;
@@ -228,6 +232,7 @@ void QuadSimNode::paceStalledImu(double t) {
 
 void QuadSimNode::publishImu(const sim::StepEvents& e) {
   const ros::Time stamp(e.imu->t);
+  if (flow_sensors_) flow_sensors_->onImuSample(e.imu->t, e.imu_truth, sim_->dynamics().airframe().T_S_camera);
   rosgraph_msgs::Clock clock;
   clock.clock = stamp;
   clock_pub_.publish(clock);
@@ -381,6 +386,7 @@ SimNodeConfig QuadSimNode::loadParams() {
     throw common::ParamError(cam_reader.prefix() + "/transfer_latency: with time_offset, must be shorter than the frame period");
   }
   c.params.camera_rate = c.render_settings.frame_rate;
+  c.flow_sensors = sim_nodes::FlowSensorsConfig::load(source);
   for (const ParamReader* r : {&reader, &dyn_reader, &imu_reader, &cam_reader}) ros_nodes::printParams(*r);
   return c;
 }
@@ -389,9 +395,12 @@ bool QuadSimNode::build(const SimNodeConfig& c) {
   try {
     const sim::Scenario scenario = sim::Scenario::load(c.scenario_file, c.seed);
     const std::string world_path = c.world_path.empty() ? scenario.world : c.world_path;
-    if (c.render) {
-      renderer_ = std::make_unique<sim::CameraRenderer>(c.camera, sim::World::load(ros_nodes::resolvePath(world_path)),
-                                                        c.render_settings, c.seed);
+    const std::shared_ptr<const sim::World> world =
+        c.render || c.flow_sensors ? sim::World::load(ros_nodes::resolvePath(world_path)) : nullptr;
+    if (c.render) renderer_ = std::make_unique<sim::CameraRenderer>(c.camera, world, c.render_settings, c.seed);
+    if (c.flow_sensors) {
+      flow_sensors_ = std::make_unique<sim_nodes::FlowSensors>(*c.flow_sensors, world, c.seed,
+                                                              cameraInfo(c.flow_sensors->camera, frames_.camera), nh_);
     }
     sim_ = std::make_unique<sim::Simulation>(c.airframe, scenario, c.params, c.seed);
   } catch (const std::runtime_error& e) {  // ScenarioError, WorldError, TrajectoryError
