@@ -16,4 +16,7 @@
   <class name="monoquad/active_planner" type="monoquad::ros_nodes::ActivePlannerNodelet" base_class_type="nodelet::Nodelet">
     <description>The active-SLAM planner (src/nodes/active_planner.cpp).</description>
   </class>
+  <class name="monoquad/flow" type="monoquad::ros_nodes::FlowNodelet" base_class_type="nodelet::Nodelet">
+    <description>The optical-flow velocity (src/nodes/flow.cpp).</description>
+  </class>
 </library>

@@ -17,6 +17,7 @@
   <arg name="estimator" default="full" doc="full (attitude_filter + position_fuser) or ground_truth"/>
   <arg name="report" default="" doc="write the flight figures (YAML) to this path"/>
   <arg name="expect_extra" default="" doc="more node names the simulator waits for before its clock starts (a test's checker, so it sees the whole flight)"/>
+  <arg name="flow" default="false" doc="true: the simulator's flow sensors (sonar, flow camera) and the flow node, fused by the position fuser (docs/flow.md)"/>
   <arg name="nodelets" default="false" doc="true: vo, attitude_filter, position_fuser, controller and active_planner as nodelets in one manager (docs/architecture.md &quot;Nodelets&quot;); false: each its own process"/>
   <arg name="manager" value="$(eval 'onboard_manager' if str(nodelets).lower() == 'true' else '')"/>
 
@@ -38,7 +39,8 @@
     <arg name="render" value="$(eval vo == 'real')"/>
     <arg name="expect_vo" value="true"/>
     <arg name="expect_command" value="true"/>
-    <arg name="expect_nodes" value="$(eval 'controller mission flight_monitor robot_state_publisher ' + ('attitude_filter position_fuser' if estimator == 'full' else 'ground_truth_estimator') + ('' if bag == '' else ' recorder') + (' active_planner' if str(active).lower() == 'true' else '') + ' ' + expect_extra)"/>
+    <arg name="flow_sensors" value="$(arg flow)"/>
+    <arg name="expect_nodes" value="$(eval 'controller mission flight_monitor robot_state_publisher ' + ('attitude_filter position_fuser' if estimator == 'full' else 'ground_truth_estimator') + ('' if bag == '' else ' recorder') + (' active_planner' if str(active).lower() == 'true' else '') + (' flow' if str(flow).lower() == 'true' else '') + ' ' + expect_extra)"/>
   </include>
 
   <include if="$(eval vo == 'emulated')" file="$(find monoquad)/launch/include/vo_emulator.launch">
@@ -59,6 +61,9 @@
       <arg name="manager" value="$(arg manager)"/>
     </include>
   </group>
+  <include if="$(arg flow)" file="$(find monoquad)/launch/include/flow.launch">
+    <arg name="manager" value="$(arg manager)"/>
+  </include>
   <include if="$(eval estimator == 'ground_truth')" file="$(find monoquad)/launch/include/ground_truth_estimator.launch"/>
 
   <include file="$(find monoquad)/launch/include/controller.launch">
