@@ -60,3 +60,13 @@ frames:
   vision: vision                 # vo/pose is dropped (counted) in any other non-empty frame
 orientation_std: 0.01            # [rad] odom orientation std when imu/data has no covariance
 angular_velocity_std: 0.005      # [rad/s] same for the twist
+# Optical-flow velocity (flow/twist) and range aiding (docs/flow.md); without those inputs nothing changes.
+flow:
+  timeout: 0.1          # [s] flow healthy while its last applied velocity is this recent
+  gate_nis: 13.82       # 2-dof chi-square 99.9 %
+  max_bridge: 20.0      # [s] longest VO outage held HEALTHY on flow and range (a hovering VO's new map may wait for parallax)
+  range_std: 0.01       # [m] range noise ...
+  range_rel_std: 0.005  # ... plus this fraction of the range
+  range_gate_nis: 10.83 # 1-dof chi-square 99.9 %
+  floor_gain: 0.05      # running mean of the floor height from the range while the VO holds the height
+  range_axis_S: [0.0, 0.0, -1.0]  # the range finder's beam in the IMU frame

@@ -28,3 +28,11 @@ uint32 init_good_count       # ... needed to start (thesis 5.2.2)
 uint8 vo_stage               # the VO's last VoStatus.stage (VoStatus.STAGE_*)
 bool scale_handed_over       # the running filter's scale came from the camera-height hand-over
 uint32 handover_count        # scale hand-overs since start
+# Optical-flow and range aiding (docs/flow.md; all zero/false without flow input):
+bool flow_healthy            # a flow velocity was applied within flow/timeout
+bool flow_bridging           # VO lost or starting a new map: HEALTHY held on flow and range
+bool scale_converged         # the running filter's scale met the HEALTHY criterion
+uint32 flow_applied_count    # flow velocities applied ...
+uint32 flow_rejected_count   # ... and gated out (2-dof innovation gate)
+uint32 range_applied_count   # range updates applied (only while the VO is lost)
+float64 last_flow_nis        # NIS of the last flow velocity (2 expected)

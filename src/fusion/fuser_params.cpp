@@ -9,6 +9,17 @@ FuserParams loadFuserParams(common::ParamReader& r) {
   using common::Range;
   FuserParams p;
   p.noise.sigma_a = r.getDouble("sigma_a", p.noise.sigma_a, Range::positive());
+  p.flow.timeout = r.getDouble("flow/timeout", p.flow.timeout, Range::positive());
+  p.flow.gate_nis = r.getDouble("flow/gate_nis", p.flow.gate_nis, Range::positive());
+  p.flow.max_bridge = r.getDouble("flow/max_bridge", p.flow.max_bridge, Range::nonNegative());
+  p.flow.range_std = r.getDouble("flow/range_std", p.flow.range_std, Range::positive());
+  p.flow.range_rel_std = r.getDouble("flow/range_rel_std", p.flow.range_rel_std, Range::closed(0.0, 0.5));
+  p.flow.range_gate_nis = r.getDouble("flow/range_gate_nis", p.flow.range_gate_nis, Range::positive());
+  p.flow.floor_gain = r.getDouble("flow/floor_gain", p.flow.floor_gain, Range::closed(1e-4, 1.0));
+  const std::vector<double> range_axis = r.getDoubleList("flow/range_axis_S", {0.0, 0.0, -1.0}, 3);
+  p.flow.range_axis_S = Eigen::Vector3d(range_axis[0], range_axis[1], range_axis[2]);
+  if (!(p.flow.range_axis_S.norm() > 0.5)) throw common::ParamError("flow/range_axis_S: must be a direction");
+  p.flow.range_axis_S.normalize();
   p.noise.sigma_b = r.getDouble("sigma_b", p.noise.sigma_b, Range::nonNegative());
   p.noise.sigma_s = r.getDouble("sigma_scale", p.noise.sigma_s, Range::nonNegative());
   p.noise.sigma_as = r.getDouble("sigma_as", p.noise.sigma_as, Range::positive());

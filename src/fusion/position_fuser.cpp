@@ -67,6 +67,9 @@ void PositionFuser::stopFilter(bool keep_inertial) {
   pending_vo_.clear();
   initialiser_.clear();
   consecutive_rejects_ = 0;
+  flow_bridging_ = false;
+  new_map_pending_ = false;
+  scale_converged_ = false;
 }
 
 bool PositionFuser::voSilent(double t) const { return vo_ && t - vo_->last > params_.vo_loss_timeout; }
@@ -141,6 +144,7 @@ bool PositionFuser::addImu(const ImuSample& in) {
   states_.addImu(imu);
   if (running_ || bridge_since_) states_.step(imu);
   processPendingVo();
+  processPendingAiding();
   checkHealth();
   return true;
 }
@@ -179,6 +183,113 @@ bool PositionFuser::addVo(const VoSample& in) {
   return true;
 }
 
+bool PositionFuser::addFlow(const FlowSample& in) {
+  if (!std::isfinite(in.t) || !in.v_S.allFinite() || !in.cov.allFinite()) {
+    reject("flow_not_finite", "flow velocity with NaN/Inf");
+    return false;
+  }
+  if (!(in.cov.diagonal().minCoeff() > 0.0) || !(in.cov.determinant() > 0.0)) {
+    reject("flow_bad_covariance", "flow velocity covariance not positive definite");
+    return false;
+  }
+  if (last_flow_t_ && in.t <= *last_flow_t_) {
+    reject(in.t == *last_flow_t_ ? "flow_duplicate" : "flow_out_of_order", "flow stamp not after the previous one");
+    return false;
+  }
+  if (states_.hasImu() && in.t > now() + params_.history) {
+    reject("flow_future", "flow stamp far ahead of the IMU clock");
+    return false;
+  }
+  last_flow_t_ = in.t;
+  pending_flow_.push_back(in);
+  processPendingAiding();
+  return true;
+}
+
+bool PositionFuser::addRange(const RangeSample& in) {
+  if (!std::isfinite(in.t) || !std::isfinite(in.range) || !(in.range > 0.0)) {
+    reject("range_bad_value", "range not finite and positive");
+    return false;
+  }
+  if (last_range_t_ && in.t <= *last_range_t_) {
+    reject(in.t == *last_range_t_ ? "range_duplicate" : "range_out_of_order", "range stamp not after the previous one");
+    return false;
+  }
+  if (states_.hasImu() && in.t > now() + params_.history) {
+    reject("range_future", "range stamp far ahead of the IMU clock");
+    return false;
+  }
+  last_range_t_ = in.t;
+  pending_range_.push_back(in);
+  processPendingAiding();
+  return true;
+}
+
+bool PositionFuser::flowHealthy(double t) const {
+  return last_applied_flow_t_ && t - *last_applied_flow_t_ <= params_.flow.timeout;
+}
+
+void PositionFuser::processPendingAiding() {
+  if (!states_.hasImu()) return;
+  while (!pending_flow_.empty() && pending_flow_.front().t <= now()) {
+    processFlow(pending_flow_.front());
+    pending_flow_.pop_front();
+  }
+  while (!pending_range_.empty() && pending_range_.front().t <= now()) {
+    processRange(pending_range_.front());
+    pending_range_.pop_front();
+  }
+}
+
+// Applied at its stamp like the VO (roll back, update, re-propagate): the flow is the mean
+// velocity of a 10 ms frame interval, stamped at its middle.
+void PositionFuser::processFlow(const FlowSample& flow) {
+  if (!running_ && !bridge_since_) return;
+  const std::optional<Eigen::Quaterniond> q_ES = states_.orientationAt(flow.t);
+  if (!q_ES || !states_.rollBackTo(flow.t)) {
+    reject("flow_too_old", "flow stamp older than the buffered filter states");
+    return;
+  }
+  const UpdateResult r =
+      states_.filter().updateFlowVelocity(flow.v_S, flow.cov, q_ES->toRotationMatrix(), params_.flow.gate_nis);
+  states_.repropagate();
+  last_flow_nis_ = r.nis;
+  if (r.applied) {
+    ++flow_applied_count_;
+    last_applied_flow_t_ = flow.t;
+  } else {
+    ++flow_rejected_count_;
+  }
+}
+
+// While the VO holds the height (HEALTHY with a converged scale, not bridging) the range
+// teaches the floor height in E; while the VO is lost it measures the height above that floor.
+void PositionFuser::processRange(const RangeSample& range) {
+  if (!running_ && !bridge_since_) return;
+  const std::optional<Eigen::Quaterniond> q_ES = states_.orientationAt(range.t);
+  if (!q_ES) return;
+  const bool vo_holds_height = running_ && phase_ == Phase::Healthy && scale_converged_ && !flow_bridging_ &&
+                               !new_map_pending_;
+  const bool aid = (flow_bridging_ || new_map_pending_ || bridge_since_) && floor_z_.hasValue();
+  if (!vo_holds_height && !aid) return;
+  if (!states_.rollBackTo(range.t)) return;
+  ScaleKf& kf = states_.filter();
+  const Eigen::Matrix3d R_ES = q_ES->toRotationMatrix();
+  const Eigen::Vector3d& axis = params_.flow.range_axis_S;
+  if (vo_holds_height) {
+    const double c = -(R_ES * axis).z();  // cosine of the beam's tilt
+    if (ScaleKf::rangeModel(kf.x(), 0.0, R_ES, axis)) {
+      floor_z_.update(kf.x()[kP + 2] - range.range * c, params_.flow.floor_gain);
+    }
+  } else {
+    const double sigma = params_.flow.range_std + params_.flow.range_rel_std * range.range;
+    if (kf.updateRange(range.range, sigma * sigma, floor_z_.value(), R_ES, axis, params_.flow.range_gate_nis).applied) {
+      ++range_applied_count_;
+    }
+  }
+  states_.repropagate();
+}
+
 void PositionFuser::addVoStatus(double t, VoStage stage, std::uint32_t reset_count, double scene_depth) {
   if (!std::isfinite(t)) {
     reject("vo_status_not_finite", "VO status with a non-finite stamp");
@@ -195,7 +306,7 @@ void PositionFuser::addVoStatus(double t, VoStage stage, std::uint32_t reset_cou
   const bool gave_up = stage == VoStage::Lost && since == t;
   vo_ = VoState{stage, since, reset_count, t};
   // The VO's relocalisation failed (thesis 5.2.3): a new map now rather than at the next retry.
-  if (gave_up && phase_ == Phase::Lost && !waiting_for_vo_reset_) {
+  if (gave_up && (phase_ == Phase::Lost || flow_bridging_) && !waiting_for_vo_reset_) {
     log_.push_back("VO reports LOST: vo/reset");
     requestVoReset();
   }
@@ -203,8 +314,15 @@ void PositionFuser::addVoStatus(double t, VoStage stage, std::uint32_t reset_cou
   if (vo_reinitialised) {
     waiting_for_vo_reset_ = false;
     initialiser_.clear();
-    // The VO has a new origin: the running filter's origin is no longer the VO's.
-    if (running_) enterLost("VO re-initialised (new map origin)", false, true);
+    // The VO has a new origin: the running filter's origin is no longer the VO's. With the flow
+    // healthy the filter goes on, held on flow and range, until the new map has given
+    // init_good_count good poses; then it restarts at the new origin from its own state.
+    if (running_ && phase_ == Phase::Healthy && flowHealthy(now())) {
+      if (!new_map_pending_) log_.push_back("VO re-initialised (new map origin): held on the optical flow until the new map starts");
+      new_map_pending_ = true;
+    } else if (running_) {
+      enterLost("VO re-initialised (new map origin)", false, true);
+    }
   }
 }
 
@@ -232,10 +350,14 @@ void PositionFuser::processVo(const VoSample& vo) {
     return;
   }
 
-  if (!running_) {
+  if (!running_ || new_map_pending_) {
     // Before initialisation: count consecutive measurements without jumps (5.2.2).
     if (!initialiser_.add(vo.t, visionPositionE(*q_ES, vo.q_VS, vo.pbar_VS))) ++vo_rejected_count_;
-    if (initialiser_.ready()) initialiseAt(vo, *q_ES);
+    if (initialiser_.ready()) {
+      // On the flow bridge the running filter is the bridge since the old map's last pose.
+      if (running_) bridge_since_ = last_good_vo_t_;
+      initialiseAt(vo, *q_ES);
+    }
     return;
   }
 
@@ -245,14 +367,15 @@ void PositionFuser::processVo(const VoSample& vo) {
   }
   ScaleKf& kf = states_.filter();
   const Eigen::Vector3d z = visionPositionE(*q_ES, vo.q_VS, vo.pbar_VS);  // thesis (4.26)
-  const double gate = phase_ == Phase::Healthy ? params_.gate_nis : params_.init_gate_nis;
+  const bool converged = phase_ == Phase::Healthy && scale_converged_;
+  const double gate = converged ? params_.gate_nis : params_.init_gate_nis;
   Eigen::Matrix3d R_vs = params_.noise.sigma_vs * params_.noise.sigma_vs * Eigen::Matrix3d::Identity();
   if (vo.has_cov) {
     const Eigen::Matrix3d R_EV = visionToEarth(*q_ES, vo.q_VS);
     R_vs = R_EV * vo.cov_VS * R_EV.transpose();
   }
   UpdateResult result = kf.updateVision(z, R_vs, gate);
-  if (!result.applied && phase_ == Phase::Healthy && result.nis <= params_.init_gate_nis) {
+  if (!result.applied && converged && result.nis <= params_.init_gate_nis) {
     // Soft gate: a VO that disagrees moderately (not a giant jump) is applied with its noise
     // inflated by NIS / gate instead of being dropped: with hard rejection an overconfident
     // filter drifts away from a VO that is still tracking until it declares itself lost
@@ -265,7 +388,7 @@ void PositionFuser::processVo(const VoSample& vo) {
   if (result.applied) {
     consecutive_rejects_ = 0;
     last_good_vo_t_ = vo.t;
-    if (phase_ == Phase::Healthy) handover_.updateFloor(vo.t, *q_ES, kf.x()[kP + 2], kf.x()[kS]);
+    if (converged) handover_.updateFloor(vo.t, *q_ES, kf.x()[kP + 2], kf.x()[kS]);
   } else {
     ++vo_rejected_count_;
     ++consecutive_rejects_;
@@ -284,8 +407,11 @@ void PositionFuser::initialiseAt(const VoSample& vo, const Eigen::Quaterniond& q
 
   // Re-initialisation after a loss: velocity, acceleration and bias from the IMU-only
   // propagation at the image time (metric, independent of the VO's new scale).
+  const bool from_flow_bridge = new_map_pending_;
   const bool bridged = bridge_since_ && states_.rollBackTo(vo.t);
-  const double bridge_age = bridged ? vo.t - *bridge_since_ : 0.0;
+  // The flow bridge is no dead reckoning: velocity and height stayed observed, so its state and
+  // height are as good as at the loss, however long it lasted (up to flow/max_bridge).
+  const double bridge_age = bridged && !from_flow_bridge ? vo.t - *bridge_since_ : 0.0;
   const bool inertial = bridged && bridge_age <= params_.inertial_bridge;
   bridge_since_.reset();
   const StateVec x_dr = states_.filter().x();
@@ -347,9 +473,18 @@ void PositionFuser::initialiseAt(const VoSample& vo, const Eigen::Quaterniond& q
     P0.block<3, 3>(kB, kB) = P_dr.block<3, 3>(kB, kB);
   }
   states_.start(x0, P0, vo.t);
+  // The range's floor moves with the origin (bridged: by the jump of p_z; else it is unknown).
+  if (bridged && floor_z_.hasValue()) {
+    floor_z_.reset(floor_z_.value() + x0[kP + 2] - x_dr[kP + 2]);
+  } else {
+    floor_z_.reset();
+  }
   // The floor in the new origin frame, so that a second loss before HEALTHY hands over too.
   handover_.restartFloor(handover ? std::optional<double>(x0[kP + 2] - handover->height) : std::nullopt);
   running_ = true;
+  new_map_pending_ = false;
+  flow_bridging_ = false;
+  scale_converged_ = false;
   consecutive_rejects_ = 0;
   last_good_vo_t_ = vo.t;
   ++origin_reset_count_;
@@ -358,7 +493,14 @@ void PositionFuser::initialiseAt(const VoSample& vo, const Eigen::Quaterniond& q
   std::ostringstream why;
   why << initialiser_.count() << " consecutive good VO measurements, lambda0 = " << lambda0 << " ("
       << scale_source << ", std " << sigma_mu0 / mu0 * 100.0 << " %)";
-  setPhase(Phase::Initialising, why.str());
+  // Started from the flow bridge's metric state with the flow healthy: position, velocity and
+  // height stay observed while the new map's scale converges, so the estimate stays valid for
+  // control (HEALTHY); the scale-dependent parts wait for scale_converged_.
+  if (from_flow_bridge && inertial && flowHealthy(vo.t)) {
+    log_.push_back("new VO map started on the flow bridge: " + why.str() + "; scale converging, HEALTHY on flow");
+  } else {
+    setPhase(Phase::Initialising, why.str());
+  }
   states_.repropagate();
 }
 
@@ -376,7 +518,9 @@ void PositionFuser::checkConvergence(double t, bool certain) {
   if (converging_ && t - converging_->t >= params_.converged_hold) {
     std::ostringstream why;
     why << "scale converged to " << lambda << " (mean vision NIS " << mean_nis_.valueOr(0.0) << ")";
+    if (phase_ == Phase::Healthy) log_.push_back(why.str());
     setPhase(Phase::Healthy, why.str());
+    scale_converged_ = true;
   }
 }
 
@@ -396,9 +540,21 @@ void PositionFuser::checkHealth() {
       // A VO that may still relocalise into its map keeps it: vo/reset once it reports LOST.
       const bool may_relocalise = voSilent(t) || (vo_ && vo_->stage == VoStage::Relocalizing);
       if (may_relocalise) why << " (the VO keeps its map: it may relocalise)";
-      enterLost(why.str(), !may_relocalise, true);
+      // The flow keeps velocity and height observed: position drifts only by the integrated
+      // velocity error, so the estimate stays HEALTHY for up to flow/max_bridge.
+      if (phase_ == Phase::Healthy && flowHealthy(t) && since_vo <= params_.flow.max_bridge) {
+        if (!flow_bridging_) {
+          log_.push_back(why.str() + ": held on the optical flow and range");
+          if (!may_relocalise && !new_map_pending_) requestVoReset();
+        }
+        flow_bridging_ = true;
+        return;
+      }
+      if (flow_bridging_) why << (flowHealthy(t) ? "; flow bridge too long" : "; the flow is no longer healthy");
+      enterLost(why.str(), !may_relocalise && !new_map_pending_, true);
       return;
     }
+    flow_bridging_ = false;
     const double lambda = kf.scale();
     const bool in_range = lambda >= params_.scale_min && lambda <= params_.scale_max;
     if (phase_ == Phase::Healthy && !in_range) {
@@ -409,8 +565,8 @@ void PositionFuser::checkHealth() {
     }
     const bool certain = in_range && std::sqrt(kf.P()(kS, kS)) < scaleRelStdNeeded() * kf.x()[kS] &&
                          mean_nis_.valueOr(0.0) < params_.max_mean_nis;
-    if (phase_ == Phase::Initialising) checkConvergence(t, certain);
-    if (phase_ == Phase::Healthy) last_healthy_scale_ = lambda;
+    if (phase_ == Phase::Initialising || !scale_converged_) checkConvergence(t, certain);
+    if (phase_ == Phase::Healthy && scale_converged_) last_healthy_scale_ = lambda;
     return;
   }
   const double bridge = std::max(params_.inertial_bridge, params_.handover.enabled ? params_.handover.max_bridge : 0.0);
@@ -483,6 +639,14 @@ FuserStatus PositionFuser::status() const {
   s.vo_stage = vo_ ? vo_->stage : VoStage::Paused;
   s.scale_handed_over = running_ && handed_over_;
   s.handover_count = handover_.count();
+  s.flow_healthy = states_.hasImu() && flowHealthy(now());
+  s.flow_bridging = running_ && (flow_bridging_ || new_map_pending_);
+  s.scale_converged = running_ && scale_converged_;
+  s.flow_applied_count = flow_applied_count_;
+  s.flow_rejected_count = flow_rejected_count_;
+  s.range_applied_count = range_applied_count_;
+  s.last_flow_nis = last_flow_nis_;
+  if (floor_z_.hasValue()) s.floor_height = floor_z_.value();
   return s;
 }
 

@@ -99,7 +99,7 @@ MeasJacobian ScaleKf::visionJacobian(const Eigen::Vector3d& z_vs) {
 
 UpdateResult ScaleKf::updateAccel(const Eigen::Vector3d& z_as, const Eigen::Matrix3d& R_ES) {
   const Eigen::Matrix3d R = noise_.sigma_as * noise_.sigma_as * Eigen::Matrix3d::Identity();
-  return update(z_as - accelModel(x_, R_ES), accelJacobian(R_ES), R, 0.0);
+  return update<3>(z_as - accelModel(x_, R_ES), accelJacobian(R_ES), R, 0.0);
 }
 
 UpdateResult ScaleKf::updateVision(const Eigen::Vector3d& z_vs, const Eigen::Matrix3d& R_vs,
@@ -121,7 +121,7 @@ UpdateResult ScaleKf::updateVision(const Eigen::Vector3d& z_vs, const Eigen::Mat
   // measurement carries the scale information.
   const bool scale_known = std::sqrt(P_(kS, kS)) < noise_.vision_linearise_rel_std * std::abs(x_[kS]);
   const Eigen::Vector3d z_lin = scale_known ? visionModel(x_) : z_vs;
-  UpdateResult r = update(-visionConstraint(x_, z_vs), visionJacobian(z_lin), mu2 * R_vs, gate_nis);
+  UpdateResult r = update<3>(-visionConstraint(x_, z_vs), visionJacobian(z_lin), mu2 * R_vs, gate_nis);
   if (x_[kS] < kMinInverseScale) x_[kS] = kMinInverseScale;
   return r;
 }
@@ -131,23 +131,66 @@ UpdateResult ScaleKf::updateVision(const Eigen::Vector3d& z_vs, double gate_nis)
   return updateVision(z_vs, R, gate_nis);
 }
 
-// thesis (4.40)-(4.42), K 13x3 and I_13. The Joseph form is evaluated without forming the
-// 13x13 (I - K H): with M = I - K H, M P M^T = M P - (M P H^T) K^T.
-UpdateResult ScaleKf::update(const Eigen::Vector3d& y, const MeasJacobian& H,
-                             const Eigen::Matrix3d& R, double gate_nis) {
+Eigen::Vector2d ScaleKf::flowModel(const StateVec& x, const Eigen::Matrix3d& R_ES) {
+  return (R_ES.transpose() * x.segment<3>(kV)).head<2>();
+}
+
+FlowJacobian ScaleKf::flowJacobian(const Eigen::Matrix3d& R_ES) {
+  FlowJacobian H = FlowJacobian::Zero();
+  H.block<2, 3>(0, kV) = R_ES.transpose().topRows<2>();
+  return H;
+}
+
+namespace {
+// Below this cosine of the beam's tilt the range is not modelled (a sonar would see no echo).
+constexpr double kMinBeamCosine = 0.1;
+double beamCosine(const Eigen::Matrix3d& R_ES, const Eigen::Vector3d& axis_S) { return -(R_ES * axis_S).z(); }
+}  // namespace
+
+std::optional<double> ScaleKf::rangeModel(const StateVec& x, double z_floor, const Eigen::Matrix3d& R_ES,
+                                          const Eigen::Vector3d& axis_S) {
+  const double c = beamCosine(R_ES, axis_S);
+  if (c <= kMinBeamCosine) return std::nullopt;
+  return (x[kP + 2] - z_floor) / c;
+}
+
+RangeJacobian ScaleKf::rangeJacobian(const Eigen::Matrix3d& R_ES, const Eigen::Vector3d& axis_S) {
+  RangeJacobian H = RangeJacobian::Zero();
+  H(0, kP + 2) = 1.0 / beamCosine(R_ES, axis_S);
+  return H;
+}
+
+UpdateResult ScaleKf::updateFlowVelocity(const Eigen::Vector2d& z_v_S, const Eigen::Matrix2d& R_flow,
+                                         const Eigen::Matrix3d& R_ES, double gate_nis) {
+  return update<2>(z_v_S - flowModel(x_, R_ES), flowJacobian(R_ES), R_flow, gate_nis);
+}
+
+UpdateResult ScaleKf::updateRange(double z_range, double var_range, double z_floor, const Eigen::Matrix3d& R_ES,
+                                  const Eigen::Vector3d& axis_S, double gate_nis) {
+  const std::optional<double> h = rangeModel(x_, z_floor, R_ES, axis_S);
+  if (!h) return UpdateResult{};
+  return update<1>(Eigen::Matrix<double, 1, 1>(z_range - *h), rangeJacobian(R_ES, axis_S),
+                   Eigen::Matrix<double, 1, 1>(var_range), gate_nis);
+}
+
+// thesis (4.40)-(4.42), K 13xM (M = 3 for the thesis' measurements) and I_13. The Joseph form
+// is evaluated without forming the 13x13 (I - K H): with M = I - K H, M P M^T = M P - (M P H^T) K^T.
+template <int M>
+UpdateResult ScaleKf::update(const Eigen::Matrix<double, M, 1>& y, const Eigen::Matrix<double, M, kStateDim>& H,
+                             const Eigen::Matrix<double, M, M>& R, double gate_nis) {
   UpdateResult result;
-  result.innovation = y;
-  const Eigen::Matrix<double, kStateDim, 3> PHt = P_ * H.transpose();
-  const Eigen::Matrix3d S = H * PHt + R;
-  const Eigen::LLT<Eigen::Matrix3d> llt(S);
+  result.innovation.head<M>() = y;
+  const Eigen::Matrix<double, kStateDim, M> PHt = P_ * H.transpose();
+  const Eigen::Matrix<double, M, M> S = H * PHt + R;
+  const Eigen::LLT<Eigen::Matrix<double, M, M>> llt(S);
   if (llt.info() != Eigen::Success || !y.allFinite()) return result;
   result.nis = y.dot(llt.solve(y));
   if (gate_nis > 0.0 && !(result.nis <= gate_nis)) return result;
 
-  const Eigen::Matrix<double, kStateDim, 3> K = llt.solve(PHt.transpose()).transpose();
+  const Eigen::Matrix<double, kStateDim, M> K = llt.solve(PHt.transpose()).transpose();
   x_ += K * y;
   const StateCov MP = P_ - K * PHt.transpose();
-  const Eigen::Matrix<double, kStateDim, 3> MPHt = MP * H.transpose();
+  const Eigen::Matrix<double, kStateDim, M> MPHt = MP * H.transpose();
   P_ = MP - MPHt * K.transpose() + K * R * K.transpose();
   P_ = 0.5 * (P_ + P_.transpose()).eval();
   result.applied = true;

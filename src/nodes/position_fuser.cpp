@@ -15,9 +15,11 @@
 
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <geometry_msgs/TransformStamped.h>
+#include <geometry_msgs/TwistWithCovarianceStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 #include <sensor_msgs/Imu.h>
+#include <sensor_msgs/Range.h>
 #include <std_msgs/Header.h>
 #include <std_srvs/Trigger.h>
 #include <tf2_ros/transform_broadcaster.h>
@@ -80,6 +82,8 @@ class PositionFuserNode {
     imu_sub_ = nh_.subscribe("imu/data", 400, &PositionFuserNode::onImu, this, ros::TransportHints().tcpNoDelay());
     vo_sub_ = nh_.subscribe("vo/pose", 20, &PositionFuserNode::onVo, this, ros::TransportHints().tcpNoDelay());
     status_sub_ = nh_.subscribe("vo/status", 20, &PositionFuserNode::onVoStatus, this);
+    flow_sub_ = nh_.subscribe("flow/twist", 100, &PositionFuserNode::onFlow, this, ros::TransportHints().tcpNoDelay());
+    range_sub_ = nh_.subscribe("range", 50, &PositionFuserNode::onRange, this, ros::TransportHints().tcpNoDelay());
     reset_srv_ = nh_.advertiseService("fusion/reset", &PositionFuserNode::onReset, this);
     vo_reset_pub_ = nh_.advertise<std_msgs::Header>("vo/reset_request", 5);
     vo_reset_client_ = nh_.serviceClient<std_srvs::Trigger>("vo/reset");
@@ -147,6 +151,29 @@ class PositionFuserNode {
     }
     fuser_.addVoStatus(msg->header.stamp.toSec(), static_cast<fusion::VoStage>(msg->stage), msg->reset_count,
                        msg->scene_depth);
+    takeCoreOutput();
+  }
+
+  // flow/twist (docs/flow.md): the body velocity across the optical axis, S x and y.
+  void onFlow(const geometry_msgs::TwistWithCovarianceStamped::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!msg->header.frame_id.empty() && msg->header.frame_id != base_frame_) {
+      reject("flow_wrong_frame", "flow/twist in frame '" + msg->header.frame_id + "', not frames/body '" + base_frame_ + "'");
+      return;
+    }
+    fusion::FlowSample flow;
+    flow.t = msg->header.stamp.toSec();
+    flow.v_S = toEigen(msg->twist.twist.linear).head<2>();
+    flow.cov = covarianceBlock(msg->twist.covariance).topLeftCorner<2, 2>();
+    fuser_.addFlow(flow);
+    takeCoreOutput();
+  }
+
+  // range (sensor_msgs/Range): +-Inf (REP 117: nothing in the span) and NaN are no reading.
+  void onRange(const sensor_msgs::Range::ConstPtr& msg) {
+    if (!std::isfinite(msg->range)) return;
+    std::lock_guard<std::mutex> lock(mutex_);
+    fuser_.addRange(fusion::RangeSample{msg->header.stamp.toSec(), msg->range});
     takeCoreOutput();
   }
 
@@ -289,6 +316,13 @@ class PositionFuserNode {
     msg.vo_stage = static_cast<std::uint8_t>(s.vo_stage);
     msg.scale_handed_over = s.scale_handed_over;
     msg.handover_count = s.handover_count;
+    msg.flow_healthy = s.flow_healthy;
+    msg.flow_bridging = s.flow_bridging;
+    msg.scale_converged = s.scale_converged;
+    msg.flow_applied_count = s.flow_applied_count;
+    msg.flow_rejected_count = s.flow_rejected_count;
+    msg.range_applied_count = s.range_applied_count;
+    msg.last_flow_nis = s.last_flow_nis;
     state_pub_.publish(msg_ptr);
   }
 
@@ -311,7 +345,7 @@ class PositionFuserNode {
   sensor_msgs::ImuConstPtr last_imu_;  // the last one integrated
 
   ros::Publisher odom_pub_, state_pub_;
-  ros::Subscriber imu_sub_, vo_sub_, status_sub_;
+  ros::Subscriber imu_sub_, vo_sub_, status_sub_, flow_sub_, range_sub_;
   ros::ServiceServer reset_srv_;
   ros::Publisher vo_reset_pub_;
   ros::ServiceClient vo_reset_client_;

@@ -8,8 +8,21 @@
 namespace monoquad {
 namespace fusion {
 
+// Optical-flow velocity and range aiding (docs/flow.md). Without flow/range input nothing changes.
+struct FlowAidingParams {
+  double timeout = 0.1;          // [s] flow counts as healthy while its last applied sample is this recent
+  double gate_nis = 13.82;       // 2-dof chi-square 99.9 %
+  double max_bridge = 20.0;      // [s] longest VO outage held on flow (its drift grows with time)
+  double range_std = 0.01;       // [m] range noise ...
+  double range_rel_std = 0.005;  // ... plus this fraction of the range
+  double range_gate_nis = 10.83; // 1-dof chi-square 99.9 %
+  double floor_gain = 0.05;      // running mean of the floor height learnt from the range while the VO is healthy
+  Eigen::Vector3d range_axis_S = Eigen::Vector3d(0.0, 0.0, -1.0);  // the beam in the IMU frame
+};
+
 struct FuserParams {
   KfNoise noise;
+  FlowAidingParams flow;
   // Initial state, thesis 4.6.2: x0 = [0, ..., 0, lambda0] with lambda0 = 10.
   double initial_scale = 10.0;           // lambda0 [VO units/m]
   double initial_inverse_scale_std = 1.0;  // std of mu0 = 1/lambda0 [m/VO unit]: covers

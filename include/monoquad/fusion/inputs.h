@@ -30,5 +30,19 @@ struct VoSample {
   Eigen::Matrix3d cov_VS = Eigen::Matrix3d::Zero();     // position covariance [VO units^2]
 };
 
+// Optical-flow velocity (flow/twist, docs/flow.md): the body velocity across the downward
+// optical axis, the mean over a flow-camera frame interval.
+struct FlowSample {
+  double t = 0.0;                                       // middle of the frame interval [s]
+  Eigen::Vector2d v_S = Eigen::Vector2d::Zero();        // [m/s] S x and y
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();        // [m^2/s^2]
+};
+
+// Range to the floor along the range finder's beam (range, sensor_msgs/Range).
+struct RangeSample {
+  double t = 0.0;      // [s]
+  double range = 0.0;  // [m]
+};
+
 }  // namespace fusion
 }  // namespace monoquad

@@ -60,6 +60,15 @@ struct FuserStatus {
   VoStage vo_stage = VoStage::Paused;  // the VO's last reported stage
   bool scale_handed_over = false;     // the running filter's scale came from the hand-over
   std::uint32_t handover_count = 0;
+  // Optical-flow and range aiding (docs/flow.md).
+  bool flow_healthy = false;          // a flow velocity was applied within flow/timeout
+  bool flow_bridging = false;         // the VO is lost or starting a new map: held on flow and range
+  bool scale_converged = false;       // the running filter's scale has met the HEALTHY criterion
+  std::uint32_t flow_applied_count = 0;
+  std::uint32_t flow_rejected_count = 0;  // gated out by the 2-dof innovation gate
+  std::uint32_t range_applied_count = 0;
+  double last_flow_nis = 0.0;
+  std::optional<double> floor_height;  // [m] in E, learnt from the range while the VO is healthy
 };
 
 // The estimate at the newest IMU stamp.
@@ -82,6 +91,10 @@ class PositionFuser {
   // Each returns false when the input was dropped (malformed, out of order, duplicate).
   bool addImu(const ImuSample& imu);
   bool addVo(const VoSample& vo);
+  // Optical-flow velocity and range (docs/flow.md): applied while the filter runs (or bridges
+  // on the IMU); during a VO loss with the flow healthy they hold the estimate HEALTHY.
+  bool addFlow(const FlowSample& flow);
+  bool addRange(const RangeSample& range);
   // Per-frame VO status; a new reset_count means the VO re-initialised (new origin).
   // scene_depth: the frame's mean scene depth [VO units] (0: unknown, no scale hand-over).
   void addVoStatus(double t, VoStage stage, std::uint32_t reset_count, double scene_depth = 0.0);
@@ -127,6 +140,10 @@ class PositionFuser {
   void enterLost(const std::string& reason, bool request_vo_reset, bool keep_inertial);
   void processPendingVo();
   void processVo(const VoSample& vo);
+  void processPendingAiding();
+  void processFlow(const FlowSample& flow);
+  void processRange(const RangeSample& range);
+  bool flowHealthy(double t) const;
   void initialiseAt(const VoSample& vo, const Eigen::Quaterniond& q_ES);
   void checkHealth();
   void checkConvergence(double t, bool certain);
@@ -161,6 +178,17 @@ class PositionFuser {
   double last_nis_ = 0.0;
   common::LowPass<double> mean_nis_;       // of the applied-or-gated vision NIS
   std::optional<Convergence> converging_;
+  bool scale_converged_ = false;           // the running filter's scale met the HEALTHY criterion
+
+  std::deque<FlowSample> pending_flow_;    // waiting for the IMU to pass their stamps
+  std::deque<RangeSample> pending_range_;
+  std::optional<double> last_flow_t_, last_range_t_;  // order checks
+  std::optional<double> last_applied_flow_t_;
+  bool flow_bridging_ = false;             // VO lost, held on flow (running, HEALTHY)
+  bool new_map_pending_ = false;           // the VO started a new map during the flow bridge
+  common::LowPass<double> floor_z_;        // [m] floor height in E from the range
+  std::uint32_t flow_applied_count_ = 0, flow_rejected_count_ = 0, range_applied_count_ = 0;
+  double last_flow_nis_ = 0.0;
 
   std::uint32_t origin_reset_count_ = 0;
   std::uint32_t vo_rejected_count_ = 0;

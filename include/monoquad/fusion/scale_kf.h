@@ -10,6 +10,8 @@
 // when started at lambda0 = 10 (docs/fusion.md compares the two).
 #pragma once
 
+#include <optional>
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
@@ -30,6 +32,9 @@ constexpr double kMinInverseScale = 0.01;
 using StateVec = Eigen::Matrix<double, kStateDim, 1>;
 using StateCov = Eigen::Matrix<double, kStateDim, kStateDim>;
 using MeasJacobian = Eigen::Matrix<double, 3, kStateDim>;
+// Jacobians of the optical-flow velocity (2 components) and range (1) updates.
+using FlowJacobian = Eigen::Matrix<double, 2, kStateDim>;
+using RangeJacobian = Eigen::Matrix<double, 1, kStateDim>;
 
 // Noise model. The random walks are continuous-time densities.
 struct KfNoise {
@@ -48,8 +53,8 @@ struct KfNoise {
 // Outcome of one measurement update.
 struct UpdateResult {
   bool applied = false;      // false: gated out or numerically rejected, state unchanged
-  double nis = 0.0;          // innovation' S^-1 innovation (chi-square, 3 dof)
-  Eigen::Vector3d innovation = Eigen::Vector3d::Zero();
+  double nis = 0.0;          // innovation' S^-1 innovation (chi-square, as many dof as components)
+  Eigen::Vector3d innovation = Eigen::Vector3d::Zero();  // the first components for 1- and 2-dof updates
 };
 
 // Frame management, thesis (4.25) corrected: dynamic acceleration of S in E from the raw
@@ -94,6 +99,17 @@ class ScaleKf {
                             double gate_nis);
   UpdateResult updateVision(const Eigen::Vector3d& z_vs, double gate_nis);
 
+  // Optical-flow velocity update (docs/flow.md; thesis 8.4.2): z = the body velocity across the
+  // downward optical axis, [v_S]_xy = E^T R_ES^T v_ES (E: the first two columns of I3), noise
+  // R_flow [m^2/s^2]; linear in the state for a given attitude. Gate on the 2-dof NIS.
+  UpdateResult updateFlowVelocity(const Eigen::Vector2d& z_v_S, const Eigen::Matrix2d& R_flow,
+                                  const Eigen::Matrix3d& R_ES, double gate_nis);
+  // Range update: z = distance along the beam axis_S to the flat floor at height z_floor in E,
+  // (p_z - z_floor) / c with c = -(R_ES axis_S)_z, the cosine of the beam's tilt; variance
+  // var_range [m^2]. Gate on the 1-dof NIS.
+  UpdateResult updateRange(double z_range, double var_range, double z_floor, const Eigen::Matrix3d& R_ES,
+                           const Eigen::Vector3d& axis_S, double gate_nis);
+
   // Measurement models and their Jacobians (tested against numerical differentiation).
   static Eigen::Vector3d accelModel(const StateVec& x, const Eigen::Matrix3d& R_ES);
   static MeasJacobian accelJacobian(const Eigen::Matrix3d& R_ES);  // thesis (4.38)
@@ -103,6 +119,12 @@ class ScaleKf {
   static Eigen::Vector3d visionConstraint(const StateVec& x, const Eigen::Vector3d& z_vs);
   static MeasJacobian visionJacobian(const Eigen::Vector3d& z_vs);
   static Eigen::Vector3d visionModel(const StateVec& x);  // predicted pbar = p / mu
+  static Eigen::Vector2d flowModel(const StateVec& x, const Eigen::Matrix3d& R_ES);
+  static FlowJacobian flowJacobian(const Eigen::Matrix3d& R_ES);
+  // Nothing when the beam does not point down (c <= 0.1: no floor echo model).
+  static std::optional<double> rangeModel(const StateVec& x, double z_floor, const Eigen::Matrix3d& R_ES,
+                                          const Eigen::Vector3d& axis_S);
+  static RangeJacobian rangeJacobian(const Eigen::Matrix3d& R_ES, const Eigen::Vector3d& axis_S);
 
   double scale() const;          // lambda
   double scaleVariance() const;  // var(lambda) ~ var(mu) / mu^4 (first order)
@@ -112,8 +134,9 @@ class ScaleKf {
  private:
   // Joseph-form update x += K y, P = (I - K H) P (I - K H)^T + K R K^T, thesis (4.40)-(4.42)
   // with the identity I_13.
-  UpdateResult update(const Eigen::Vector3d& y, const MeasJacobian& H, const Eigen::Matrix3d& R,
-                      double gate_nis);
+  template <int M>
+  UpdateResult update(const Eigen::Matrix<double, M, 1>& y, const Eigen::Matrix<double, M, kStateDim>& H,
+                      const Eigen::Matrix<double, M, M>& R, double gate_nis);
 
   KfNoise noise_;
   StateVec x_ = StateVec::Zero();
