@@ -250,8 +250,12 @@ void PositionFuser::processFlow(const FlowSample& flow) {
     reject("flow_too_old", "flow stamp older than the buffered filter states");
     return;
   }
-  const UpdateResult r =
-      states_.filter().updateFlowVelocity(flow.v_S, flow.cov, q_ES->toRotationMatrix(), params_.flow.gate_nis);
+  const Eigen::Matrix3d R_ES = q_ES->toRotationMatrix();
+  const double gate = params_.flow.gate_nis;
+  const UpdateResult r = states_.filter().updateFlowVelocity(flow.v_S, flow.cov, R_ES, gate);
+  if (r.applied) {
+    states_.keep(flow.t, [flow, R_ES, gate](ScaleKf& kf) { kf.updateFlowVelocity(flow.v_S, flow.cov, R_ES, gate); });
+  }
   states_.repropagate();
   last_flow_nis_ = r.nis;
   if (r.applied) {
@@ -283,8 +287,12 @@ void PositionFuser::processRange(const RangeSample& range) {
     }
   } else {
     const double sigma = params_.flow.range_std + params_.flow.range_rel_std * range.range;
-    if (kf.updateRange(range.range, sigma * sigma, floor_z_.value(), R_ES, axis, params_.flow.range_gate_nis).applied) {
+    const double floor = floor_z_.value(), gate = params_.flow.range_gate_nis, z = range.range;
+    if (kf.updateRange(z, sigma * sigma, floor, R_ES, axis, gate).applied) {
       ++range_applied_count_;
+      states_.keep(range.t, [z, sigma, floor, R_ES, axis, gate](ScaleKf& k) {
+        k.updateRange(z, sigma * sigma, floor, R_ES, axis, gate);
+      });
     }
   }
   states_.repropagate();

@@ -31,6 +31,7 @@ void StateBuffer::start(const StateVec& x0, const StateCov& P0, double t) {
   kf_.reset(x0, P0);
   filter_t_ = t;
   snapshots_.clear();
+  kept_.clear();
 }
 
 void StateBuffer::step(const ImuSample& imu) {
@@ -39,6 +40,19 @@ void StateBuffer::step(const ImuSample& imu) {
   kf_.updateAccel(dynamicAccelerationE(imu.q_ES, imu.accel_S), imu.q_ES.toRotationMatrix());
   snapshots_.push_back(Snapshot{filter_t_, kf_.x(), kf_.P()});
   while (snapshots_.front().t < imu.t - history_) snapshots_.pop_front();
+  while (!kept_.empty() && kept_.front().t < snapshots_.front().t) kept_.pop_front();
+}
+
+void StateBuffer::keep(double t, Update update) { kept_.push_back(Kept{t, std::move(update)}); }
+
+void StateBuffer::replay(double from, double to, bool from_inclusive, bool to_inclusive) {
+  for (const Kept& k : kept_) {
+    if (k.t > to || (k.t == to && !to_inclusive)) break;
+    if (k.t < from || (k.t == from && !from_inclusive)) continue;
+    kf_.predict(k.t - filter_t_);
+    filter_t_ = k.t;
+    k.update(kf_);
+  }
 }
 
 bool StateBuffer::rollBackTo(double t) {
@@ -54,6 +68,8 @@ bool StateBuffer::rollBackTo(double t) {
   kf_.reset(s.x, s.P);
   filter_t_ = s.t;
   snapshots_.resize(i + 1);
+  // The snapshot was taken by the IMU step, before the updates of its stamp.
+  replay(filter_t_, t, true, true);
   kf_.predict(t - filter_t_);
   filter_t_ = t;
   return true;
@@ -61,7 +77,13 @@ bool StateBuffer::rollBackTo(double t) {
 
 void StateBuffer::repropagate() {
   if (imu_.empty()) return;
-  for (const auto& s : imu_.between(filter_t_, imu_.newest().t)) step(s.value);
+  // Updates at the filter time are in already (rollBackTo's or the caller's); one at a sample's
+  // stamp goes after its step, as when it was first applied.
+  for (const auto& s : imu_.between(filter_t_, imu_.newest().t)) {
+    replay(filter_t_, s.value.t, false, false);
+    step(s.value);
+    replay(s.value.t, s.value.t, true, true);
+  }
 }
 
 }  // namespace fusion

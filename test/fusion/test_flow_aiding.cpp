@@ -151,6 +151,8 @@ struct LossResult {
   double mean_flow_nis = 0.0;
   double nees_p = 0.0, nees_v = 0.0;  // time-averaged over the outage
   std::uint32_t origin_resets = 0;
+  std::uint32_t range_applied = 0;
+  double height_std_end = 0.0;        // [m] std of p_z at the end of the outage
 };
 
 LossResult hoverLoss(bool with_flow, double outage, unsigned seed) {
@@ -198,6 +200,7 @@ LossResult hoverLoss(bool with_flow, double outage, unsigned seed) {
       res.max_p_err_loss = std::max(res.max_p_err_loss, p_err.norm());
       res.max_v_err_loss = std::max(res.max_v_err_loss, r.v_err.norm());
       if (r.t <= 14.0 + outage) {
+        res.height_std_end = std::sqrt(r.P(kP + 2, kP + 2));
         nees_p += p_err.dot(r.P.block<3, 3>(kP, kP).inverse() * p_err);
         nees_v += r.v_err.dot(r.P.block<3, 3>(kV, kV).inverse() * r.v_err);
         ++nees_n;
@@ -209,6 +212,7 @@ LossResult hoverLoss(bool with_flow, double outage, unsigned seed) {
   res.nees_p = nees_n ? nees_p / nees_n : 0.0;
   res.nees_v = nees_n ? nees_v / nees_n : 0.0;
   res.origin_resets = fuser.status().origin_reset_count;
+  res.range_applied = fuser.status().range_applied_count;
   return res;
 }
 
@@ -220,13 +224,17 @@ TEST(FlowAiding, HoverVoLossHeldOnFlow) {
   const LossResult flow = hoverLoss(true, 3.0, 1);
   const LossResult none = hoverLoss(false, 3.0, 1);
   std::printf("3 s VO loss in hover: with flow HEALTHY throughout %d, max position error %.4f m, velocity %.4f m/s, "
-              "mean flow NIS %.2f, NEES p %.2f v %.2f over the outage; without flow HEALTHY throughout %d\n",
+              "mean flow NIS %.2f, NEES p %.2f v %.2f over the outage, %u range updates, height std %.4f m at its end; "
+              "without flow HEALTHY throughout %d\n",
               flow.healthy_throughout, flow.max_p_err_loss, flow.max_v_err_loss, flow.mean_flow_nis, flow.nees_p,
-              flow.nees_v, none.healthy_throughout);
+              flow.nees_v, flow.range_applied, flow.height_std_end, none.healthy_throughout);
   EXPECT_TRUE(flow.healthy_throughout);
   EXPECT_LT(flow.max_p_err_loss, 0.10);
   EXPECT_LT(flow.max_v_err_loss, 0.10);
   EXPECT_EQ(flow.origin_resets, 2u);  // the start and the new map
+  // The range held the height over the outage (40 Hz for 3 s).
+  EXPECT_GT(flow.range_applied, 100u);
+  EXPECT_LT(flow.height_std_end, 0.02);
   EXPECT_FALSE(none.healthy_throughout);
 }
 

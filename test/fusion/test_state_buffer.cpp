@@ -88,3 +88,42 @@ TEST(StateBuffer, TooOldToRollBack) {
   buf.clearStates();
   EXPECT_FALSE(buf.rollBackTo(0.1));
 }
+
+// A kept update (flow, range) is applied again when a roll back to an older stamp (a VO image)
+// re-runs its time: the result equals applying both in stamp order, and a roll back to the
+// kept update's own stamp does not apply it twice.
+TEST(StateBuffer, KeptUpdatesSurviveARollBack) {
+  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+  auto flow = [&](ScaleKf& kf) { kf.updateFlowVelocity(Eigen::Vector2d(0.3, -0.1), 1e-4 * Eigen::Matrix2d::Identity(), I, 0.0); };
+  auto accel = [&](ScaleKf& kf) { kf.updateAccel(Eigen::Vector3d(0.2, 0.0, 0.0), I); };
+  auto run = [&](bool out_of_order) {
+    StateBuffer buf(KfNoise(), 0.5);
+    buf.start(initialState(), initialCov(), 1.0);
+    for (int k = 1; k <= 40; ++k) {
+      buf.addImu(imuAt(1.0 + 0.0025 * k));
+      buf.step(imuAt(1.0 + 0.0025 * k));
+    }
+    if (out_of_order) {  // the flow (stamp 1.06) first, then an update stamped earlier (1.05)
+      EXPECT_TRUE(buf.rollBackTo(1.06));
+      flow(buf.filter());
+      buf.keep(1.06, flow);
+      buf.repropagate();
+      EXPECT_TRUE(buf.rollBackTo(1.05));
+      accel(buf.filter());
+      buf.repropagate();
+      EXPECT_TRUE(buf.rollBackTo(1.06));  // replays the flow once, at its stamp
+      buf.repropagate();
+    } else {
+      EXPECT_TRUE(buf.rollBackTo(1.05));
+      accel(buf.filter());
+      buf.repropagate();
+      EXPECT_TRUE(buf.rollBackTo(1.06));
+      flow(buf.filter());
+      buf.repropagate();
+    }
+    return std::make_pair(buf.filter().x(), buf.filter().P());
+  };
+  const auto a = run(true), b = run(false);
+  EXPECT_LT((a.first - b.first).norm(), 1e-12);
+  EXPECT_LT((a.second - b.second).norm(), 1e-12);
+}
