@@ -64,7 +64,7 @@ angular_velocity_std: 0.005      # [rad/s] same for the twist
 flow:
   timeout: 0.1          # [s] flow healthy while its last applied velocity is this recent
   gate_nis: 13.82       # 2-dof chi-square 99.9 %
-  max_bridge: 20.0      # [s] longest VO outage held HEALTHY on flow and range (a hovering VO's new map may wait for parallax)
+  max_bridge: 60.0      # [s] longest VO outage held HEALTHY on flow and range (a hovering VO waits for parallax to start a new map)
   range_std: 0.01       # [m] range noise ...
   range_rel_std: 0.005  # ... plus this fraction of the range
   range_gate_nis: 10.83 # 1-dof chi-square 99.9 %

@@ -35,6 +35,7 @@ OPEN_LOOP = ControllerStatus.STATE_OPEN_LOOP_HOVER
 IMU_PERIOD_NS = 2500000  # the simulator's 400 Hz samples
 FINAL_WAIT = 120.0  # [s wall] at most, for the per-sample streams to reach the end of the window
 DRAINED = 2.0  # [s wall] without any message: the streams have stopped (an estimator died)
+BLACKOUT_SETTLE_S = 1.0  # [s] after a camera blackout still counted in its drift
 
 
 def vec(p):
@@ -250,10 +251,14 @@ class FlightMonitor:
         before = [self.vo[k] for k in stamps if k < start_ns]
         after = [k for k in stamps if k >= end_ns]
         tracking = [k for k in after if self.vo[k][0] == VoStatus.STAGE_TRACKING]
+        # drift_m: the true position's largest departure from where the blackout began, until
+        # BLACKOUT_SETTLE_S after it ended (the estimate's error shows up as the controller's drift).
+        inside = [self.truth[k][0] for k in sorted(self.truth) if start_ns <= k <= end_ns + BLACKOUT_SETTLE_S * 1e9]
+        drift = float(max(np.linalg.norm(p - inside[0]) for p in inside)) if inside else None
         if not before or not after or not tracking:
-            return {"start": blackout["start"], "tracking_after_s": None, "same_map": None}
+            return {"start": blackout["start"], "tracking_after_s": None, "same_map": None, "drift_m": drift}
         return {"start": blackout["start"], "tracking_after_s": float((tracking[0] - after[0]) * 1e-9),
-                "same_map": bool(self.vo[tracking[0]][1] == before[-1][1])}
+                "same_map": bool(self.vo[tracking[0]][1] == before[-1][1]), "drift_m": drift}
 
     @staticmethod
     def push_recovery(errs, push, until):

@@ -9,7 +9,7 @@ ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
 PAGES = [("sim.md", "Simulator (thesis 3.3)"), ("attitude.md", "Attitude filter (thesis 4.3)"),
          ("fusion.md", "Position fuser (thesis 4.4, 5.2)"), ("control.md", "Controller (thesis 3.4, 5.2.3, 5.4)"),
          ("vo_emulator.md", "VO emulator (thesis 4.2, 4.6, 5.2.2)"), ("vo.md", "Visual odometry (thesis 2.2.3, 5.2.2)"),
-         ("planning.md", "Active-SLAM planner (thesis 6)")]
+         ("planning.md", "Active-SLAM planner (thesis 6)"), ("flow.md", "Optical flow (thesis 3.5.4, 8.4.2)")]
 EQUATION = re.compile(r"\(\d\.\d+\)")
 
 

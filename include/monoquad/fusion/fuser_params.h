@@ -12,7 +12,7 @@ namespace fusion {
 struct FlowAidingParams {
   double timeout = 0.1;          // [s] flow counts as healthy while its last applied sample is this recent
   double gate_nis = 13.82;       // 2-dof chi-square 99.9 %
-  double max_bridge = 20.0;      // [s] longest VO outage held on flow (its drift grows with time)
+  double max_bridge = 60.0;      // [s] longest VO outage held on flow (its drift grows with time)
   double range_std = 0.01;       // [m] range noise ...
   double range_rel_std = 0.005;  // ... plus this fraction of the range
   double range_gate_nis = 10.83; // 1-dof chi-square 99.9 %
