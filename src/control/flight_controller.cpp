@@ -344,8 +344,22 @@ MotorOutput FlightController::motorsOffOutput(double t) {
 Eigen::Vector3d FlightController::closedLoopAcceleration(double t, double dt, FlightState state) {
   if (state == FlightState::kTracking) hold_ = setpointAt(t);
   const bool hold_integral = state == FlightState::kLaunch || limited_prev_;
+  // The open-loop hover's parallax sway on the reference, while the estimate is held on flow
+  // and the VO waits for parallax to start a new map (a still, flow-held hover gives none).
+  PositionSetpoint reference = hold_;
+  const bool sway = fusion_.parallax_wanted && params_.open_loop_parallax_amplitude > 0.0 &&
+                    (state == FlightState::kPositionHold || state == FlightState::kTracking);
+  if (!sway) parallax_since_.reset();
+  if (sway) {
+    if (!parallax_since_) parallax_since_ = t;
+    const double w = 2.0 * common::kPi * params_.open_loop_parallax_frequency, tau = t - *parallax_since_;
+    const double A = params_.open_loop_parallax_amplitude;
+    reference.p_E.x() += A * (1.0 - std::cos(w * tau));
+    reference.v_E.x() += A * w * std::sin(w * tau);
+    reference.a_E.x() += A * w * w * std::cos(w * tau);
+  }
   const Eigen::Vector3d a_des =
-      position_.update(dt, predictor_.p_E(), predictor_.v_E(), accel_filter_.value(), hold_, hold_integral);
+      position_.update(dt, predictor_.p_E(), predictor_.v_E(), accel_filter_.value(), reference, hold_integral);
   status_.position_error_E = predictor_.p_E() - hold_.p_E;
   return a_des;
 }

@@ -21,6 +21,7 @@
 #include "monoquad/ControllerDebug.h"
 #include "monoquad/ControllerStatus.h"
 #include "monoquad/FusionState.h"
+#include "monoquad/VoStatus.h"
 #include "monoquad/MotorCommand.h"
 #include "monoquad/PositionTarget.h"
 #include "monoquad/control/flight_controller.h"
@@ -255,6 +256,7 @@ class ControllerNode {
   void applyFusion(const FusionState& m) {
     control::FusionInput f;
     f.healthy = m.phase == FusionState::PHASE_HEALTHY;
+    f.parallax_wanted = m.flow_bridging && m.vo_stage == VoStatus::STAGE_INITIALIZING;
     f.origin_reset_count = m.origin_reset_count;
     f.accel_bias_S = toEigen(m.accel_bias);
     controller_->setFusion(f);

@@ -96,6 +96,9 @@ struct SetpointInput {
 
 struct FusionInput {
   bool healthy = false;
+  // The estimate is held on optical flow while the VO builds a new map (docs/flow.md): the
+  // position loop sways as in OPEN_LOOP_HOVER, for the VO's parallax.
+  bool parallax_wanted = false;
   std::uint32_t origin_reset_count = 0;
   Eigen::Vector3d accel_bias_S = Eigen::Vector3d::Zero();
 };
@@ -217,6 +220,7 @@ class FlightController {
   Eigen::Vector3d origin_error_E_ = Eigen::Vector3d::Zero();  // p - p* kept across the reset
   Eigen::Vector3d origin_shift_E_ = Eigen::Vector3d::Zero();
   std::optional<double> origin_reset_t_;  // IMU time of the latest reset
+  std::optional<double> parallax_since_;  // IMU time the closed-loop parallax sway began
   bool reanchor_ = false;            // hold the current position when the estimate returns
 
   // Setpoint of the position loop.
