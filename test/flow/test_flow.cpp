@@ -187,65 +187,62 @@ TEST(OpticalFlow, CovarianceCoversTheError) {
   EXPECT_GT(nees / n, 0.2);
 }
 
-TEST(Reference, Px4flowScalingMatchesForSmallRotations) {
-  // The thesis' PX4Flow processing (first-order gyro compensation at the image centre) on the
-  // same frames: close to the full derotation for slow rotation, worse for fast.
-  Motion m;
-  m.v_E = Eigen::Vector3d(0.3, 0.1, 0.0);
-  m.omega_S = Eigen::Vector3d(0.3, 0.2, 0.0);
-  FlowScene scene;
-  OpticalFlow flow(flowParams());
-  const FlowParams p = flowParams();
-  double err_ref = 0.0, err_klt = 0.0;
+// Mean velocity errors over `frames` frames of `m`: the thesis' PX4Flow processing
+// (first-order gyro compensation at the image centre, on the same measured flow) and the
+// derotated flow.
+struct ReferenceComparison {
+  double px4flow = 0.0, derotated = 0.0;  // [m/s]
   int n = 0;
-  for (int k = 0; k < 30; ++k) {
-    const double t = k / kRate;
-    const double range = scene.range(m, t);
-    const FlowResult r = flow.update(scene.render(m, t), t, m.omega_S, range);
-    if (!r.v_S) continue;
-    const Eigen::Vector3d omega_C = p.R_SC.transpose() * m.omega_S;
-    const Eigen::Vector2d v_C = px4flowCameraVelocity(r.flow_px, omega_C, r.dt, p.camera.fx, range);
-    const Eigen::Vector3d v_S_ref = p.R_SC * Eigen::Vector3d(v_C.x(), v_C.y(), 0.0);
-    const Eigen::Vector2d truth = m.v_S(t - 0.5 / kRate).head<2>();
-    err_ref += (v_S_ref.head<2>() - truth).norm();
-    err_klt += (r.v_S->head<2>() - truth).norm();
-    ++n;
-  }
-  ASSERT_GT(n, 25);
-  std::printf("0.36 m/s at 1.5 m, rotating at 0.36 rad/s: mean velocity error PX4Flow-style %.4f m/s, derotated KLT %.4f m/s\n",
-              err_ref / n, err_klt / n);
-  EXPECT_LT(err_ref / n, 0.05);
-  EXPECT_LT(err_klt / n, 0.02);
-}
+};
 
-TEST(Reference, Px4flowScalingWorseWithFastRotation) {
-  // At 3 rad/s (a fast attitude correction) the first-order compensation (rotation flow taken
-  // at the image centre) is worse than the exact derotation; over a 21 deg window the
-  // difference stays small (second order in the angle off the axis).
-  Motion m;
-  m.v_E = Eigen::Vector3d(0.2, 0.0, 0.0);
-  m.omega_S = Eigen::Vector3d(2.5, 1.5, 0.0);
+ReferenceComparison compareWithReference(const Motion& m, int frames) {
   FlowScene scene;
   OpticalFlow flow(flowParams());
   const FlowParams p = flowParams();
-  double err_ref = 0.0, err_klt = 0.0;
-  int n = 0;
-  for (int k = 0; k < 12; ++k) {
+  ReferenceComparison c;
+  for (int k = 0; k < frames; ++k) {
     const double t = k / kRate;
     const double range = scene.range(m, t);
     const FlowResult r = flow.update(scene.render(m, t), t, m.omega_S, range);
     if (!r.v_S) continue;
     const Eigen::Vector2d v_C = px4flowCameraVelocity(r.flow_px, p.R_SC.transpose() * m.omega_S, r.dt, p.camera.fx, range);
     const Eigen::Vector2d truth = m.v_S(t - 0.5 / kRate).head<2>();
-    err_ref += ((p.R_SC * Eigen::Vector3d(v_C.x(), v_C.y(), 0.0)).head<2>() - truth).norm();
-    err_klt += (r.v_S->head<2>() - truth).norm();
-    ++n;
+    c.px4flow += ((p.R_SC * Eigen::Vector3d(v_C.x(), v_C.y(), 0.0)).head<2>() - truth).norm();
+    c.derotated += (r.v_S->head<2>() - truth).norm();
+    ++c.n;
   }
-  ASSERT_GT(n, 8);
-  std::printf("0.2 m/s at 1.5 m, rotating at 2.9 rad/s: mean velocity error PX4Flow-style %.4f m/s, derotated KLT %.4f m/s\n",
-              err_ref / n, err_klt / n);
-  EXPECT_LT(err_klt / n, 0.03);
-  EXPECT_GT(err_ref, err_klt);
+  if (c.n) {
+    c.px4flow /= c.n;
+    c.derotated /= c.n;
+  }
+  return c;
+}
+
+TEST(Reference, Px4flowScalingMatchesForSmallRotations) {
+  Motion m;
+  m.v_E = Eigen::Vector3d(0.3, 0.1, 0.0);
+  m.omega_S = Eigen::Vector3d(0.3, 0.2, 0.0);
+  const ReferenceComparison c = compareWithReference(m, 30);
+  ASSERT_GT(c.n, 25);
+  std::printf("0.32 m/s at 1.5 m, rotating at 0.36 rad/s: mean velocity error PX4Flow-style %.4f m/s, derotated %.4f m/s\n",
+              c.px4flow, c.derotated);
+  EXPECT_LT(c.px4flow, 0.05);
+  EXPECT_LT(c.derotated, 0.02);
+}
+
+TEST(Reference, Px4flowScalingWorseWithFastRotation) {
+  // At 3 rad/s (a fast attitude correction) the first-order compensation is worse than the
+  // exact derotation; over a 21 deg window the difference stays small (second order in the
+  // angle off the axis).
+  Motion m;
+  m.v_E = Eigen::Vector3d(0.2, 0.0, 0.0);
+  m.omega_S = Eigen::Vector3d(2.5, 1.5, 0.0);
+  const ReferenceComparison c = compareWithReference(m, 12);
+  ASSERT_GT(c.n, 8);
+  std::printf("0.2 m/s at 1.5 m, rotating at 2.9 rad/s: mean velocity error PX4Flow-style %.4f m/s, derotated %.4f m/s\n",
+              c.px4flow, c.derotated);
+  EXPECT_LT(c.derotated, 0.03);
+  EXPECT_GT(c.px4flow, c.derotated);
 }
 
 TEST(Reference, HeadingVelocityProjectsTheBodyAxes) {
