@@ -145,7 +145,7 @@ class FlowNode {
     const cv::Mat image(msg.height, msg.width, CV_8UC1, const_cast<std::uint8_t*>(msg.data.data()), msg.step);
     const std::optional<double> range =
         range_t_ && std::abs(t - *range_t_) <= max_range_age_ ? std::optional<double>(range_) : std::nullopt;
-    const Eigen::Vector3d gyro = meanRate(last_frame_t_.value_or(t - 1.0 / 100.0), t);
+    const Eigen::Vector3d gyro = last_frame_t_ ? meanRate(*last_frame_t_, t) : gyro_.back().w;  // first: unused
     const auto start = std::chrono::steady_clock::now();
     const FlowResult r = flow_->update(image, t, gyro, range);
     const double cost = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -160,7 +160,7 @@ class FlowNode {
     out.header.stamp = ros::Time(t - 0.5 * r.dt);  // the mean velocity of the interval
     out.header.frame_id = body_frame_;
     out.twist.twist.linear = toVector3Msg(*r.v_S);
-    out.twist.twist.angular = toVector3Msg(gyro);
+    out.twist.twist.angular = toVector3Msg(gyro);  // the gyro's mean over the interval, not measured by the flow
     setCovarianceBlock(out.twist.covariance, r.cov_v_S, 0);
     setCovarianceBlock(out.twist.covariance, Eigen::Matrix3d(flow::kUnobservedVariance * Eigen::Matrix3d::Identity()), 3);
     twist_pub_.publish(out);
