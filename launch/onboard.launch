@@ -11,6 +11,7 @@
   <arg name="bag" default="" doc="record the flight to this path (empty: no recording); on the ground laptop with ground_address"/>
   <arg name="mission" default="" doc="mission YAML; empty: no mission node (setpoints from /setpoint)"/>
   <arg name="vo" default="true" doc="true: the VO node (launch/include/vo.launch); false: without it (no vo/pose: the fuser waits, no odom)"/>
+  <arg name="flow" default="false" doc="true: the optical-flow node (docs/flow.md) on flow_camera/* and range, fused by the position fuser"/>
   <arg name="active" default="false" doc="active-SLAM planner (docs/planning.md) between mission (goals) and controller"/>
   <arg name="gui" default="false" doc="rviz (on the ground laptop with ground_address)"/>
 
@@ -54,6 +55,9 @@
   <node unless="$(arg vo)" pkg="monoquad" type="launch_notice.py" name="vo_notice" output="screen"
         args="'onboard.launch: no VO node (vo:=false): attitude_filter, position_fuser and controller run on the IMU alone; position_fuser stays WAITING (no odom) until a VO publishes vo/pose'"/>
   <include file="$(find monoquad)/launch/include/attitude_filter.launch">
+    <arg name="manager" value="$(arg manager)"/>
+  </include>
+  <include if="$(arg flow)" file="$(find monoquad)/launch/include/flow.launch">
     <arg name="manager" value="$(arg manager)"/>
   </include>
   <include file="$(find monoquad)/launch/include/position_fuser.launch">
