@@ -92,6 +92,7 @@ class ClosedLoop {
   void setHand(bool holding) { hand_ = holding; }
   void setExternalForce(const Eigen::Vector3d& f_E) { f_ext_ = f_E; }
   void setEstimateHealthy(bool healthy) { healthy_ = healthy; }
+  void setParallaxWanted(bool wanted) { parallax_wanted_ = wanted; }
   void setOdomEnabled(bool on) { odom_on_ = on; }
   // A dead IMU: NaN samples to the controller (the plant flies on with what it gets).
   void setImuNan(bool on) { imu_nan_ = on; }
@@ -139,6 +140,7 @@ class ClosedLoop {
     while (history_.size() > 2 && history_[1].t <= t_ - cfg_.odom_delay - 1e-9) history_.pop_front();
     FusionInput fusion;
     fusion.healthy = healthy_;
+    fusion.parallax_wanted = parallax_wanted_;
     fusion.origin_reset_count = origin_count_;
     ctrl_.setFusion(fusion);
     if (odom_on_ && t_ - last_odom_ >= cfg_.odom_period - 1e-9) {
@@ -246,6 +248,7 @@ class ClosedLoop {
   MotorOutput cmd_;
   bool hand_ = false;
   bool healthy_ = true;
+  bool parallax_wanted_ = false;
   bool odom_on_ = true;
   bool imu_nan_ = false;
   std::uint32_t origin_count_ = 0;

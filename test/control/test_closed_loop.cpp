@@ -285,6 +285,35 @@ TEST(ClosedLoop, OpenLoopHoverSwaysForTheVoParallax) {
   EXPECT_LT(other, 0.005);
 }
 
+// While the estimate is held on optical flow and the VO waits for parallax (docs/flow.md), the
+// position loop sways as the open-loop hover does, and comes back to its hold point after.
+TEST(ClosedLoop, FlowBridgeSwaysInPositionControl) {
+  ControllerParams p = defaultParams();
+  p.open_loop_parallax_amplitude = 0.03;
+  ClosedLoop loop(p, realisticPlant());
+  handLaunch(loop);
+  loop.run(10.0);
+  const Eigen::Vector3d before = loop.state().p;
+  loop.setParallaxWanted(true);
+  double x_min = 0.0, x_max = 0.0, other = 0.0;
+  loop.run(4.0, [&] {
+    const Eigen::Vector3d d = loop.state().p - before;
+    x_min = std::min(x_min, d.x());
+    x_max = std::max(x_max, d.x());
+    other = std::max(other, Eigen::Vector2d(d.y(), d.z()).norm());
+    ASSERT_TRUE(loop.controller().status().position_loop);
+  });
+  loop.setParallaxWanted(false);
+  loop.run(3.0);
+  const double back = (loop.state().p - before).norm();
+  std::printf("[ figure ] flow bridge, parallax amplitude 0.03 m: x sway %.3f m, other axes %.4f m, %.4f m from the "
+              "hold point 3 s after\n", x_max - x_min, other, back);
+  EXPECT_GT(x_max - x_min, 0.04);  // the VO emulator wants 3 cm
+  EXPECT_LT(x_max - x_min, 0.08);
+  EXPECT_LT(other, 0.01);
+  EXPECT_LT(back, 0.01);
+}
+
 TEST(ClosedLoop, ReOriginWhileHealthyKeepsTheVehicleStill) {
   ClosedLoop loop(defaultParams(), realisticPlant());
   handLaunch(loop);
