@@ -14,7 +14,7 @@ add_compile_options(-ffp-contract=off)
 
 # Modules to build (default: all that exist). A developer may build a subset:
 #   -DMONOQUAD_MODULES="common;attitude"
-set(MONOQUAD_ALL_MODULES common power sim attitude fusion control vo planning)
+set(MONOQUAD_ALL_MODULES common power sim attitude fusion control vo planning flow)
 set(MONOQUAD_MODULES "all" CACHE STRING "monoquad modules to build (all, or a list)")
 if(MONOQUAD_MODULES STREQUAL "all")
   set(MONOQUAD_MODULES ${MONOQUAD_ALL_MODULES})
@@ -188,7 +188,7 @@ endforeach()
 if(NOT MONOQUAD_CORE_ONLY)
   set(nodelet_sources "")
   set(nodelet_libs "")
-  foreach(entry attitude=attitude_filter fusion=position_fuser control=controller vo=vo planning=active_planner)
+  foreach(entry attitude=attitude_filter fusion=position_fuser control=controller vo=vo planning=active_planner flow=flow)
     string(REPLACE "=" ";" parts ${entry})
     list(GET parts 0 m)
     list(GET parts 1 n)
