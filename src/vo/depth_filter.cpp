@@ -276,11 +276,11 @@ void DepthFilter::update(const Frame& frame) {
       const double sigma_z = std::sqrt(s.sigma2) / (s.mu * s.mu);
       const double sigma_perp = z * frame.camera().pixelAngle() * settings_.pixel_error;
       const Eigen::Vector3d& f = seed.ref.f;
-      const Eigen::Matrix3d cov_C = sigma_perp * sigma_perp * (Eigen::Matrix3d::Identity() - f * f.transpose()) +
-                                    sigma_z * sigma_z * f * f.transpose();
       const Eigen::Isometry3d T_VC = keyframe->T_VC();
       auto point = std::make_shared<Point>(T_VC * (f * z));
-      point->cov = T_VC.linear() * cov_C * T_VC.linear().transpose();
+      // No refinement prior: the seed's sigma covers its epipolar matches, not its keyframe's
+      // pose error (as a prior it raised the rotation error: docs/vo.md, "Rotation error").
+      point->cov = T_VC.linear() * rayCovariance(f, sigma_perp, sigma_z) * T_VC.linear().transpose();
       converged.push_back({keyframe, seed.feature, seed.ref, point});
       continue;
     }

@@ -40,6 +40,11 @@ double triangulateDepth(const Eigen::Isometry3d& T_BA, const Eigen::Vector3d& f_
   return d[1] > 0 ? d[0] : -1.0;
 }
 
+Eigen::Matrix3d rayCovariance(const Eigen::Vector3d& f, double sigma_perp, double sigma_along) {
+  const Eigen::Matrix3d along = f * f.transpose();
+  return sigma_perp * sigma_perp * (Eigen::Matrix3d::Identity() - along) + sigma_along * sigma_along * along;
+}
+
 double angleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b));
 }

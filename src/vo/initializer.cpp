@@ -22,6 +22,10 @@ constexpr double kKltEpsilon = 0.01;
 constexpr double kMinInFront = 0.9;
 // Triangulated points off by more than this many RANSAC thresholds in the current frame go.
 constexpr double kMaxTriangulationError = 2.0;
+// Relative depth error of a point placed on the floor plane (the prior of its later
+// refinement): a 0.5 deg error of gravity's normal changes a depth 45 deg off axis by 0.9 %,
+// a lens calibration's leftovers add to it (docs/vo.md, "Rotation error").
+constexpr double kPlaneDepthSigma = 0.03;
 
 double median(std::vector<double> v) {
   const auto mid = v.begin() + v.size() / 2;
@@ -198,7 +202,11 @@ bool Initializer::solve(const std::shared_ptr<Frame>& frame, const Eigen::Matrix
   frame->features.clear();
   for (std::size_t j = 0; j < good.size(); ++j) {
     const std::size_t k = good[j];
-    auto point = std::make_shared<Point>(T_VC1 * (scale * depths1[j] * f1[k]));
+    const double z = scale * depths1[j];
+    auto point = std::make_shared<Point>(T_VC1 * (z * f1[k]));
+    const Eigen::Matrix3d cov_C1 =
+        rayCovariance(f1[k], z * reference_->camera().pixelAngle(), z * kPlaneDepthSigma);
+    point->setPrior(T_VC1.linear() * cov_C1 * T_VC1.linear().transpose());
     attach(reference_, ref_index_[k], point);
     Feature feature;
     feature.px = tracks_[k];

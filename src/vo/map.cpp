@@ -14,6 +14,12 @@ std::atomic<std::uint64_t> next_point_id{0};
 
 Point::Point(const Eigen::Vector3d& position_V) : id(next_point_id++), p_V(position_V) {}
 
+void Point::setPrior(const Eigen::Matrix3d& cov_V) {
+  cov = cov_V;
+  p_prior = p_V;
+  information_prior = cov_V.inverse();
+}
+
 std::optional<std::pair<std::shared_ptr<Frame>, std::size_t>> Point::closestObservation(
     const Eigen::Vector3d& centre_V) const {
   const Eigen::Vector3d dir = (centre_V - p_V).normalized();

@@ -125,16 +125,18 @@ void refinePoint(Point& point, int iterations, double pixel_sigma, const Frame* 
   }
   if (frame) obs.push_back({frame, &frame->features[index]});
   if (obs.size() < 2) return;
+  // Information [1 / VO units^2]: the observations' at pixel_sigma, and the point's prior.
+  const double w_px = 1.0 / (pixel_sigma * pixel_sigma);
   Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
   for (int it = 0; it < iterations; ++it) {
-    H.setZero();
-    Eigen::Vector3d b = Eigen::Vector3d::Zero();
+    H = point.information_prior;
+    Eigen::Vector3d b = point.information_prior * (point.p_prior - point.p_V);
     for (const Obs& o : obs) {
       Eigen::Vector2d r;
       Eigen::Matrix<double, 2, 3> Jp;
       if (residual(o.frame->camera(), *o.feature, o.frame->T_CV * point.p_V, r, Jp) == 0) continue;
       const Eigen::Matrix<double, 2, 3> J = Jp * o.frame->T_CV.linear();
-      const double w = huberWeight(r.norm(), pixel_sigma);
+      const double w = w_px * huberWeight(r.norm(), pixel_sigma);
       H += w * J.transpose() * J;
       b += w * J.transpose() * r;
     }
@@ -143,7 +145,7 @@ void refinePoint(Point& point, int iterations, double pixel_sigma, const Frame* 
     point.p_V += dp;
     if (dp.norm() < 1e-10) break;
   }
-  const Eigen::Matrix3d cov = H.inverse() * (pixel_sigma * pixel_sigma);
+  const Eigen::Matrix3d cov = H.inverse();
   if (cov.allFinite()) point.cov = cov;
 }
 

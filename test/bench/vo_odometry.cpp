@@ -59,6 +59,12 @@ struct Track {
 // ATE after Sim(3) (Umeyama) per map, rotation error RMS after the alignment's rotation.
 struct Accuracy {
   double ate_rmse = 0, path = 0, rot_rms_deg = 0;
+  // The rotation error without the Sim(3) fit's rotation (V takes E's axes at each map's
+  // initialisation, so R_ES_est R_ES_true^T is the VO's own error): RMS [deg], RMS of its
+  // components about E's x, y, z [deg], and RMS of its change between consecutive tracked
+  // frames [deg] (the noise part; the rest is drift).
+  double rot_raw_rms_deg = 0, rot_step_rms_deg = 0;
+  Eigen::Vector3d rot_raw_axis_rms_deg = Eigen::Vector3d::Zero();
   int maps = 0;
   // Largest |s R dp_est - dp_true| between consecutive tracked frames (after the map's Sim(3)),
   // and when.
@@ -81,8 +87,9 @@ Accuracy score(const Track& tr) {
   Accuracy acc;
   std::map<int, std::vector<std::size_t>> by_map;
   for (std::size_t i = 0; i < tr.t.size(); ++i) by_map[tr.map[i]].push_back(i);
-  double sse = 0, rot2 = 0;
-  std::size_t n = 0;
+  double sse = 0, rot2 = 0, raw2 = 0, step2 = 0;
+  Eigen::Vector3d axis2 = Eigen::Vector3d::Zero();
+  std::size_t n = 0, n_step = 0;
   for (const auto& [id, idx] : by_map) {
     if (idx.size() < 3) continue;
     ++acc.maps;
@@ -139,13 +146,25 @@ Accuracy score(const Track& tr) {
       sse += e.squaredNorm();
       const Eigen::AngleAxisd d(tr.R_true[idx[k]].transpose() * R * tr.R_est[idx[k]]);
       rot2 += d.angle() * d.angle();
+      const Eigen::AngleAxisd raw(tr.R_est[idx[k]] * tr.R_true[idx[k]].transpose());
+      const Eigen::Vector3d e_raw = raw.angle() * raw.axis();
+      raw2 += e_raw.squaredNorm();
+      axis2 += e_raw.cwiseAbs2();
+      if (k > 0 && tr.follows_previous[idx[k]]) {
+        const Eigen::AngleAxisd prev(tr.R_est[idx[k - 1]] * tr.R_true[idx[k - 1]].transpose());
+        step2 += (e_raw - prev.angle() * prev.axis()).squaredNorm();
+        ++n_step;
+      }
       ++n;
     }
   }
   if (n) {
     acc.ate_rmse = std::sqrt(sse / n);
     acc.rot_rms_deg = std::sqrt(rot2 / n) * 180 / M_PI;
+    acc.rot_raw_rms_deg = std::sqrt(raw2 / n) * 180 / M_PI;
+    acc.rot_raw_axis_rms_deg = (axis2 / n).cwiseSqrt() * 180 / M_PI;
   }
+  if (n_step) acc.rot_step_rms_deg = std::sqrt(step2 / n_step) * 180 / M_PI;
   return acc;
 }
 
@@ -164,6 +183,10 @@ void printAccuracy(const char* name, const Track& tr, double motion_start) {
               "(%d stretches of %.0f m, largest deviation %.2f %%)\n",
               "", 1e3 * a.max_step_error, a.max_step_error_time, a.drift_per_path, kDriftPath, a.stretches, kDriftStretch,
               a.drift_max_dev);
+  std::printf("  %-12s rotation error without the fit's rotation RMS %.3f deg (about E x %.3f, y %.3f, z %.3f deg), "
+              "frame-to-frame change RMS %.4f deg\n",
+              "", a.rot_raw_rms_deg, a.rot_raw_axis_rms_deg.x(), a.rot_raw_axis_rms_deg.y(), a.rot_raw_axis_rms_deg.z(),
+              a.rot_step_rms_deg);
 }
 
 // Stock-OpenCV monocular VO: FAST + pyramidal KLT frame to frame; initialisation by the

@@ -230,3 +230,35 @@ TEST(PoseOptimizer, StructureOnlyRefinementConvergesOverKeyframes) {
   EXPECT_LT((point->p_V - p_true).norm(), 1e-6);
   EXPECT_GT(point->cov.trace(), 0.0);
 }
+
+TEST(PoseOptimizer, StructureRefinementKeepsAPreciseDepthPriorAtSmallParallax) {
+  // Two views 1 cm apart at 1 m (the initialisation's few pixels of parallax), one observation
+  // off by 0.3 px in both directions (so also along the epipolar line): the views alone move
+  // the point along its ray by centimetres; with the floor plane's depth (1 %) as its prior it
+  // stays within that prior.
+  auto cam = camera();
+  const Eigen::Vector3d p_true(0.1, -0.2, 0.0);
+  auto refined = [&](bool with_prior) {
+    auto point = std::make_shared<Point>(p_true);
+    std::vector<std::shared_ptr<Frame>> frames;
+    for (int i = 0; i < 2; ++i) {
+      auto f = std::make_shared<Frame>(cam, cv::Mat(480, 640, CV_8UC1, cv::Scalar(0)), i, 1);
+      f->T_CV = test::downwardPose({0.01 * i, 0.0, 1.0}).inverse();
+      Feature feat;
+      feat.px = *cam->project(f->T_CV * p_true) + Eigen::Vector2d(0.3 * i, 0.3 * i);
+      feat.f = cam->unproject(feat.px);
+      f->features.push_back(feat);
+      attach(f, 0, point);
+      frames.push_back(f);
+    }
+    if (with_prior) {
+      const Eigen::Vector3d f0 = frames[0]->T_VC().linear() * frames[0]->features[0].f;
+      const double z = (frames[0]->T_CV * p_true).norm();
+      point->setPrior(rayCovariance(f0, z * cam->pixelAngle(), 0.01 * z));
+    }
+    refinePoint(*point, 10, 0.5);
+    return (point->p_V - p_true).norm();
+  };
+  EXPECT_GT(refined(false), 0.02);
+  EXPECT_LT(refined(true), 0.01);
+}

@@ -23,6 +23,9 @@ Eigen::Isometry3d expSE3(const Vector6d& xi);
 // the rays are parallel or meet behind either camera.
 double triangulateDepth(const Eigen::Isometry3d& T_BA, const Eigen::Vector3d& f_A, const Eigen::Vector3d& f_B);
 
+// Covariance of a point along the unit bearing f: sigma_perp across the ray, sigma_along along it.
+Eigen::Matrix3d rayCovariance(const Eigen::Vector3d& f, double sigma_perp, double sigma_along);
+
 // Angle [rad] between two unit vectors, accurate for small angles.
 double angleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
 

@@ -28,12 +28,21 @@ struct Point {
   std::uint64_t id;
   Eigen::Vector3d p_V;                               // [VO units]
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();     // [VO units^2]
+  // The estimate the point was made with and its information (inverse covariance; zero: no
+  // prior), the prior of every structure refinement. The initialisation's points have one:
+  // they lie on the floor plane, which two views at its few pixels of parallax do not
+  // determine, and refined from those two views alone they tilt the map (docs/vo.md).
+  Eigen::Vector3d p_prior = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d information_prior = Eigen::Matrix3d::Zero();
   std::vector<Observation> observations;             // keyframes
   int n_found = 0;   // frames where feature alignment found it
   int n_failed = 0;  // frames where it was predicted in view but not found
   // Id of the last frame whose reprojection considered it (the tracker's own bookkeeping: a
   // point seen by several close keyframes is projected once per frame).
   std::optional<std::uint64_t> last_projected_frame;
+
+  // Takes the current position with covariance cov_V as the point's estimate and its prior.
+  void setPrior(const Eigen::Matrix3d& cov_V);
 
   // The live keyframe observation whose viewing direction to the point is closest to the
   // one from `centre_V` (the reference patch with the least perspective change).

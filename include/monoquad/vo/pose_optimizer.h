@@ -32,7 +32,8 @@ struct PoseRefinement {
 PoseRefinement refinePose(Frame& frame, const PoseOptimizerSettings& settings);
 
 // Refines the position of `point` from all its observations (keyframes and, if given, the
-// feature `index` of `frame`), `iterations` Gauss-Newton steps, Huber weights; updates cov.
+// feature `index` of `frame`) and its prior (Point::information_prior), `iterations`
+// Gauss-Newton steps, Huber weights; updates cov.
 void refinePoint(Point& point, int iterations, double pixel_sigma, const Frame* frame = nullptr, std::size_t index = 0);
 
 }  // namespace vo
