@@ -12,6 +12,14 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 # the same seed would fly, render and test differently on the Odroid-class board.
 add_compile_options(-ffp-contract=off)
 
+# Sanitizers for every target (scripts/sanitize.sh): a comma list for -fsanitize=, e.g.
+# "address,undefined" or "thread"; empty: none.
+set(MONOQUAD_SANITIZE "" CACHE STRING "sanitizers (-fsanitize= list) for every target; empty: none")
+if(MONOQUAD_SANITIZE)
+  add_compile_options(-fsanitize=${MONOQUAD_SANITIZE} -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=${MONOQUAD_SANITIZE})
+endif()
+
 # Modules to build (default: all that exist). A developer may build a subset:
 #   -DMONOQUAD_MODULES="common;attitude"
 set(MONOQUAD_ALL_MODULES common sim attitude fusion control vo planning)

@@ -22,9 +22,9 @@ monoquad_build() {
   bash "$MONOQUAD_ROOT/scripts/install_deps.sh"
   mkdir -p "$WS/src"
   ln -sfn "$MONOQUAD_ROOT" "$WS/src/monoquad"
-  # Always given: the module list is a CMake cache entry, and an earlier subset build must not
-  # stick to the next full one.
-  local modules_arg=(-DMONOQUAD_MODULES="${MONOQUAD_MODULES:-all}")
+  # Always given: the module list and the sanitizers are CMake cache entries, and an earlier
+  # subset or sanitizer build must not stick to the next one.
+  local modules_arg=(-DMONOQUAD_MODULES="${MONOQUAD_MODULES:-all}" -DMONOQUAD_SANITIZE="${MONOQUAD_SANITIZE:-}")
   local log="$MONOQUAD_BUILD_DIR/build.log"
   echo "monoquad: building in $WS (log: $log)"
   if ! (cd "$WS" && catkin_make -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCMAKE_BUILD_TYPE=Release \
