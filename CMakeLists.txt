@@ -190,6 +190,9 @@ foreach(module ${MONOQUAD_MODULES})
   endif()
 endforeach()
 
+# Fuzz targets of the core entry points and the replay of their inputs (test/fuzz/CMakeLists.txt).
+add_subdirectory(test/fuzz)
+
 # The onboard nodes as nodelets for one manager (nodelet_plugins.xml, docs/architecture.md
 # "Nodelets"): the same sources as their executables, compiled with MONOQUAD_AS_NODELET (the
 # nodelet class instead of main()); those whose module is built.

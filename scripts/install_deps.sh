@@ -24,6 +24,8 @@ PACKAGES=(
   python3-std-srvs  # std_srvs/Trigger (/vo/reset, /fusion/reset) from rostest scripts
   python3-skimage  # ships skimage/data/gravel.png, the ground of config/worlds/gravel.yaml
   libnodeletlib-dev libnodeletlib-tools python3-nodelet  # the onboard nodes as nodelets in one manager
+  python3-diagnostic-msgs  # /diagnostics in rostest scripts (test/integration/malformed_input.test)
+  clang-14 libclang-rt-14-dev  # libFuzzer and the sanitizer runtimes of scripts/fuzz.sh
 )
 
 missing=()

@@ -389,8 +389,10 @@ void AttitudeFilter::applyVisionRate(double t, const Quat& q_VS, const Quat& q_g
 
 Eigen::Matrix3d AttitudeFilter::orientationCovariance() const {
   if (!converged_) return Eigen::Matrix3d::Identity() * params_.unconverged_sigma * params_.unconverged_sigma;
-  const double heading = params_.heading_sigma +
-                         params_.heading_drift * std::max(0.0, t_last_ - t_last_heading_fix_);
+  // Bounded by pi: beyond it the heading is simply unknown, and an unbounded growth over a
+  // long (or absurdly stamped) gap would square to infinity.
+  const double heading = std::min(common::kPi, params_.heading_sigma +
+                                                   params_.heading_drift * std::max(0.0, t_last_ - t_last_heading_fix_));
   Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
   P(0, 0) = P(1, 1) = params_.tilt_sigma * params_.tilt_sigma;
   P(2, 2) = heading * heading;
