@@ -19,6 +19,10 @@ namespace {
 // Power-on rest: the first samples only build the gyro/accelerometer mean (one noisy sample is
 // no reference for the motion test, nor a bias estimate).
 constexpr int kMinRestSamples = 10;
+// No MEMS IMU measures beyond 2000 deg/s or 16 g: ten times that is a corrupt sample, whose
+// integration step alone would overflow the quaternion (found by fuzz_attitude_imu).
+constexpr double kMaxGyro = 10.0 * 2000.0 * common::kDegToRad;  // [rad/s] per axis
+constexpr double kMaxAccel = 10.0 * 16.0 * common::kGravity;     // [m/s^2] per axis
 }  // namespace
 
 AttitudeParams loadAttitudeParams(common::ParamReader& r) {
@@ -159,6 +163,10 @@ AttitudeFilter::ImuResult AttitudeFilter::addImu(double t, const Eigen::Vector3d
                                                  const Eigen::Vector3d& accel_S) {
   if (!std::isfinite(t) || !gyro_S.allFinite() || !accel_S.allFinite()) {
     rejects_.reject("nonfinite_imu");
+    return ImuResult::kRejected;
+  }
+  if (gyro_S.lpNorm<Eigen::Infinity>() > kMaxGyro || accel_S.lpNorm<Eigen::Infinity>() > kMaxAccel) {
+    rejects_.reject("imu_out_of_range");
     return ImuResult::kRejected;
   }
   const double accel_norm = accel_S.norm();

@@ -386,6 +386,9 @@ TEST(AttitudeFilter, BadImuSamplesAreDroppedAndCounted) {
   EXPECT_EQ(f.addImu(1.0, g, Eigen::Vector3d::Zero()), R::kRejected);
   EXPECT_EQ(f.addImu(nan, g, a), R::kRejected);
   EXPECT_EQ(f.addImu(imu.back().t, g, a), R::kRejected);  // duplicate stamp
+  EXPECT_EQ(f.addImu(1.0, Eigen::Vector3d(0, 0, 1e300), a), R::kRejected);  // no IMU measures this
+  EXPECT_EQ(f.addImu(1.0, g, Eigen::Vector3d(0, 0, 1e5)), R::kRejected);
+  EXPECT_EQ(f.rejects().count("imu_out_of_range"), 2u);
   EXPECT_EQ(f.rejects().count("nonfinite_imu"), 3u);
   EXPECT_EQ(f.rejects().count("zero_accel"), 1u);
   EXPECT_EQ(f.rejects().count("duplicate_stamp"), 1u);
