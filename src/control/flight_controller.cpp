@@ -113,6 +113,10 @@ bool FlightController::setOdometry(const Odometry& odom) {
     reject(odom.t == odom_.t ? "odom_duplicate" : "odom_time_backwards");
     return false;
   }
+  if (have_odom_ && !odom_jump_.accept(odom_.t, odom.t)) {
+    reject("odom_time_jump");
+    return false;
+  }
   odom_ = odom;
   odom_.q_ES = common::quatNormalized(odom.q_ES);
   have_odom_ = true;
@@ -420,6 +424,10 @@ MotorOutput FlightController::step(const ImuSample& imu) {
   if (t_imu_ && imu.t <= *t_imu_) {
     reject(imu.t == *t_imu_ ? "imu_duplicate" : "imu_time_backwards");
     return withoutImu(imu.t);
+  }
+  if (t_imu_ && !imu_jump_.accept(*t_imu_, imu.t)) {
+    reject("imu_time_jump");
+    return withoutImu(*t_imu_);  // the IMU clock stays where it was: no failsafe from the jump alone
   }
   const double t = imu.t;
   const double dt = t_imu_ ? std::min(t - *t_imu_, kMaxStep) : 0.0;

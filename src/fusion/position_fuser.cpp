@@ -125,6 +125,10 @@ bool PositionFuser::addImu(const ImuSample& in) {
     reject(in.t == now() ? "imu_duplicate" : "imu_out_of_order", "IMU stamp not after the previous one");
     return false;
   }
+  if (states_.hasImu() && !imu_jump_.accept(now(), in.t)) {
+    reject("imu_time_jump", "IMU stamp far ahead of the previous one, not confirmed by the next");
+    return false;
+  }
   ImuSample imu = in;
   imu.q_ES.normalize();
   if (states_.hasImu() && imu.t - now() > params_.max_imu_gap) {

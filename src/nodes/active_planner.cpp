@@ -38,6 +38,7 @@
 #include "monoquad/common/constants.h"
 #include "monoquad/common/input_guard.h"
 #include "monoquad/common/rotation.h"
+#include "monoquad/common/stamp_guard.h"
 #include "monoquad/planning/planner.h"
 #include "monoquad/ros/lockstep.h"
 #include "monoquad/ros/node.h"
@@ -314,6 +315,10 @@ class ActivePlannerNode {
       reject("odom", "odom with NaN, a zero quaternion or a stamp going backwards: dropped");
       return;
     }
+    if (std::isfinite(t_odom_) && !odom_jump_.accept(t_odom_, t)) {
+      reject("odom_time_jump", "odom stamp far ahead of the previous one, not confirmed by the next: dropped");
+      return;
+    }
     t_odom_ = t;
     const Eigen::Matrix3d R_ES = common::quatToRotation(quat.normalized());
     p_E_ = p;
@@ -531,6 +536,7 @@ class ActivePlannerNode {
   // Inputs.
   bool have_odom_ = false, have_covariance_ = false;
   double t_odom_ = -std::numeric_limits<double>::infinity();
+  common::ForwardJumpGuard odom_jump_;  // one far-future stamp must not lock odom out
   Eigen::Vector3d p_E_ = Eigen::Vector3d::Zero(), v_E_ = Eigen::Vector3d::Zero(), p_camera_E_ = Eigen::Vector3d::Zero();
   Eigen::Matrix3d R_ES_ = Eigen::Matrix3d::Identity();
   // vision -> world rotation; the identity until a vo/pose pairs with an /odom.

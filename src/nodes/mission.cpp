@@ -24,6 +24,7 @@
 #include "monoquad/PositionTarget.h"
 #include "monoquad/common/input_guard.h"
 #include "monoquad/common/rotation.h"
+#include "monoquad/common/stamp_guard.h"
 #include "monoquad/control/setpoint_script.h"
 #include "monoquad/ros/lockstep.h"
 #include "monoquad/ros/node.h"
@@ -145,6 +146,7 @@ class MissionNode {
     const auto& p = msg.pose.pose.position;
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) return reject("odom_not_finite");
     if (t <= t_odom_) return reject("odom_stamp_not_increasing");
+    if (have_odom_ && !odom_jump_.accept(t_odom_, t)) return reject("odom_time_jump");
     // A starved mission (lockstep runs the clock at the controller's pace, not ours) slows
     // the script down instead of jumping it forward.
     const double dt = have_odom_ ? std::min(t - t_odom_, kMaxScriptStep) : 0.0;
@@ -236,6 +238,7 @@ class MissionNode {
   uint32_t origin_count_ = 0;
   bool have_odom_ = false;
   double t_odom_ = -1e9;
+  common::ForwardJumpGuard odom_jump_;  // one far-future stamp must not lock odom out
   Eigen::Vector3d p_odom_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d anchor_ = Eigen::Vector3d::Zero();
   double heading_ = 0.0;

@@ -172,3 +172,26 @@ TEST(ImuFailsafe, ClosedLoopTheVehicleFallsAndStaysDisarmed) {
   EXPECT_FALSE(loop.controller().status().imu_failsafe);
   EXPECT_EQ(loop.controller().status().imu_failsafes, 1u);
 }
+
+// One IMU sample and one odometry stamped a day ahead (a corrupted stamp): dropped and counted;
+// taken, every later sample would be out of order and the failsafe would stop the motors.
+TEST(ImuFailsafe, OneFarFutureStampIsDroppedAndTheFlightGoesOn) {
+  ClosedLoop loop(defaultParams(), plant());
+  handLaunch(loop);
+  loop.run(1.0);
+  ASSERT_EQ(loop.controller().state(), FlightState::kPositionHold);
+  ImuSample future;
+  future.t = loop.time() + 86400.0;
+  future.accel_S.z() = 9.81;
+  const MotorOutput out = loop.controller().step(future);
+  EXPECT_TRUE(out.armed);
+  Odometry odom;
+  odom.t = future.t;
+  odom.p_ES.z() = 1.0;
+  EXPECT_FALSE(loop.controller().setOdometry(odom));
+  loop.run(2.0);
+  EXPECT_EQ(loop.controller().state(), FlightState::kPositionHold);
+  EXPECT_EQ(loop.controller().status().imu_failsafes, 0u);
+  EXPECT_EQ(loop.controller().rejects().count("imu_time_jump"), 1u);
+  EXPECT_EQ(loop.controller().rejects().count("odom_time_jump"), 1u);
+}

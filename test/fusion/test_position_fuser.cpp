@@ -376,6 +376,9 @@ TEST(PositionFuser, BadInputDroppedAndCounted) {
       unnorm.t += 1e-6;
       unnorm.q_ES.coeffs() *= 3.0;
       EXPECT_FALSE(fuser.addImu(unnorm));
+      ImuSample future = e.imu;  // a corrupted stamp a day ahead: dropped, the stream goes on
+      future.t += 86400.0;
+      EXPECT_FALSE(fuser.addImu(future));
     }
     if (e.kind == Event::kVo && k % 13 == 0) {
       VoSample bad = e.vo;
@@ -394,6 +397,7 @@ TEST(PositionFuser, BadInputDroppedAndCounted) {
   EXPECT_GT(rej.count("imu_duplicate"), 10u);
   EXPECT_GT(rej.count("imu_out_of_order"), 10u);
   EXPECT_GT(rej.count("imu_bad_quaternion"), 10u);
+  EXPECT_GT(rej.count("imu_time_jump"), 10u);
   EXPECT_GT(rej.count("vo_not_finite"), 5u);
   EXPECT_GT(rej.count("vo_duplicate"), 5u);
   EXPECT_EQ(fuser.status().bad_input_count, rej.total());

@@ -15,6 +15,7 @@
 #include "monoquad/common/low_pass.h"
 #include "monoquad/common/params.h"
 #include "monoquad/common/rotation.h"
+#include "monoquad/common/stamp_guard.h"
 #include "monoquad/control/acceleration_controller.h"
 #include "monoquad/control/attitude_controller.h"
 #include "monoquad/control/estimate_predictor.h"
@@ -231,6 +232,7 @@ class FlightController {
   bool imu_failsafe_ = false;
 
   common::RejectCounter rejects_;
+  common::ForwardJumpGuard imu_jump_, odom_jump_;  // one far-future stamp must not lock a stream out
   std::string new_reject_kind_;
   ControllerStatusInfo status_;
   ControllerDebugInfo debug_;

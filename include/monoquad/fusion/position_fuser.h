@@ -20,6 +20,7 @@
 #include "monoquad/common/input_guard.h"
 #include "monoquad/common/low_pass.h"
 #include "monoquad/common/rotation.h"
+#include "monoquad/common/stamp_guard.h"
 #include "monoquad/fusion/fuser_params.h"
 #include "monoquad/fusion/inputs.h"
 #include "monoquad/fusion/scale_handover.h"
@@ -166,6 +167,7 @@ class PositionFuser {
   std::uint32_t vo_rejected_count_ = 0;
   std::uint32_t vo_softened_count_ = 0;
   common::RejectCounter rejects_;
+  common::ForwardJumpGuard imu_jump_;  // one far-future IMU stamp must not lock the stream out
   std::vector<std::string> log_;
 };
 
