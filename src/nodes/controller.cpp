@@ -23,6 +23,7 @@
 #include "monoquad/FusionState.h"
 #include "monoquad/MotorCommand.h"
 #include "monoquad/PositionTarget.h"
+#include "monoquad/common/stamp_guard.h"
 #include "monoquad/control/flight_controller.h"
 #include "monoquad/ros/node.h"
 #include "monoquad/ros/node_diagnostics.h"
@@ -136,7 +137,10 @@ class ControllerNode {
   }
 
   void onImu(const sensor_msgs::Imu::ConstPtr& msg) {
-    if (msg->header.stamp > last_imu_stamp_) {  // the IMU clock moved: not a stall
+    // The IMU clock moved: not a stall (a lone far-future stamp does not move it, or every
+    // later sample would look like silence to the watchdog).
+    if (msg->header.stamp > last_imu_stamp_ &&
+        (last_imu_stamp_.isZero() || watchdog_jump_.accept(last_imu_stamp_.toSec(), msg->header.stamp.toSec()))) {
       last_imu_stamp_ = msg->header.stamp;
       last_imu_wall_ = ros::WallTime::now();
       last_imu_clock_ = ros::Time::now();
@@ -306,6 +310,7 @@ class ControllerNode {
   std::unique_ptr<dynamic_reconfigure::Server<ControllerConfig>> reconfigure_;
   ros::Publisher motor_pub_, status_pub_, debug_pub_;
   ros::Subscriber imu_sub_, odom_sub_, setpoint_sub_, fusion_sub_, button_sub_;
+  common::ForwardJumpGuard watchdog_jump_;
   std::deque<nav_msgs::Odometry::ConstPtr> odoms_;  // not yet applied (stamped at or after the last step)
   std::deque<FusionState::ConstPtr> fusions_;
   static constexpr double kWatchdogTicksPerTimeout = 5.0;  // detection within 1.2 timeouts
