@@ -24,7 +24,16 @@ PACKAGES=(
   python3-std-srvs  # std_srvs/Trigger (/vo/reset, /fusion/reset) from rostest scripts
   python3-skimage  # ships skimage/data/gravel.png, the ground of config/worlds/gravel.yaml
   libnodeletlib-dev libnodeletlib-tools python3-nodelet  # the onboard nodes as nodelets in one manager
+  python3-diagnostic-msgs  # /diagnostics in rostest scripts (test/integration/malformed_input.test)
 )
+# Groups a tool asks for on top (not needed by the main job or the test command):
+#   fuzz: libFuzzer and the sanitizer runtimes of scripts/fuzz.sh
+for group in "$@"; do
+  case "$group" in
+    fuzz) PACKAGES+=(clang-14 libclang-rt-14-dev) ;;
+    *) echo "install_deps: unknown group '$group' (known: fuzz)" >&2; exit 2 ;;
+  esac
+done
 
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -19,6 +19,10 @@ namespace {
 // Power-on rest: the first samples only build the gyro/accelerometer mean (one noisy sample is
 // no reference for the motion test, nor a bias estimate).
 constexpr int kMinRestSamples = 10;
+// No MEMS IMU measures beyond 2000 deg/s or 16 g: ten times that is a corrupt sample, whose
+// integration step alone would overflow the quaternion (found by fuzz_attitude_imu).
+constexpr double kMaxGyro = 10.0 * 2000.0 * common::kDegToRad;  // [rad/s] per axis
+constexpr double kMaxAccel = 10.0 * 16.0 * common::kGravity;     // [m/s^2] per axis
 }  // namespace
 
 AttitudeParams loadAttitudeParams(common::ParamReader& r) {
@@ -159,6 +163,10 @@ AttitudeFilter::ImuResult AttitudeFilter::addImu(double t, const Eigen::Vector3d
                                                  const Eigen::Vector3d& accel_S) {
   if (!std::isfinite(t) || !gyro_S.allFinite() || !accel_S.allFinite()) {
     rejects_.reject("nonfinite_imu");
+    return ImuResult::kRejected;
+  }
+  if (gyro_S.lpNorm<Eigen::Infinity>() > kMaxGyro || accel_S.lpNorm<Eigen::Infinity>() > kMaxAccel) {
+    rejects_.reject("imu_out_of_range");
     return ImuResult::kRejected;
   }
   const double accel_norm = accel_S.norm();
@@ -389,8 +397,10 @@ void AttitudeFilter::applyVisionRate(double t, const Quat& q_VS, const Quat& q_g
 
 Eigen::Matrix3d AttitudeFilter::orientationCovariance() const {
   if (!converged_) return Eigen::Matrix3d::Identity() * params_.unconverged_sigma * params_.unconverged_sigma;
-  const double heading = params_.heading_sigma +
-                         params_.heading_drift * std::max(0.0, t_last_ - t_last_heading_fix_);
+  // Bounded by pi: beyond it the heading is simply unknown, and an unbounded growth over a
+  // long (or absurdly stamped) gap would square to infinity.
+  const double heading = std::min(common::kPi, params_.heading_sigma +
+                                                   params_.heading_drift * std::max(0.0, t_last_ - t_last_heading_fix_));
   Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
   P(0, 0) = P(1, 1) = params_.tilt_sigma * params_.tilt_sigma;
   P(2, 2) = heading * heading;

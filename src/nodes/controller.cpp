@@ -25,6 +25,7 @@
 #include "monoquad/VoStatus.h"
 #include "monoquad/MotorCommand.h"
 #include "monoquad/PositionTarget.h"
+#include "monoquad/common/stamp_guard.h"
 #include "monoquad/control/flight_controller.h"
 #include "monoquad/ros/node.h"
 #include "monoquad/ros/node_diagnostics.h"
@@ -142,7 +143,10 @@ class ControllerNode {
   }
 
   void onImu(const sensor_msgs::Imu::ConstPtr& msg) {
-    if (msg->header.stamp > last_imu_stamp_) {  // the IMU clock moved: not a stall
+    // The IMU clock moved: not a stall (a lone far-future stamp does not move it, or every
+    // later sample would look like silence to the watchdog).
+    if (msg->header.stamp > last_imu_stamp_ &&
+        (last_imu_stamp_.isZero() || watchdog_jump_.accept(last_imu_stamp_.toSec(), msg->header.stamp.toSec()))) {
       last_imu_stamp_ = msg->header.stamp;
       last_imu_wall_ = ros::WallTime::now();
       last_imu_clock_ = ros::Time::now();
@@ -372,6 +376,7 @@ class ControllerNode {
   bool button_pressed_ = false;  // the last /button sample taken
   bool expect_power_ = true, power_missing_logged_ = false, land_logged_ = false;
   std::optional<double> last_power_stamp_;
+  common::ForwardJumpGuard watchdog_jump_;
   std::deque<nav_msgs::Odometry::ConstPtr> odoms_;  // not yet applied (stamped at or after the last step)
   std::deque<FusionState::ConstPtr> fusions_;
   static constexpr double kWatchdogTicksPerTimeout = 5.0;  // detection within 1.2 timeouts
