@@ -351,6 +351,8 @@ class ActivePlannerNode {
     status.header.stamp = stamp;
     status.header.frame_id = world_frame_;
     status.active = active_;
+    status.deadline_count = deadline_count_;
+    status.rejected_inputs = static_cast<std::uint32_t>(rejects_.total() + planner_->rejectedPoints());
     const planning::Quality quality = planner_->qualityAt(R_ES_, p_E_, map);
     status.current_trace_cov = quality.trace;
     trail(p_E_, status.current_trace_cov);

@@ -405,7 +405,7 @@ TEST(PositionFuser, BadInputDroppedAndCounted) {
   for (const auto& m : fuser.takeLogMessages()) {
     if (m.find("dropped input") != std::string::npos) ++first_time_logs;
   }
-  EXPECT_EQ(first_time_logs, 6);
+  EXPECT_EQ(first_time_logs, 7);  // one per kind above
 }
 
 // 5.2.2: a single giant VO jump is gated (counted, no effect); a persistent one means the VO

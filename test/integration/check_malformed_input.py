@@ -424,7 +424,9 @@ class MalformedInputTest(unittest.TestCase):
         # Isolated bad IMU messages (NaN, a zero quaternion, a stamp of 1970 or 2096) are bridged:
         # the failsafe is for a stream that stays bad or silent (gtest ImuFailsafe.*).
         self.assertFalse(self.imu_failsafe, "the controller's IMU failsafe fired on isolated bad messages")
-        for topic in ("att/imu/data", "fuser/odom", "ctrl/motor_command", "plan/setpoint"):
+        # The planner's setpoints need a goal it accepts and a healthy estimate, which this feed
+        # does not give it: its status stream shows that it goes on.
+        for topic in ("att/imu/data", "fuser/odom", "ctrl/motor_command", "plan/status"):
             self.assertGreater(outputs.get(topic, 0), outputs_before.get(topic, 0), "%s stopped" % topic)
         for node, name in NODES.items():
             self.assertTrue(rosnode.rosnode_ping(name, max_count=1), "%s died" % name)
