@@ -138,7 +138,9 @@ class FlowNode {
     const double t = msg.header.stamp.toSec();
     if (msg.encoding != "mono8" || msg.step != msg.width || msg.data.size() != msg.step * msg.height) {
       reject("bad_image", "flow_camera/image_raw not a packed mono8 image");
-      publishStatus(msg.header.stamp, FlowResult{FlowStatus::BadInput}, std::nullopt, 0.0);
+      FlowResult bad;
+      bad.status = FlowStatus::BadInput;
+      publishStatus(msg.header.stamp, bad, std::nullopt, 0.0);
       return;
     }
     if (gyro_.empty()) return;
