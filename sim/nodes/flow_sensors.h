@@ -86,11 +86,8 @@ class FlowSensors {
     constexpr double kSlack = 5e-7;  // [s] the IMU clock's sums of periods land on either side
     if (next_frame_ && t < *next_frame_ - kSlack) return;
     next_frame_ = next_frame_.value_or(t) + period_;
-    Eigen::Isometry3d T_E_S = Eigen::Isometry3d::Identity();
-    T_E_S.linear() = s.q_ES.toRotationMatrix();
-    T_E_S.translation() = s.p_ES;
     cv::Mat image;
-    renderer_.render({T_E_S * T_S_C}, t, image);
+    renderer_.render({sim::bodyPose(s) * T_S_C}, t, image);
     sensor_msgs::Image msg;
     msg.header.stamp = ros::Time(t);
     msg.header.frame_id = info_.header.frame_id;

@@ -289,15 +289,8 @@ void QuadSimNode::startFrame(double t_frame) {
                                      published_camera_.transfer_latency
                                : frame.stamp;
   if (renderer_) {
-    std::vector<Eigen::Isometry3d> T_E_C;
-    const Eigen::Isometry3d& T_S_C = sim_->dynamics().airframe().T_S_camera;
-    for (double ts : renderer_->subframeTimes(t_frame)) {
-      const sim::TruthSample s = sim_->truthAt(ts);
-      Eigen::Isometry3d T_E_S = Eigen::Isometry3d::Identity();
-      T_E_S.linear() = s.q_ES.toRotationMatrix();
-      T_E_S.translation() = s.p_ES;
-      T_E_C.push_back(T_E_S * T_S_C);
-    }
+    std::vector<Eigen::Isometry3d> T_E_C = renderer_->subframePoses(
+        t_frame, [this](double ts) { return sim::bodyPose(sim_->truthAt(ts)); }, sim_->dynamics().airframe().T_S_camera);
     sim::CameraRenderer* renderer = renderer_.get();
     frame.image = std::async(std::launch::async, [renderer, T_E_C = std::move(T_E_C), t_frame] {
       cv::Mat image;

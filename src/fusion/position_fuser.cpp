@@ -153,6 +153,22 @@ bool PositionFuser::addImu(const ImuSample& in) {
   return true;
 }
 
+// An aiding stream's stamp must follow its last one and not run ahead of the IMU clock (kinds
+// <stream>_duplicate, _out_of_order, _future); an accepted one becomes the stream's last.
+bool PositionFuser::acceptStamp(const std::string& stream, const std::string& name, double t,
+                                std::optional<double>& last_t) {
+  if (last_t && t <= *last_t) {
+    reject(stream + (t == *last_t ? "_duplicate" : "_out_of_order"), name + " stamp not after the previous one");
+    return false;
+  }
+  if (states_.hasImu() && t > now() + params_.history) {
+    reject(stream + "_future", name + " stamp far ahead of the IMU clock");
+    return false;
+  }
+  last_t = t;
+  return true;
+}
+
 bool PositionFuser::addVo(const VoSample& in) {
   if (!std::isfinite(in.t) || !in.pbar_VS.allFinite() || !in.q_VS.coeffs().allFinite() ||
       (in.has_cov && !in.cov_VS.allFinite())) {
@@ -167,17 +183,9 @@ bool PositionFuser::addVo(const VoSample& in) {
     reject("vo_bad_covariance", "VO position covariance not positive");
     return false;
   }
-  if (last_vo_t_ && in.t <= *last_vo_t_) {
-    reject(in.t == *last_vo_t_ ? "vo_duplicate" : "vo_out_of_order", "VO stamp not after the previous one");
-    return false;
-  }
-  if (states_.hasImu() && in.t > now() + params_.history) {
-    reject("vo_future", "VO stamp far ahead of the IMU clock");
-    return false;
-  }
+  if (!acceptStamp("vo", "VO", in.t, last_vo_t_)) return false;
   VoSample vo = in;
   vo.q_VS.normalize();
-  last_vo_t_ = vo.t;
   if (states_.hasImu()) {
     // Latency from the stamps: the IMU clock at arrival minus the image stamp.
     vo_latency_.update(std::max(0.0, now() - vo.t), params_.latency_filter_gain);
@@ -196,15 +204,7 @@ bool PositionFuser::addFlow(const FlowSample& in) {
     reject("flow_bad_covariance", "flow velocity covariance not positive definite");
     return false;
   }
-  if (last_flow_t_ && in.t <= *last_flow_t_) {
-    reject(in.t == *last_flow_t_ ? "flow_duplicate" : "flow_out_of_order", "flow stamp not after the previous one");
-    return false;
-  }
-  if (states_.hasImu() && in.t > now() + params_.history) {
-    reject("flow_future", "flow stamp far ahead of the IMU clock");
-    return false;
-  }
-  last_flow_t_ = in.t;
+  if (!acceptStamp("flow", "flow", in.t, last_flow_t_)) return false;
   pending_flow_.push_back(in);
   processPendingAiding();
   return true;
@@ -215,15 +215,7 @@ bool PositionFuser::addRange(const RangeSample& in) {
     reject("range_bad_value", "range not finite and positive");
     return false;
   }
-  if (last_range_t_ && in.t <= *last_range_t_) {
-    reject(in.t == *last_range_t_ ? "range_duplicate" : "range_out_of_order", "range stamp not after the previous one");
-    return false;
-  }
-  if (states_.hasImu() && in.t > now() + params_.history) {
-    reject("range_future", "range stamp far ahead of the IMU clock");
-    return false;
-  }
-  last_range_t_ = in.t;
+  if (!acceptStamp("range", "range", in.t, last_range_t_)) return false;
   pending_range_.push_back(in);
   processPendingAiding();
   return true;

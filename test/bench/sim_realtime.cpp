@@ -75,14 +75,8 @@ Result run(const std::string& root, const std::string& scenario_name, double sec
     if (e.camera_time) pending = *e.camera_time;
     if (renderer && pending >= 0.0 && simulation.time() >= renderer->subframeTimes(pending).back() - 1e-9) {
       const auto t0 = Clock::now();
-      std::vector<Eigen::Isometry3d> T_E_C;
-      for (double ts : renderer->subframeTimes(pending)) {
-        const sim::TruthSample s = simulation.truthAt(ts);
-        Eigen::Isometry3d T_E_S = Eigen::Isometry3d::Identity();
-        T_E_S.linear() = s.q_ES.toRotationMatrix();
-        T_E_S.translation() = s.p_ES;
-        T_E_C.push_back(T_E_S * airframe.T_S_camera);
-      }
+      const auto T_E_C = renderer->subframePoses(
+          pending, [&](double ts) { return sim::bodyPose(simulation.truthAt(ts)); }, airframe.T_S_camera);
       renderer->render(T_E_C, pending, image);
       r.render += std::chrono::duration<double>(Clock::now() - t0).count();
       ++r.frames;

@@ -60,9 +60,9 @@ struct BenchScene {
   // timed by the callers).
   sim::KinematicState render(double t, cv::Mat& image, Eigen::Isometry3d& T_ES) {
     const sim::KinematicState s = trajectory->at(t);
-    T_ES = pose(s);
-    std::vector<Eigen::Isometry3d> T_EC;
-    for (double ts : renderer->subframeTimes(t)) T_EC.push_back(pose(trajectory->at(ts)) * airframe.T_S_camera);
+    T_ES = sim::bodyPose(s);
+    const auto T_EC = renderer->subframePoses(
+        t, [this](double ts) { return sim::bodyPose(trajectory->at(ts)); }, airframe.T_S_camera);
     renderer->render(T_EC, t, image);
     return s;
   }
@@ -70,12 +70,6 @@ struct BenchScene {
   double stamp(double t) const { return published.stamp(t); }
   Eigen::Quaterniond imuOrientation(double t) const { return trajectory->at(published.stamp(t)).q_ES; }
 
-  static Eigen::Isometry3d pose(const sim::KinematicState& s) {
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.linear() = s.q_ES.toRotationMatrix();
-    T.translation() = s.p_ES;
-    return T;
-  }
 
   std::string root;
   std::string world_name;

@@ -77,7 +77,7 @@ int main(int argc, char** argv) {
   for (int i = 0;; ++i) {
     const double t = i * dt;
     if (t > duration + 1e-9) break;
-    const sim::KinematicState s = scene.render(t, image, T_ES);
+    scene.render(t, image, T_ES);
     const vo::FrameResult r = odometry.process(image, scene.stamp(t), scene.imuOrientation(t));
     ++frames;
     initialised |= r.T_VS.has_value();

@@ -132,6 +132,7 @@ class PositionFuser {
   };
 
   void reject(const std::string& kind, const std::string& detail);
+  bool acceptStamp(const std::string& stream, const std::string& name, double t, std::optional<double>& last_t);
   void setPhase(Phase phase, const std::string& reason);
   // Stops the filter (keeping the IMU-only propagation if asked and possible).
   void stopFilter(bool keep_inertial);

@@ -54,6 +54,15 @@ struct RenderSettings {
   static RenderSettings fromParams(common::ParamReader& reader);
 };
 
+// T_E_S of a state with p_ES and q_ES (TruthSample, KinematicState).
+template <typename State>
+Eigen::Isometry3d bodyPose(const State& s) {
+  Eigen::Isometry3d T_E_S = Eigen::Isometry3d::Identity();
+  T_E_S.linear() = s.q_ES.toRotationMatrix();
+  T_E_S.translation() = s.p_ES;
+  return T_E_S;
+}
+
 class CameraRenderer {
  public:
   CameraRenderer(const CameraModel& camera, std::shared_ptr<const World> world,
@@ -63,6 +72,14 @@ class CameraRenderer {
   // exposure): settings.subframes instants evenly spread over the current exposure time
   // (rolling shutter: over the readout, first to last row).
   std::vector<double> subframeTimes(double t) const;
+  // The camera poses of the frame stamped t: the body pose T_E_S_at(ts) (a callable of time)
+  // at each of subframeTimes(t), times the camera's mounting T_S_C.
+  template <typename BodyPoseAt>
+  std::vector<Eigen::Isometry3d> subframePoses(double t, BodyPoseAt T_E_S_at, const Eigen::Isometry3d& T_S_C) const {
+    std::vector<Eigen::Isometry3d> T_E_C;
+    for (double ts : subframeTimes(t)) T_E_C.push_back(T_E_S_at(ts) * T_S_C);
+    return T_E_C;
+  }
 
   // mono8 frame exposed over the sub-frame poses (T_E_C: world <- camera optical), time t [s].
   // Non-finite poses are skipped; with none left the frame shows the uniform sky grey.
