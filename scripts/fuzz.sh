@@ -11,11 +11,10 @@
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 OUT=${MONOQUAD_FUZZ_DIR:-$ROOT/build/fuzz}
-JOBS=${MONOQUAD_JOBS:-1}
 SECONDS_PER_TARGET=${1:-60}
 shift || true
 bash "$ROOT/scripts/install_deps.sh" fuzz  # with clang-14 and its sanitizer runtimes
-mkdir -p "$OUT/build" "$OUT/logs"
+mkdir -p "$OUT/logs"
 
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
@@ -23,15 +22,10 @@ if [ ${#targets[@]} -eq 0 ]; then
 fi
 # The libraries get the sanitizers and libFuzzer's coverage hooks; the fuzz binaries link
 # libFuzzer itself (test/fuzz/CMakeLists.txt). Every sanitizer report aborts: libFuzzer keeps the input.
-cmake -S "$ROOT" -B "$OUT/build" -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
-  -DMONOQUAD_CORE_ONLY=ON -DMONOQUAD_FUZZ=ON -DMONOQUAD_SANITIZE="fuzzer-no-link,address,undefined" \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g -fno-sanitize-recover=all" \
-  -DCMAKE_RUNTIME_OUTPUT_DIRECTORY="$OUT/build/bin" \
-  -DMONOQUAD_MODULES="common;attitude;fusion;control;vo;planning" >"$OUT/logs/configure.log" 2>&1 || {
-  tail -20 "$OUT/logs/configure.log" >&2; exit 1; }
-echo "fuzz: building ${targets[*]} in $OUT/build"
-cmake --build "$OUT/build" -j"$JOBS" --target "${targets[@]}" >"$OUT/logs/build.log" 2>&1 || {
-  grep -E "error" "$OUT/logs/build.log" | head -20 >&2; tail -20 "$OUT/logs/build.log" >&2; exit 1; }
+source "$ROOT/scripts/core_build.sh"
+core_build "$OUT" "common;attitude;fusion;control;vo;planning" "fuzzer-no-link,address,undefined" \
+  -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 -DMONOQUAD_FUZZ=ON \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g -fno-sanitize-recover=all" -- "${targets[@]}"
 
 export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"

@@ -12,9 +12,8 @@ set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 SANITIZE=${MONOQUAD_SANITIZE:-address,undefined}
 OUT=${MONOQUAD_SANITIZE_DIR:-$ROOT/build/sanitize_${SANITIZE//,/_}}
-JOBS=${MONOQUAD_JOBS:-1}
 bash "$ROOT/scripts/install_deps.sh"
-mkdir -p "$OUT/build" "$OUT/logs"
+mkdir -p "$OUT/logs"
 
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
@@ -26,14 +25,9 @@ if [ ${#targets[@]} -eq 0 ]; then
   for m in ${modules//;/ }; do targets+=("test_$m"); done
 fi
 # -O1 keeps the stacks readable and the run fast enough; the sanitizers need no NDEBUG build.
-cmake -S "$ROOT" -B "$OUT/build" -DMONOQUAD_CORE_ONLY=ON -DMONOQUAD_SANITIZE="$SANITIZE" \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
-  -DCMAKE_RUNTIME_OUTPUT_DIRECTORY="$OUT/build/bin" \
-  -DMONOQUAD_MODULES="${MONOQUAD_MODULES:-all}" >"$OUT/logs/configure.log" 2>&1 || {
-  tail -20 "$OUT/logs/configure.log" >&2; exit 1; }
-echo "sanitize: building ${targets[*]} with -fsanitize=$SANITIZE in $OUT/build"
-cmake --build "$OUT/build" -j"$JOBS" --target "${targets[@]}" >"$OUT/logs/build.log" 2>&1 || {
-  grep -E "error" "$OUT/logs/build.log" | head -20 >&2; tail -20 "$OUT/logs/build.log" >&2; exit 1; }
+source "$ROOT/scripts/core_build.sh"
+core_build "$OUT" "${MONOQUAD_MODULES:-all}" "$SANITIZE" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
+  -- "${targets[@]}"
 
 # Leaks are errors; a report stops the binary with a non-zero status, so it fails. The
 # suppressions name reports inside libraries the project does not build (their code is not

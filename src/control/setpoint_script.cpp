@@ -142,6 +142,10 @@ SetpointScript SetpointScript::load(common::ParamReader& r) {
     waypoints.emplace_back(flat[i], flat[i + 1], flat[i + 2], flat[i + 3]);
     if (flat[i + 3] < 0.0) throw common::ParamError("parameter 'mission/waypoints': negative dwell");
   }
+  // A long run (the soak) flies the same cycle many times; the list is written once.
+  const int repeat = r.getInt("mission/repeat", 1, Range::closed(1, 1000));
+  const std::vector<Eigen::Vector4d> cycle = waypoints;
+  for (int k = 1; k < repeat; ++k) waypoints.insert(waypoints.end(), cycle.begin(), cycle.end());
   const double speed = r.getDouble("mission/speed", 0.5, Range::closed(0.01, 3.0));
   const double ramp = r.getDouble("mission/ramp_time", 1.0, Range::closed(0.0, 10.0));
   const bool blend = r.getBool("mission/blend_corners", true);
