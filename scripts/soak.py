@@ -11,7 +11,7 @@ its slope; the VO's map size then and at the end; the launch's own report (repor
 per topic, early and late in the run; the simulator's lockstep timeouts, command timeouts and
 crashes; and nodes that died or were respawned. It exits 1 when a bound fails:
 growth > --max-growth on any node, a node death, a crash, a lockstep or command timeout, or a
-dropped message.
+dropped message (test tools, --tools, are measured but not bound).
 
   # issue 15: 30 minutes of flight with the real VO (config/sim_scenarios/soak.yaml)
   ROS_MASTER_URI=http://localhost:12811 /usr/bin/python3 scripts/soak.py --out /tmp/soak.yaml \\
@@ -229,7 +229,8 @@ def summarise(args, samples, pids, watch, stats, launch_log):
                   "points_end": vo_last["points"], "points_max": max(s["points"] for s in after),
                   "stage_end": vo_last["stage"], "resets": watch["vo_resets"][0]}
     topics = stats.summary(t0, t1)
-    dropped = {k: v["dropped"] for k, v in topics.items() if v["dropped"]}
+    dropped = {k: v["dropped"] for k, v in topics.items()
+               if v["dropped"] and k.rsplit(" -> ", 1)[1] not in args.tools}
     if dropped:
         failures.append(f"dropped messages: {dropped}")
     with open(launch_log, errors="replace") as f:

@@ -32,6 +32,7 @@
 #include "monoquad/ros/power_state.h"
 #include "monoquad/ros/ros_conversions.h"
 #include "monoquad/ros/ros_params.h"
+#include "monoquad/ros/stream_silence.h"
 
 namespace monoquad {
 namespace {
@@ -148,8 +149,7 @@ class ControllerNode {
     if (msg->header.stamp > last_imu_stamp_ &&
         (last_imu_stamp_.isZero() || watchdog_jump_.accept(last_imu_stamp_.toSec(), msg->header.stamp.toSec()))) {
       last_imu_stamp_ = msg->header.stamp;
-      last_imu_wall_ = ros::WallTime::now();
-      last_imu_clock_ = ros::Time::now();
+      imu_silence_.heard(msg->header.stamp);
     }
     control::ImuSample s;
     s.t = msg->header.stamp.toSec();
@@ -165,13 +165,11 @@ class ControllerNode {
     afterStep(msg->header.stamp);
   }
 
-  // /imu/data silent on both clocks (as the fuser's watchdog: wall time alone would fire on a
-  // paused bag, ROS time alone on a burst of /clock under load): the controller decides, from
-  // the silence, whether the failsafe holds the motors off.
+  // /imu/data silent (ros_nodes::StreamSilence): the controller decides, from the silence,
+  // whether the failsafe holds the motors off.
   void onWatchdog(const ros::WallTimerEvent&) {
     if (last_imu_stamp_.isZero()) return;  // no IMU yet: the motors never ran
-    const double silence = std::min((ros::WallTime::now() - last_imu_wall_).toSec(),
-                                    (ros::Time::now() - last_imu_clock_).toSec());
+    const double silence = imu_silence_.silence();
     if (silence < imu_timeout_) return;
     const control::MotorOutput out = controller_->imuSilent(last_imu_stamp_.toSec() + silence);
     if (!controller_->status().imu_failsafe) return;
@@ -383,8 +381,7 @@ class ControllerNode {
   ros::WallTimer watchdog_;
   double imu_timeout_ = 0.025;
   ros::Time last_imu_stamp_;    // newest /imu/data stamp
-  ros::WallTime last_imu_wall_;  // its arrival on both clocks
-  ros::Time last_imu_clock_;
+  ros_nodes::StreamSilence imu_silence_;  // since the newest sample's arrival
   std::uint32_t failsafes_logged_ = 0;
   control::FlightState last_state_ = control::FlightState::kDisarmed;
   std::string world_frame_, body_frame_;

@@ -31,6 +31,7 @@
 #include "monoquad/ros/node_diagnostics.h"
 #include "monoquad/ros/ros_conversions.h"
 #include "monoquad/ros/ros_params.h"
+#include "monoquad/ros/stream_silence.h"
 
 namespace monoquad {
 namespace ros_nodes {
@@ -96,8 +97,7 @@ class PositionFuserNode {
  private:
   void onImu(const sensor_msgs::Imu::ConstPtr& msg) {
     std::lock_guard<std::mutex> lock(mutex_);
-    last_imu_arrival_ = ros::WallTime::now();
-    last_imu_arrival_clock_ = ros::Time::now();
+    imu_silence_.heard(msg->header.stamp);
     last_arrival_stamp_ = msg->header.stamp;
     imu_silent_reported_ = false;
     // The attitude filter repeats its last output, marked "disregard" (sensor_msgs/Imu
@@ -191,13 +191,10 @@ class PositionFuserNode {
     bool call_reset = false;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      // Silence on both clocks. Wall time alone: a paused or stalling bag replay (its /clock
-      // stops too) is no IMU failure. ROS time alone: in simulation the sim clock can jump ahead
-      // of a node's callbacks by a burst of /clock messages under load, which made a sim-time
-      // watchdog report silences that never happened. A dead IMU is silent on both.
-      const double silence = std::min((ros::WallTime::now() - last_imu_arrival_).toSec(),
-                                      (ros::Time::now() - last_imu_arrival_clock_).toSec());
-      if (!last_imu_arrival_.isZero() && silence > imu_timeout_ && !imu_silent_reported_) {
+      // Silence on both clocks (ros_nodes::StreamSilence: a paused bag or a late /clock is no
+      // IMU failure).
+      const double silence = imu_silence_.silence();
+      if (imu_silence_.heardYet() && silence > imu_timeout_ && !imu_silent_reported_) {
         imu_silent_reported_ = true;
         fuser_.reportImuTimeout(silence);
         ROS_WARN("position_fuser: no imu/data for %.2f s", silence);
@@ -339,8 +336,7 @@ class PositionFuserNode {
   bool publish_tf_ = true;
   std::string world_frame_, base_frame_, vision_frame_;
   double orientation_std_ = 0.01, angular_velocity_std_ = 0.005;
-  ros::WallTime last_imu_arrival_;
-  ros::Time last_imu_arrival_clock_;
+  ros_nodes::StreamSilence imu_silence_;
   bool imu_silent_reported_ = false;
   sensor_msgs::ImuConstPtr last_imu_;  // the last one integrated
 
