@@ -69,3 +69,15 @@ power:
   low_voltage_time: 2.0         # [s] ... this long: LANDING
   supply_loss_hold: 10.0        # [s] tether supply away this long: LANDING on the backup battery
   expect_state: true            # no power/state for 2 s: a diagnostic warning
+# Who may command the vehicle (docs/security.md). Node names, space-separated, relative ones in
+# the controller's namespace; "*": any node. Input from another node is refused and counted in
+# controller/status rejected_input_count. A ROS 1 node name is what the node claims: this keeps
+# a stray `rostopic pub` or a second ground station out, not an attacker on the network.
+inputs:
+  button_publishers: "button_driver"              # the body button's driver (simulation: quad_sim)
+  setpoint_publishers: "mission active_planner"   # in a nodelet manager, its nodelets (the planner) are added
+# ~arm (srv/Arm.srv): arming without the body button, one short press per accepted request.
+arm_service:
+  enabled: false
+  confirmation: ""              # the phrase a request must carry (at least 4 characters when enabled); no secret: the parameter server is readable on the network
+  min_interval: 5.0             # [s] one request considered per interval, refused ones included

@@ -6,8 +6,19 @@
      planner run as nodelets in one manager (docs/architecture.md "Nodelets"); a camera driver
      nodelet given as camera_nodelet joins them, so the images reach the VO without a copy.
      ground_address moves the recorder and rviz to a ground laptop over the ROS network
-     (docs/user_guide.md "On the vehicle over the ROS network"); by default all runs here. -->
+     (docs/user_guide.md "On the vehicle over the ROS network"); by default all runs here.
+     The network (docs/security.md): the vehicle's nodes bind to `ip` only, loopback unless the
+     user names an address (ip:=, or ROS_IP / ROS_HOSTNAME in the environment); network_check.py
+     warns at start when the graph is reachable from off the vehicle without that. The button
+     is taken from button_driver only, setpoints from the mission / planner only. -->
 <launch>
+  <!-- The network (docs/security.md). ROS_HOSTNAME wins over ROS_IP in ROS, so both are set. -->
+  <arg name="ip" default="$(eval optenv('ROS_HOSTNAME', optenv('ROS_IP', '127.0.0.1')))" doc="address (or host name) the vehicle's nodes bind to and advertise: loopback by default; the vehicle's address on its private network for a ground laptop"/>
+  <arg name="button_driver" default="button_driver" doc="node name(s) of the body button's driver: /button from any other node is refused"/>
+  <arg name="setpoint_publishers" default="" doc="node(s) /setpoint is taken from, space-separated (your own setpoint node without mission:=); empty: the controller config's (mission active_planner)"/>
+  <env name="ROS_IP" value="$(arg ip)"/>
+  <env name="ROS_HOSTNAME" value="$(arg ip)"/>
+
   <arg name="bag" default="" doc="record the flight to this path (empty: no recording); on the ground laptop with ground_address"/>
   <arg name="mission" default="" doc="mission YAML; empty: no mission node (setpoints from /setpoint)"/>
   <arg name="vo" default="true" doc="true: the VO node (launch/include/vo.launch); false: without it (no vo/pose: the fuser waits, no odom)"/>
@@ -36,6 +47,7 @@
   <arg name="ground_machine" value="$(eval 'ground' if ground_address else '')"/>
   <machine if="$(eval ground_address != '')" name="ground" address="$(arg ground_address)" user="$(arg ground_user)"
            env-loader="$(arg ground_env_loader)" default="never"/>
+  <node pkg="monoquad" type="network_check.py" name="network_check" output="screen" args="$(arg ip) '$(arg ground_address)'"/>
 
   <remap from="camera/image_raw" to="$(arg camera_topic)"/>
   <remap from="camera/camera_info" to="$(arg camera_info_topic)"/>
@@ -66,6 +78,8 @@
   </include>
   <include file="$(find monoquad)/launch/include/controller.launch">
     <arg name="manager" value="$(arg manager)"/>
+    <arg name="button_publishers" value="$(arg button_driver)"/>
+    <arg name="setpoint_publishers" value="$(arg setpoint_publishers)"/>
   </include>
   <node unless="$(eval power_monitor == '')" pkg="monoquad" type="power_monitor" name="power_monitor" output="screen">
     <rosparam command="load" file="$(arg power_monitor)"/>
@@ -79,10 +93,15 @@
     <arg name="camera_file" value="$(arg camera_file)"/>
   </include>
 
-  <include file="$(find monoquad)/launch/include/record.launch">
-    <arg name="bag" value="$(arg bag)"/>
-    <arg name="machine" value="$(arg ground_machine)"/>
-  </include>
-  <node if="$(arg gui)" machine="$(arg ground_machine)" pkg="rviz" type="rviz" name="rviz"
-        args="-d $(find monoquad)/config/monoquad.rviz"/>
+  <group>
+    <!-- On the ground laptop its own address, not the vehicle's. -->
+    <env if="$(eval ground_address != '')" name="ROS_IP" value="$(arg ground_address)"/>
+    <env if="$(eval ground_address != '')" name="ROS_HOSTNAME" value="$(arg ground_address)"/>
+    <include file="$(find monoquad)/launch/include/record.launch">
+      <arg name="bag" value="$(arg bag)"/>
+      <arg name="machine" value="$(arg ground_machine)"/>
+    </include>
+    <node if="$(arg gui)" machine="$(arg ground_machine)" pkg="rviz" type="rviz" name="rviz"
+          args="-d $(find monoquad)/config/monoquad.rviz"/>
+  </group>
 </launch>

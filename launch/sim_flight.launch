@@ -68,6 +68,7 @@
 
   <include file="$(find monoquad)/launch/include/controller.launch">
     <arg name="manager" value="$(arg manager)"/>
+    <arg name="button_publishers" value="quad_sim"/>  <!-- the simulator presses the body button -->
   </include>
   <include file="$(find monoquad)/launch/include/mission.launch">
     <arg name="mission_file" value="$(find monoquad)/config/missions/$(arg mission_name).yaml"/>

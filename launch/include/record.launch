@@ -1,7 +1,9 @@
 <!-- Records everything a replay (playback.launch) and the flight report need. Nothing if bag is empty.
      No /clock: rosbag play makes its own from the recorded times (two clocks make TF jump back).
      lockstep_recorder.py, not rosbag record: its 100-message queue per topic dropped IMU samples
-     under load. A bag stores topic names as given, so they are absolute: `prefix` is the stack's
+     under load. It writes BAG.active (renamed to BAG when closed) and closes its chunk every
+     second: a killed recorder loses at most that, and `rosbag reindex BAG.active` makes the
+     rest playable (docs/user_guide.md "A bag cut short"). No split: one bag per flight. A bag stores topic names as given, so they are absolute: `prefix` is the stack's
      namespace (/uav1/ inside <group ns="uav1">); TF, /diagnostics and /rosout are global.
      vo/image (the camera frame with its tracked features, bgr8: about 0.9 MB a frame, 36 MB/s at
      40 Hz before compression) only with images true or MONOQUAD_RECORD_IMAGES=true in the

@@ -104,6 +104,12 @@ void FlightController::reject(const std::string& kind) {
   if (rejects_.reject(kind)) new_reject_kind_ = kind;
 }
 
+void FlightController::refuseInput(const std::string& kind) {
+  new_reject_kind_.clear();
+  reject(kind);
+  status_.rejected_inputs = static_cast<std::uint32_t>(rejects_.total());
+}
+
 bool FlightController::setOdometry(const Odometry& odom) {
   new_reject_kind_.clear();
   if (!odom.p_ES.allFinite() || !odom.v_S.allFinite() || !common::isUnitQuaternion(odom.q_ES) || !std::isfinite(odom.t)) {
@@ -470,6 +476,8 @@ MotorOutput FlightController::step(const ImuSample& imu) {
   StateInputs in;
   in.t = t;
   in.button_pressed = button_pressed_;
+  in.arm_request = arm_requested_;
+  arm_requested_ = false;
   in.estimate_healthy = healthy;
   in.setpoint_fresh = have_setpoint_ && setpoint_received_at_ && t - *setpoint_received_at_ <= params_.setpoint_timeout;
   in.touchdown = touchdown(t);

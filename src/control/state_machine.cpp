@@ -62,7 +62,7 @@ bool FlightStateMachine::update(const StateInputs& in) {
     hold_consumed_ = true;
     enter(FlightState::kDisarmed, in.t);
   }
-  if (!in.button_pressed && was_pressed_ && !hold_consumed_) short_press = true;
+  if ((!in.button_pressed && was_pressed_ && !hold_consumed_) || in.arm_request) short_press = true;
   was_pressed_ = in.button_pressed;
   if (state_ != before) return true;
 

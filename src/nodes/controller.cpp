@@ -1,8 +1,9 @@
 // controller: the cascaded SE(3) controller and flight state machine (core:
 // monoquad_control FlightController). One /motor_command per /imu/data sample, stamped with
 // it, also while disarmed (the lockstep simulator waits for it). A watchdog sends the IMU
-// failsafe's motors-off command when /imu/data stops altogether. A plain node or a nodelet
-// (ros/node.h).
+// failsafe's motors-off command when /imu/data stops altogether. The button and setpoints are
+// taken only from the configured publishers, arming by service only through its confirmation
+// and rate limit (control/arming.h, docs/security.md). A plain node or a nodelet (ros/node.h).
 #include <algorithm>
 #include <cmath>
 #include <deque>
@@ -13,11 +14,13 @@
 
 #include <dynamic_reconfigure/server.h>
 #include <nav_msgs/Odometry.h>
+#include <ros/names.h>
 #include <ros/ros.h>
 #include <sensor_msgs/BatteryState.h>
 #include <sensor_msgs/Imu.h>
 #include <std_msgs/Bool.h>
 
+#include "monoquad/Arm.h"
 #include "monoquad/ControllerConfig.h"
 #include "monoquad/ControllerDebug.h"
 #include "monoquad/ControllerStatus.h"
@@ -26,6 +29,7 @@
 #include "monoquad/MotorCommand.h"
 #include "monoquad/PositionTarget.h"
 #include "monoquad/common/stamp_guard.h"
+#include "monoquad/control/arming.h"
 #include "monoquad/control/flight_controller.h"
 #include "monoquad/ros/node.h"
 #include "monoquad/ros/node_diagnostics.h"
@@ -78,7 +82,14 @@ class ControllerNode {
     expect_power_ = reader.getBool("power/expect_state", true);
     world_frame_ = reader.getString("frames/world", "world");
     body_frame_ = reader.getString("frames/body", "base_link");
+    const control::ArmingParams arming = control::loadArmingParams(reader);
     ros_nodes::printParams(reader, context.name);
+    button_publishers_ = allowList(arming.button_publishers, std::nullopt);
+    // Nodelets loaded into the same manager (the active planner) publish under its name.
+    setpoint_publishers_ = allowList(arming.setpoint_publishers, context.cpu_scope == ros_nodes::CpuScope::kManager
+                                                                     ? std::optional<std::string>(ros::this_node::getName())
+                                                                     : std::nullopt);
+    arm_gate_.emplace(arming.service);
     controller_ = std::make_unique<FlightController>(params, airframe);
     imu_timeout_ = params.imu_timeout;
 
@@ -92,6 +103,7 @@ class ControllerNode {
     fusion_sub_ = nh_.subscribe("fusion/state", 10, &ControllerNode::onFusion, this, hints);
     button_sub_ = nh_.subscribe("button", 10, &ControllerNode::onButton, this, hints);
     power_sub_ = nh_.subscribe("power/state", 10, &ControllerNode::onPower, this, hints);
+    arm_service_ = pnh_.advertiseService("arm", &ControllerNode::onArm, this);
     diagnostics_.updater().add("power", this, &ControllerNode::powerDiagnostics);
     // Wall timer: it must run when the ROS clock stops as well (a simulator or bag that stalls).
     watchdog_ = nh_.createWallTimer(ros::WallDuration(imu_timeout_ / kWatchdogTicksPerTimeout),
@@ -131,6 +143,29 @@ class ControllerNode {
     controller_->setGains(a, p);
     ROS_INFO("controller: gains retuned (att k_p %.1f/%.1f k_d %.1f/%.1f, pos k_i %.2f/%.2f k_p %.2f/%.2f)",
              c.att_kp_xy, c.att_kp_z, c.att_kd_xy, c.att_kd_z, c.pos_ki_xy, c.pos_ki_z, c.pos_kp_xy, c.pos_kp_z);
+  }
+
+  // The names of a space-separated list resolved as node names are (relative ones in this
+  // node's namespace), "*" kept; `own_process` added when given.
+  control::PublisherAllowList allowList(const std::string& list, const std::optional<std::string>& own_process) const {
+    std::vector<std::string> names;
+    for (const std::string& n : control::PublisherAllowList::split(list)) {
+      names.push_back(n == control::PublisherAllowList::kAnyPublisher ? n : ros::names::resolve(nh_.getNamespace(), n));
+    }
+    if (own_process) names.push_back(*own_process);
+    return control::PublisherAllowList(std::move(names));
+  }
+
+  // A command input from a node not allowed to send it: refused, logged once, counted.
+  bool allowed(const control::PublisherAllowList& list, const std::string& publisher, const ros::Subscriber& sub,
+               const std::string& kind, const char* param) {
+    if (list.allows(publisher)) return true;
+    controller_->refuseInput(kind);
+    if (!controller_->newRejectKind().empty()) {
+      ROS_WARN("controller: refused %s from %s (not in %s); further ones are counted in %s (docs/security.md)",
+               sub.getTopic().c_str(), publisher.c_str(), param, status_pub_.getTopic().c_str());
+    }
+    return false;
   }
 
   // The core's RejectCounter flags the first reject of each kind: logged once, then counted.
@@ -246,7 +281,14 @@ class ControllerNode {
     logReject(odom_sub_);
   }
 
-  void onSetpoint(const PositionTarget::ConstPtr& msg) {
+  // Refused from any other node in every state: one taken while disarmed would be flown after
+  // the launch.
+  void onSetpoint(const ros::MessageEvent<PositionTarget const>& event) {
+    if (!allowed(setpoint_publishers_, event.getPublisherName(), setpoint_sub_, "setpoint_publisher_not_allowed",
+                 "inputs/setpoint_publishers")) {
+      return;
+    }
+    const PositionTarget::ConstPtr& msg = event.getConstMessage();
     control::SetpointInput in;
     in.t = msg->header.stamp.toSec();
     in.setpoint.p_E = toEigen(msg->position);
@@ -275,12 +317,38 @@ class ControllerNode {
 
   // A change of the button's level is answered at once by a status that carries it: in the
   // lockstep, quad_sim waits for that status before the next IMU sample, so the press lands on
-  // the same sample whatever the load (docs/architecture.md "Time and lockstep").
-  void onButton(const std_msgs::Bool::ConstPtr& msg) {
+  // the same sample whatever the load (docs/architecture.md "Time and lockstep"). Another
+  // node's button is refused and changes nothing, the handshake included.
+  void onButton(const ros::MessageEvent<std_msgs::Bool const>& event) {
+    if (!allowed(button_publishers_, event.getPublisherName(), button_sub_, "button_publisher_not_allowed",
+                 "inputs/button_publishers")) {
+      return;
+    }
+    const std_msgs::Bool::ConstPtr& msg = event.getConstMessage();
     controller_->setButton(msg->data);
     if (msg->data == button_pressed_) return;
     button_pressed_ = msg->data;
     publishStatus(last_imu_stamp_);
+  }
+
+  // ~arm (srv/Arm.srv): one short press, the next IMU step acts on it.
+  bool onArm(Arm::Request& req, Arm::Response& res) {
+    const auto state = controller_->state();
+    const control::ArmDecision d = arm_gate_->request(ros::WallTime::now().toSec(), req.confirmation, state);
+    res.accepted = d == control::ArmDecision::kAccepted;
+    if (res.accepted) {
+      controller_->requestArm();
+      res.message = std::string("accepted in ") + control::stateName(state) + ": acts as one short button press";
+      ROS_INFO("controller: %s accepted in %s", arm_service_.getService().c_str(), control::stateName(state));
+    } else {
+      res.message = control::armDecisionName(d);
+      controller_->refuseInput("arm_request_refused");
+      if (!controller_->newRejectKind().empty()) {
+        ROS_WARN("controller: %s refused (%s); further refusals are counted in %s", arm_service_.getService().c_str(),
+                 res.message.c_str(), status_pub_.getTopic().c_str());
+      }
+    }
+    return true;
   }
 
   // power/state (ros/power_state.h), applied by stamp as the estimates are.
@@ -371,6 +439,9 @@ class ControllerNode {
   std::unique_ptr<dynamic_reconfigure::Server<ControllerConfig>> reconfigure_;
   ros::Publisher motor_pub_, status_pub_, debug_pub_;
   ros::Subscriber imu_sub_, odom_sub_, setpoint_sub_, fusion_sub_, button_sub_, power_sub_;
+  ros::ServiceServer arm_service_;
+  control::PublisherAllowList button_publishers_, setpoint_publishers_;
+  std::optional<control::ArmGate> arm_gate_;
   std::deque<sensor_msgs::BatteryState::ConstPtr> powers_;
   static constexpr double kPowerSilence = 2.0;  // [s] of IMU time without power/state: a warning
   bool button_pressed_ = false;  // the last /button sample taken

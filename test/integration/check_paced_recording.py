@@ -1,6 +1,8 @@
 #!/usr/bin/python3
 """rostest node: a recorded (paced) sim_estimation run under a busy loop on every core must end
-by itself within a bounded wall time, and its bag must hold every IMU-rate message.
+by itself within a bounded wall time, and its bag must hold every IMU-rate message, and no
+message of any recorded topic may be missing: each publisher's header.seq runs without a hole
+(run_util.sequence_report) from its first recorded message to its last.
 
 ~trajectory, ~duration [s sim], ~record_speed: the run; ~timeout [s wall]: its bound."""
 import os
@@ -12,7 +14,7 @@ import unittest
 import rospy
 import rostest
 
-from run_util import cpu_load, gaps, read_stamped, roslaunch
+from run_util import cpu_load, gaps, read_stamped, roslaunch, sequence_report
 
 # Published once per IMU sample by the simulator and the estimator chain.
 PER_SAMPLE = ("/imu/data_raw", "/ground_truth/odom", "/imu/data", "/fusion/state")
@@ -42,6 +44,14 @@ class PacedRecording(unittest.TestCase):
                 rospy.loginfo(f"{topic}: {len(stamps)} messages, gaps {missing[:5]}")
                 self.assertFalse(missing, f"{topic}: samples missing in the bag {missing[:10]}")
                 self.assertGreaterEqual(len(stamps), expected - 1, f"{topic}: {len(stamps)} of {expected}")
+            report = sequence_report(bag)
+            for topic, (count, holes, counted) in sorted(report.items()):
+                rospy.loginfo(f"{topic}: {count} messages, " + (f"{len(holes)} holes in header.seq {holes[:5]}" if counted
+                                                                 else "no sequence number (counted only)"))
+            lost = {t: holes[:5] for t, (_, holes, _) in report.items() if holes}
+            self.assertFalse(lost, f"messages missing (publisher, after seq, count): {lost}")
+            uncounted = {t for t, (_, _, counted) in report.items() if not counted}
+            self.assertFalse(uncounted & set(PER_SAMPLE), f"no header.seq on {uncounted & set(PER_SAMPLE)}")
 
 
 if __name__ == "__main__":

@@ -60,3 +60,30 @@ def gaps(stamps_ns, period_ns=IMU_PERIOD_NS):
         if b - a > period_ns + STAMP_SLACK_NS:
             out.append((a * 1e-9, round((b - a) / period_ns) - 1))
     return out
+
+
+def sequence_report(bag_path):
+    """Per topic of a bag: (messages, [(publisher, after seq, missing count)], counted) where the
+    gaps are holes in the publisher's header.seq (roscpp and rospy count every message a
+    publisher sends). A stream starts at the first message recorded (a publisher may send before
+    the recorder subscribes) and a repeated seq (a latched message sent again) is no loss.
+    counted is False for a topic whose messages carry no counter (no header, or seq always 0:
+    tf2 broadcasters leave it so); its messages are then only counted."""
+    per_publisher, totals = {}, {}
+    with rosbag.Bag(bag_path) as bag:
+        for topic, msg, _, conn in bag.read_messages(return_connection_header=True):
+            totals[topic] = totals.get(topic, 0) + 1
+            header = getattr(msg, "header", None)
+            seq = header.seq if header is not None and hasattr(header, "seq") else None
+            per_publisher.setdefault(topic, {}).setdefault(conn.get("callerid", "?"), []).append(seq)
+    report = {}
+    for topic, publishers in per_publisher.items():
+        holes, counted = [], False
+        for publisher, seqs in publishers.items():
+            if any(s is None for s in seqs) or not any(seqs):
+                continue
+            counted = True
+            s = sorted(set(seqs))
+            holes += [(publisher, a, b - a - 1) for a, b in zip(s, s[1:]) if b - a > 1]
+        report[topic] = (totals[topic], holes, counted)
+    return report

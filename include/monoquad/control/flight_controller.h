@@ -154,6 +154,12 @@ class FlightController {
   // power/state: bus voltage for the thrust compensation, low battery and tether supply.
   bool setPower(const PowerInput& power);
   void setButton(bool pressed) { button_pressed_ = pressed; }
+  // The arm service accepted a request (control/arming.h): the next step() takes it as one
+  // short press of the button.
+  void requestArm() { arm_requested_ = true; }
+  // An input the caller refused (e.g. from a publisher not allowed, control/arming.h): counted
+  // in rejects() and the status as the core's own rejects are, newRejectKind() set the first time.
+  void refuseInput(const std::string& kind);
 
   // The inner loop, once per IMU sample: always returns a command for sample.t. A rejected
   // sample repeats the last safe command until no valid sample came for imu_timeout; then the
@@ -210,6 +216,7 @@ class FlightController {
   FusionInput fusion_;
   bool have_fusion_ = false;
   bool button_pressed_ = false;
+  bool arm_requested_ = false;
   SetpointInput setpoint_;
   bool have_setpoint_ = false;
   std::optional<double> setpoint_received_at_;  // IMU time of the last accepted setpoint

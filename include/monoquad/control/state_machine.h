@@ -13,6 +13,7 @@
 //   LAUNCH, POSITION_HOLD, TRACKING, OPEN_LOOP_HOVER --power asks to land (low battery, tether
 //     supply lost past its hold)--> LANDING, which then does not resume; no launch while it asks
 //   any state --button held--> DISARMED
+//   an accepted arm service request (control/arming.h) is a short press
 //   any state --IMU failsafe (disarm())--> DISARMED
 #pragma once
 
@@ -55,6 +56,7 @@ struct StateMachineParams {
 struct StateInputs {
   double t = 0.0;
   bool button_pressed = false;
+  bool arm_request = false;  // the arm service (control/arming.h) accepted a request: one short press
   bool estimate_healthy = false;
   bool setpoint_fresh = false;
   bool touchdown = false;
