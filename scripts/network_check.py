@@ -152,4 +152,7 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    try:
+        main()
+    except KeyboardInterrupt:  # the launch ended before the check (disable_signals: SIGINT lands here)
+        pass

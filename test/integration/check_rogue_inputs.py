@@ -6,7 +6,7 @@ clock (the hover scenario: the simulator presses the button at 12 s, the hand le
   quad_sim, the allowed driver;
 - 16 s to 26 s: /setpoint 3 m away at 50 Hz, a 3 s /button hold from 18 s (a disarm, if taken),
   controller/arm with the right confirmation (not DISARMED or ARMED): the vehicle must keep
-  flying, within HOLD_BOUND of the hover point.
+  flying, within HOLD_BOUND of the hover point horizontally (the mission only climbs).
 Every refused message is counted in controller/status rejected_input_count. Then the flight
 report (flight/report) must say the hover flew and tracked as the plain hover test does.
 
@@ -28,7 +28,7 @@ from std_msgs.msg import Bool, Header, String
 FLYING = (ControllerStatus.STATE_LAUNCH, ControllerStatus.STATE_POSITION_HOLD, ControllerStatus.STATE_TRACKING)
 ROGUE_TARGET = (3.0, 3.0, 2.0)  # [m] where the rogue's setpoints would take the vehicle
 SIM_PRESS_AT = 12.0            # [s] sim: the scenario's press (config/sim_scenarios/hover.yaml)
-HOLD_BOUND = 0.3                # [m] from the hover point while the rogue publishes
+HOLD_BOUND = 0.3                # [m] horizontally from the hover point while the rogue publishes (the mission climbs 0.5 m)
 TRACKING_RMS_MAX = 0.02         # [m] the flight report's tracking error
 
 
@@ -139,9 +139,9 @@ class RogueInputs(unittest.TestCase):
                         f"left flight while the rogue published: {sorted(set(rogue_window))}")
         hover = [p for p in positions if 14.0 <= p[0] <= 27.0]
         self.assertTrue(hover, "no ground truth while the rogue published")
-        t0, x0, y0, z0 = hover[0]
-        worst = max(math.dist((x, y, z), (x0, y0, z0)) for _, x, y, z in hover)
-        rospy.loginfo(f"rogue: max distance from the hover point while it published: {worst:.3f} m")
+        _, x0, y0, _ = hover[0]
+        worst = max(math.hypot(x - x0, y - y0) for _, x, y, _ in hover)
+        rospy.loginfo(f"rogue: max horizontal distance from the hover point while it published: {worst:.3f} m")
         self.assertLess(worst, HOLD_BOUND, "the vehicle moved with the rogue's setpoints")
         refused = statuses[-1][2]
         rogue_total = self.sent["button"] + self.sent["setpoint"] + 3  # + the arm requests
