@@ -7,8 +7,9 @@ clock (the hover scenario: the simulator presses the button at 12 s, the hand le
 - 16 s to 26 s: /setpoint 3 m away at 50 Hz, a 3 s /button hold from 18 s (a disarm, if taken),
   controller/arm with the right confirmation (not DISARMED or ARMED): the vehicle must keep
   flying, within HOLD_BOUND of the hover point horizontally (the mission only climbs).
-Every refused message is counted in controller/status rejected_input_count. Then the flight
-report (flight/report) must say the hover flew and tracked as the plain hover test does.
+Every refused message is counted in controller/status rejected_input_count, and the
+controller's position error (p - p*, its own setpoint) stays small. The flight report
+(flight/report) must say the hover flew.
 
 ~timeout [s wall], ~confirmation: the controller's arm_service/confirmation."""
 import math
@@ -29,7 +30,9 @@ FLYING = (ControllerStatus.STATE_LAUNCH, ControllerStatus.STATE_POSITION_HOLD, C
 ROGUE_TARGET = (3.0, 3.0, 2.0)  # [m] where the rogue's setpoints would take the vehicle
 SIM_PRESS_AT = 12.0            # [s] sim: the scenario's press (config/sim_scenarios/hover.yaml)
 HOLD_BOUND = 0.3                # [m] horizontally from the hover point while the rogue publishes (the mission climbs 0.5 m)
-TRACKING_RMS_MAX = 0.02         # [m] the flight report's tracking error
+# [m] the controller's |p - p*| while the rogue publishes (the flight report's tracking error
+# compares with every /setpoint on the topic, the rogue's included: no figure for this test).
+POSITION_ERROR_MAX = 0.1
 
 
 class RogueInputs(unittest.TestCase):
@@ -50,7 +53,8 @@ class RogueInputs(unittest.TestCase):
 
     def on_status(self, m):
         with self.lock:
-            self.statuses.append((m.header.stamp.to_sec(), m.state, m.rejected_input_count))
+            e = m.position_error
+            self.statuses.append((m.header.stamp.to_sec(), m.state, m.rejected_input_count, math.sqrt(e.x ** 2 + e.y ** 2 + e.z ** 2)))
 
     def on_button(self, m):
         if m._connection_header.get("callerid") != rospy.get_name():
@@ -95,8 +99,8 @@ class RogueInputs(unittest.TestCase):
         with self.lock:
             before_launch = [st for st in self.statuses if st[0] < SIM_PRESS_AT]
         self.assertTrue(before_launch, "no controller/status")
-        self.assertTrue(all(s == ControllerStatus.STATE_DISARMED for _, s, _ in before_launch),
-                        f"the controller left DISARMED on the rogue's input: {sorted({s for _, s, _ in before_launch})}")
+        self.assertTrue(all(s == ControllerStatus.STATE_DISARMED for _, s, _, _ in before_launch),
+                        f"the controller left DISARMED on the rogue's input: {sorted({s for _, s, _, _ in before_launch})}")
         refused_before = before_launch[-1][2]
         rospy.loginfo(f"rogue: {self.sent['button']} /button messages, 2 arm requests; rejected_input_count {refused_before}")
 
@@ -131,10 +135,10 @@ class RogueInputs(unittest.TestCase):
         with self.lock:
             statuses, presses, positions = list(self.statuses), list(self.sim_presses), list(self.positions)
         self.assertTrue(presses, "no /button from quad_sim")
-        launched = [t for t, s, _ in statuses if s in FLYING]
+        launched = [t for t, s, _, _ in statuses if s in FLYING]
         self.assertTrue(launched, "the simulator's press did not launch the vehicle")
         self.assertGreaterEqual(launched[0], presses[0] - 1e-6, "launched before the simulator's press")
-        rogue_window = [s for t, s, _ in statuses if 15.0 <= t <= 27.0]
+        rogue_window = [s for t, s, _, _ in statuses if 15.0 <= t <= 27.0]
         self.assertTrue(rogue_window and all(s in FLYING for s in rogue_window),
                         f"left flight while the rogue published: {sorted(set(rogue_window))}")
         hover = [p for p in positions if 14.0 <= p[0] <= 27.0]
@@ -154,7 +158,9 @@ class RogueInputs(unittest.TestCase):
         self.assertTrue(self.reports and self.reports[-1].get("complete"), "the flight report did not complete")
         report = self.reports[-1]
         self.assertTrue(report.get("flying"), f"not flying: {report}")
-        self.assertLess(report.get("tracking_rms_m", float("inf")), TRACKING_RMS_MAX, f"tracking: {report}")
+        error = max(e for t, _, _, e in statuses if 16.0 <= t <= 27.0)
+        rospy.loginfo(f"rogue: max |p - p*| of the controller while the rogue published: {error:.3f} m")
+        self.assertLess(error, POSITION_ERROR_MAX, "the controller's setpoint moved with the rogue's")
 
 
 if __name__ == "__main__":
