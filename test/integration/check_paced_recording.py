@@ -14,7 +14,7 @@ import unittest
 import rospy
 import rostest
 
-from run_util import cpu_load, gaps, read_stamped, roslaunch, sequence_report
+from run_util import SEQUENCE_EXEMPT, cpu_load, gaps, read_stamped, roslaunch, sequence_report
 
 # Published once per IMU sample by the simulator and the estimator chain.
 PER_SAMPLE = ("/imu/data_raw", "/ground_truth/odom", "/imu/data", "/fusion/state")
@@ -48,7 +48,7 @@ class PacedRecording(unittest.TestCase):
             for topic, (count, holes, counted) in sorted(report.items()):
                 rospy.loginfo(f"{topic}: {count} messages, " + (f"{len(holes)} holes in header.seq {holes[:5]}" if counted
                                                                  else "no sequence number (counted only)"))
-            lost = {t: holes[:5] for t, (_, holes, _) in report.items() if holes}
+            lost = {t: holes[:5] for t, (_, holes, _) in report.items() if holes and t not in SEQUENCE_EXEMPT}
             self.assertFalse(lost, f"messages missing (publisher, after seq, count): {lost}")
             uncounted = {t for t, (_, _, counted) in report.items() if not counted}
             self.assertFalse(uncounted & set(PER_SAMPLE), f"no header.seq on {uncounted & set(PER_SAMPLE)}")

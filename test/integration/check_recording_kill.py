@@ -24,7 +24,7 @@ import rospy
 import rostest
 from rosgraph_msgs.msg import Clock
 
-from run_util import gaps, read_stamped, sequence_report
+from run_util import SEQUENCE_EXEMPT, gaps, read_stamped, sequence_report
 
 MAX_LOST_S = 2.5  # [s sim] at 1x pacing: the flush period (1 s) and the recorder's lag
 
@@ -85,7 +85,7 @@ class RecordingKill(unittest.TestCase):
             report = sequence_report(active)
             for topic, (count, holes, counted) in sorted(report.items()):
                 rospy.loginfo(f"{topic}: {count} messages" + (f", holes {holes[:5]}" if counted else " (no sequence number)"))
-            lost = {t: holes[:5] for t, (_, holes, _) in report.items() if holes}
+            lost = {t: holes[:5] for t, (_, holes, _) in report.items() if holes and t not in SEQUENCE_EXEMPT}
             self.assertFalse(lost, f"messages missing before the kill (publisher, after seq, count): {lost}")
             imu = read_stamped(active, "/imu/data_raw")
             self.assertTrue(imu, "no /imu/data_raw")

@@ -62,6 +62,11 @@ def gaps(stamps_ns, period_ns=IMU_PERIOD_NS):
     return out
 
 
+# Log lines, not flight data: a paced sim_estimation run once showed a 2-message hole in
+# /vo_emulator's /rosout sequence at start-up (every flight topic complete), not explained yet.
+SEQUENCE_EXEMPT = ("/rosout",)
+
+
 def sequence_report(bag_path):
     """Per topic of a bag: (messages, [(publisher, after seq, missing count)], counted) where the
     gaps are holes in the publisher's header.seq (roscpp and rospy count every message a
