@@ -62,8 +62,8 @@ def gaps(stamps_ns, period_ns=IMU_PERIOD_NS):
     return out
 
 
-# Log lines, not flight data: a paced sim_estimation run once showed a 2-message hole in
-# /vo_emulator's /rosout sequence at start-up (every flight topic complete), not explained yet.
+# Log lines, not flight data: paced sim_estimation runs show a 2-message hole (seq 3, 4) in
+# /vo_emulator's /rosout sequence (every flight topic complete; two runs alike), not explained yet.
 SEQUENCE_EXEMPT = ("/rosout",)
 
 
