@@ -32,6 +32,7 @@ from monoquad_eval import align_by_heading, quat_to_rpy
 
 HOLD_STATES = (ControllerStatus.STATE_POSITION_HOLD, ControllerStatus.STATE_TRACKING)
 OPEN_LOOP = ControllerStatus.STATE_OPEN_LOOP_HOVER
+LANDED = (ControllerStatus.STATE_LANDING, ControllerStatus.STATE_DISARMED)
 IMU_PERIOD_NS = 2500000  # the simulator's 400 Hz samples
 FINAL_WAIT = 120.0  # [s wall] at most, for the per-sample streams to reach the end of the window
 DRAINED = 2.0  # [s wall] without any message: the streams have stopped (an estimator died)
@@ -206,6 +207,11 @@ class FlightMonitor:
                     est.append(np.linalg.norm(truth[0] - (R @ p_est + tr)))
             if est:
                 out["estimate_rms_m"] = float(np.sqrt(np.mean(np.square(est))))
+            # The fault matrix's flyaway bound (docs/reliability.md): from the first hold on, in
+            # every state; in 3-D except while landing (which leaves the setpoint's height by design).
+            after = [(e, s) for t, e, s in errs if t >= holds[0]]
+            out["deviation_xy_max_m"] = float(max(np.linalg.norm(e[:2]) for e, _ in after)) if after else 0.0
+            out["deviation_max_m"] = float(max([np.linalg.norm(e) for e, s in after if s not in LANDED] or [0.0]))
             starts = [p["start"] for p in self.pushes[1:]] + [float("inf")]
             out["pushes"] = [self.push_recovery(errs, p, until) for p, until in zip(self.pushes, starts)]
         out.update(self.open_loop_figures())

@@ -126,7 +126,7 @@ class QuadSimNode {
   void publishImu(const sim::StepEvents& e);
   void paceStalledImu(double t);
   bool frameDue(double t_frame, double t) const;
-  void startFrame(double t_frame);
+  void startFrame(double t_frame, const sim::CameraFaults& faults);
   void publishCamera();
   void publishStatus(double t);
   void publishPower(double t);
@@ -154,6 +154,8 @@ class QuadSimNode {
   bool sent_button_ = false;            // the level last sent on button
   bool controller_button_ = false;      // the level the controller last reported taking
   std::optional<double> pending_frame_;  // true exposure middle of the frame waiting to be sent
+  sim::CameraFaults pending_faults_;     // its scripted faults (frozen, delivered late)
+  cv::Mat last_image_;                   // the last image published: a frozen camera repeats it
   // The frame being rendered (on its own thread) and transferred: one at a time, so the
   // renderer's state (auto exposure, noise) advances in frame order.
   struct FrameInFlight {
@@ -231,7 +233,7 @@ void QuadSimNode::waitFor(const ros::Subscriber& sub, Done done) {
   }
 }
 
-// IMU stall (scenario imu_faults): nothing answers a sample that was not sent, so the run goes
+// IMU stall (scenario fault imu_stall): nothing answers a sample that was not sent, so the run goes
 // on at wall speed, as the world would, and the nodes' watchdogs see silence on both clocks.
 void QuadSimNode::paceStalledImu(double t) {
   if (!stall_t_) {
@@ -250,7 +252,7 @@ void QuadSimNode::publishImu(const sim::StepEvents& e) {
   clock.clock = stamp;
   clock_pub_.publish(clock);
 
-  imu_msg_.header.stamp = stamp;
+  imu_msg_.header.stamp = ros::Time(std::max(0.0, e.imu_stamp));  // the stamp faults (jitter, jump) only here
   imu_msg_.angular_velocity = toVector3Msg(e.imu->gyro);
   imu_msg_.linear_acceleration = toVector3Msg(e.imu->accel);
   if (!e.imu_stalled) imu_pub_.publish(imu_msg_);
@@ -282,13 +284,20 @@ bool QuadSimNode::frameDue(double t_frame, double t) const {
 // t_frame: the true middle of the exposure; the messages carry the published stamp (time_offset).
 // The image goes out camera/transfer_latency later; camera_info alone (no rendering, the VO
 // emulator's trigger) has nothing to transfer and goes out at once.
-void QuadSimNode::startFrame(double t_frame) {
+// A frozen camera (scenario faults) repeats the last image; a latency spike delivers the frame
+// late, and the frames due meanwhile are lost (one frame in flight).
+void QuadSimNode::startFrame(double t_frame, const sim::CameraFaults& faults) {
   FrameInFlight frame;
   frame.stamp = published_camera_.stamp(t_frame);
-  frame.publish_at = renderer_ ? std::max(frame.stamp, renderer_->subframeTimes(t_frame).back()) +
-                                     published_camera_.transfer_latency
-                               : frame.stamp;
-  if (renderer_) {
+  frame.publish_at = (renderer_ ? std::max(frame.stamp, renderer_->subframeTimes(t_frame).back()) +
+                                      published_camera_.transfer_latency
+                                : frame.stamp) +
+                     faults.extra_latency;
+  if (renderer_ && faults.frozen && !last_image_.empty()) {
+    std::promise<cv::Mat> repeated;
+    repeated.set_value(last_image_);
+    frame.image = repeated.get_future();
+  } else if (renderer_) {
     std::vector<Eigen::Isometry3d> T_E_C = renderer_->subframePoses(
         t_frame, [this](double ts) { return sim::bodyPose(sim_->truthAt(ts)); }, sim_->dynamics().airframe().T_S_camera);
     sim::CameraRenderer* renderer = renderer_.get();
@@ -310,6 +319,7 @@ void QuadSimNode::publishCamera() {
   camera_info_.header.stamp = ros::Time(frame.stamp);
   if (frame.image.valid()) {
     const cv::Mat image = frame.image.get();
+    last_image_ = image;
     sensor_msgs::Image msg;
     msg.header = camera_info_.header;
     msg.height = image.rows;
@@ -448,6 +458,7 @@ bool QuadSimNode::build(const SimNodeConfig& c) {
                                                               cameraInfo(c.flow_sensors->camera, frames_.camera), nh_);
     }
     sim_ = std::make_unique<sim::Simulation>(c.airframe, scenario, sim_params, c.seed);
+    if (renderer_) renderer_->setFaults(&sim_->scenario().faults);
   } catch (const std::runtime_error& e) {  // ScenarioError, WorldError, TrajectoryError, power's errors
     ROS_FATAL_STREAM("quad_sim: " << e.what());
     return false;
@@ -532,6 +543,9 @@ void QuadSimNode::publishContact(const sim::ContactEvent& contact) {
 // sample k), the estimator's state, and every lockstep/ack node (mission, planner).
 void QuadSimNode::onImuSample(const sim::StepEvents& e) {
   const double t_k = e.imu->t;
+  // The nodes answer the published stamp (a stamp fault moves it off t_k). After a jump back
+  // the stamps stay below the ones already answered for a while: those waits end at once.
+  const double stamp_k = e.imu_stamp;
   publishImu(e);
   if (status_count_ % power_every_ == 0) publishPower(t_k);
   if (status_count_++ % status_every_ == 0) publishStatus(t_k);
@@ -545,7 +559,7 @@ void QuadSimNode::onImuSample(const sim::StepEvents& e) {
     paceStalledImu(t_k);
   } else {
     stall_t_.reset();
-    if (wait_command_) waitFor(cmd_sub_, [&] { return last_cmd_stamp_ >= t_k - kSameStamp; });
+    if (wait_command_) waitFor(cmd_sub_, [&] { return last_cmd_stamp_ >= stamp_k - kSameStamp; });
   }
   if (pending_button_) {
     std_msgs::Bool b;
@@ -561,8 +575,8 @@ void QuadSimNode::onImuSample(const sim::StepEvents& e) {
     }
   }
   if (!e.imu_stalled) {
-    if (wait_fusion_) waitFor(fusion_sub_, [&] { return last_fusion_stamp_ >= t_k - kSameStamp; });
-    if (wait_ack_) waitFor(ack_sub_, [&] { return allAcked(t_k); });
+    if (wait_fusion_) waitFor(fusion_sub_, [&] { return last_fusion_stamp_ >= stamp_k - kSameStamp; });
+    if (wait_ack_) waitFor(ack_sub_, [&] { return allAcked(stamp_k); });
   }
   if (!wait_command_ && !wait_fusion_ && !wait_ack_) ros::getGlobalCallbackQueue()->callAvailable();
 }
@@ -590,9 +604,12 @@ void QuadSimNode::stepAll() {
     if (e.released) ROS_INFO("quad_sim: released by the hand at %.3f s", t);
     if (e.contact) publishContact(*e.contact);
     if (e.button) pending_button_ = *e.button;
-    if (e.camera_time) pending_frame_ = *e.camera_time;
+    if (e.camera_time) {
+      pending_frame_ = *e.camera_time;
+      pending_faults_ = e.camera_faults;
+    }
     if (pending_frame_ && !in_flight_ && frameDue(*pending_frame_, t)) {
-      startFrame(*pending_frame_);
+      startFrame(*pending_frame_, pending_faults_);
       pending_frame_.reset();
     }
     if (in_flight_ && t >= in_flight_->publish_at - kSameStamp) publishCamera();

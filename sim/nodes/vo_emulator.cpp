@@ -4,7 +4,8 @@
 //        the clock that releases measurements at stamp + latency), imu/data (orientation
 //        given to the VO at (re)initialisation: the last one before the frame's stamp; a frame
 //        waits for the sample at or after its stamp, so that one is known),
-//        camera/camera_info (one frame per message)
+//        camera/camera_info (one frame per message); the scenario's camera faults (a frozen
+//        image, exposure and blur: sim/faults.h) from scenario_file
 //   out: vo/pose, vo/status, vo/map, vo/points; lockstep/ack; service vo/reset and topic
 //        vo/reset_request (ros_nodes::VoResetRequests: a new map from a stated frame)
 // Lockstep (docs/architecture.md "Time and lockstep"): while an estimator publishes
@@ -35,6 +36,7 @@
 #include "monoquad/ros/vo_reset.h"
 #include "monoquad/common/input_guard.h"
 #include "monoquad/common/time_buffer.h"
+#include "monoquad/sim/scenario.h"
 #include "monoquad/sim/vo_emulator.h"
 #include "monoquad/sim/world.h"
 
@@ -69,6 +71,13 @@ class VoEmulatorNode {
     if (world_path.empty() && !scenario_file.empty()) {
       const auto scenario = common::YamlParamSource::fromFile(scenario_file);
       if (!scenario.getString("world", world_path)) world_path = "config/worlds/default.yaml";
+    }
+    if (!scenario_file.empty()) {  // its camera faults: a frozen image, exposure and blur (docs/sim.md)
+      try {
+        faults_ = sim::Scenario::load(scenario_file, params_.seed).faults;
+      } catch (const sim::ScenarioError& e) {
+        throw common::ParamError("parameter 'scenario_file': " + std::string(e.what()));
+      }
     }
     world_path = ros_nodes::resolvePath(world_path);
     footprint_grid_ = reader.getInt("footprint_grid", 5, common::Range::closed(1, 50));
@@ -228,6 +237,9 @@ class VoEmulatorNode {
       in.T_E_S.linear() = common::quatToRotation(*q);
       in.T_E_S.translation() = *p;
       if (const auto q_given = imu_q_.latestAtOrBefore(t - kSameStamp)) in.q_ES_given = q_given->value;
+      const sim::CameraFaults faults = faults_.camera(t, 0);
+      in.frozen = faults.frozen;
+      in.quality_factor = faults.vo_quality;
       const std::string why = emulator_->check(in);
       if (!why.empty()) {
         reject(why, "stamp " + std::to_string(t));
@@ -293,6 +305,7 @@ class VoEmulatorNode {
   int footprint_grid_ = 5;
   std::shared_ptr<const sim::World> world_;
   sim::FeatureQualityFn quality_;
+  sim::FaultSchedule faults_;  // the scenario's
   std::unique_ptr<sim::VoEmulator> emulator_;
   sim::LatencyQueue queue_;
   common::TimeBuffer<Eigen::Vector3d> truth_p_;

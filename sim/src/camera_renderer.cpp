@@ -265,8 +265,11 @@ CameraRenderer::CameraRenderer(const CameraModel& camera, std::shared_ptr<const 
   accumulator_.create(H, W, CV_32F);
 }
 
+CameraFaults CameraRenderer::faultsAt(double t) const { return faults_ ? faults_->camera(t, 0) : CameraFaults{}; }
+
 std::vector<double> CameraRenderer::subframeTimes(double t) const {
-  const int n = settings_.subframes;
+  const CameraFaults faults = faultsAt(t);
+  int n = settings_.subframes;
   if (settings_.line_time > 0) {
     // Rolling shutter: poses from the first to the last row's exposure centre (t is the
     // middle row's), at least the two ends; rows interpolate between them.
@@ -276,7 +279,11 @@ std::vector<double> CameraRenderer::subframeTimes(double t) const {
     for (int i = 0; i < k; ++i) times[i] = t - half + 2.0 * half * i / (k - 1);
     return times;
   }
-  const double exposure = settings_.exposure_time * exposure_scale_;
+  double exposure = settings_.exposure_time * exposure_scale_ * faults.exposure_gain;
+  if (faults.blur_exposure > 0.0) {  // a motion-blur burst: a long exposure, poses spread over it
+    exposure = faults.blur_exposure;
+    n = std::max(n, kBlurSubframes);
+  }
   std::vector<double> times(n);
   for (int i = 0; i < n; ++i) times[i] = n == 1 ? t : t - 0.5 * exposure + (i + 0.5) * exposure / n;
   return times;
@@ -377,8 +384,8 @@ void CameraRenderer::expose(const cv::Mat& acc, int n_subframes, double t, cv::M
   CV_Assert(acc.type() == CV_32F && acc.rows == camera_.height && acc.cols == camera_.width && acc.isContinuous());
   image.create(camera_.height, camera_.width, CV_8UC1);
   const std::size_t n = acc.total();
-  const float scale = static_cast<float>(exposure_scale_ * gainAt(t) * world_->lightingGain(t) /
-                                         std::max(1, n_subframes));
+  const float scale = static_cast<float>(exposure_scale_ * faultsAt(t).exposure_gain * gainAt(t) *
+                                         world_->lightingGain(t) / std::max(1, n_subframes));
   const std::size_t bank_frames = static_cast<std::size_t>(settings_.noise_bank_frames);
   const float* noise = noise_bank_.data() + rng_() % (bank_frames * n);
   exposeBlock(acc.ptr<float>(0), vignetting_.data(), noise, n, scale,

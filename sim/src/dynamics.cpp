@@ -166,6 +166,7 @@ void QuadDynamics::step(const KinematicState* hand) {
   MotorModel midpoint = motors_;
   midpoint.step(command_, 0.5 * dt);
   RotorArray T = midpoint.thrusts();  // thesis (3.16)
+  for (int i = 0; i < 4; ++i) T[i] *= thrust_gain_[i];
   motors_.step(command_, dt);
   ++steps_;
 

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
+#include <map>
+#include <optional>
 #include <sstream>
 
 #include <yaml-cpp/yaml.h>
@@ -36,53 +39,131 @@ std::vector<Interval> readIntervals(const YAML::Node& root, const std::string& k
   return out;
 }
 
-std::vector<VectorEvent> readVectorEvents(const YAML::Node& root, const std::string& key, const char* value_key) {
-  std::vector<VectorEvent> out;
-  const YAML::Node list = root[key];
-  if (!list) return out;
-  if (!list.IsSequence()) throw ScenarioError("'" + key + "' must be a list");
-  for (std::size_t i = 0; i < list.size(); ++i) {
-    const std::string where = key + "[" + std::to_string(i) + "]";
-    VectorEvent e;
-    e.when = readInterval(list[i], where, "start");
-    const YAML::Node v = list[i][value_key];
-    if (!v || !v.IsSequence() || v.size() != 3) throw ScenarioError(where + ": '" + value_key + "' must be [x, y, z]");
-    for (int k = 0; k < 3; ++k) e.value(k) = v[k].as<double>();
-    if (!e.value.allFinite()) throw ScenarioError(where + ": '" + value_key + "' must be finite");
-    out.push_back(e);
+Eigen::Vector3d readVector(const YAML::Node& n, const std::string& where, const char* key, bool required) {
+  const YAML::Node v = n[key];
+  if (!v) {
+    if (required) throw ScenarioError(where + ": needs '" + key + "' [x, y, z]");
+    return Eigen::Vector3d::Zero();
   }
+  if (!v.IsSequence() || v.size() != 3) throw ScenarioError(where + ": '" + key + "' must be [x, y, z]");
+  Eigen::Vector3d out;
+  for (int k = 0; k < 3; ++k) out(k) = v[k].as<double>();
+  if (!out.allFinite()) throw ScenarioError(where + ": '" + key + "' must be finite");
   return out;
 }
 
-std::vector<ImuFault> readImuFaults(const YAML::Node& root) {
-  std::vector<ImuFault> out;
-  const YAML::Node list = root["imu_faults"];
-  if (!list) return out;
-  if (!list.IsSequence()) throw ScenarioError("'imu_faults' must be a list");
-  for (std::size_t i = 0; i < list.size(); ++i) {
-    const std::string where = "imu_faults[" + std::to_string(i) + "]";
-    ImuFault f;
-    f.when = readInterval(list[i], where, "start");
-    const std::string kind = list[i]["kind"] ? list[i]["kind"].as<std::string>() : "";
-    if (kind == "nan") {
-      f.kind = ImuFault::Kind::kNan;
-    } else if (kind == "stall") {
-      f.kind = ImuFault::Kind::kStall;
-    } else {
-      throw ScenarioError(where + ": 'kind' must be nan or stall");
+double readScalar(const YAML::Node& n, const std::string& where, const char* key, std::optional<double> fallback,
+                  double min, double max) {
+  if (!n[key]) {
+    if (!fallback) throw ScenarioError(where + ": needs '" + key + "'");
+    return *fallback;
+  }
+  const double v = n[key].as<double>();
+  if (!(v >= min && v <= max)) {
+    throw ScenarioError(where + ": '" + key + "' must be in [" + std::to_string(min) + ", " + std::to_string(max) + "]");
+  }
+  return v;
+}
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// One entry of `faults` (docs/sim.md "Faults"): kind, start, duration and the kind's fields.
+FaultWindow readFault(const YAML::Node& n, const std::string& where) {
+  FaultWindow w;
+  w.when = readInterval(n, where, "start");
+  const std::string kind = n["kind"] ? n["kind"].as<std::string>() : "";
+  using K = FaultKind;
+  static const std::map<std::string, K> kinds = {
+      {"camera_blackout", K::kCameraBlackout}, {"camera_frozen", K::kCameraFrozen},   {"camera_drop", K::kCameraDrop},
+      {"exposure_step", K::kExposureStep},     {"exposure_hunting", K::kExposureHunting},
+      {"motion_blur", K::kMotionBlur},         {"imu_nan", K::kImuNan},               {"imu_stall", K::kImuStall},
+      {"imu_bias", K::kImuBias},               {"imu_noise", K::kImuNoise},           {"imu_jitter", K::kImuJitter},
+      {"imu_time_jump", K::kImuTimeJump},      {"vo_latency", K::kVoLatency},         {"push", K::kPush},
+      {"wind", K::kWind},                      {"rotor_loss", K::kRotorLoss}};
+  const auto it = kinds.find(kind);
+  if (it == kinds.end()) throw ScenarioError(where + ": unknown 'kind' '" + kind + "' (docs/sim.md \"Faults\")");
+  w.kind = it->second;
+  // Defaults of the emulator's quality factor: an image that changed but still shows the floor.
+  double vo_quality = 1.0;
+  switch (w.kind) {
+    case K::kCameraDrop:
+      w.value = readScalar(n, where, "probability", 0.3, 0.0, 1.0);
+      break;
+    case K::kExposureStep:
+      w.value = readScalar(n, where, "gain", std::nullopt, 1e-3, 1e3);
+      vo_quality = 0.8;
+      break;
+    case K::kExposureHunting:
+      w.value = readScalar(n, where, "amplitude", 2.0, 1.0, 1e3);
+      w.period = readScalar(n, where, "period", 1.0, 1e-3, kInf);
+      vo_quality = 0.7;
+      break;
+    case K::kMotionBlur:
+      w.value = readScalar(n, where, "exposure", 0.03, 0.0, 1.0);
+      vo_quality = 0.5;
+      break;
+    case K::kImuBias:
+      w.vec_a = readVector(n, where, "gyro", false);
+      w.vec_b = readVector(n, where, "accel", false);
+      break;
+    case K::kImuNoise:
+      w.vec_a(0) = readScalar(n, where, "gyro_sigma", 0.0, 0.0, 1e3);
+      w.vec_b(0) = readScalar(n, where, "accel_sigma", 0.0, 0.0, 1e3);
+      break;
+    case K::kImuJitter:
+      w.value = readScalar(n, where, "max", std::nullopt, 0.0, 1.0);
+      break;
+    case K::kImuTimeJump:
+      w.value = readScalar(n, where, "offset", std::nullopt, 0.0, 1e3);
+      break;
+    case K::kVoLatency:
+      w.value = readScalar(n, where, "latency", std::nullopt, 0.0, 10.0);
+      break;
+    case K::kPush:
+      w.vec_a = readVector(n, where, "force", true);
+      break;
+    case K::kWind:
+      w.vec_a = readVector(n, where, "velocity", true);
+      break;
+    case K::kRotorLoss:
+      w.rotor = static_cast<int>(readScalar(n, where, "rotor", std::nullopt, 0, 3));
+      w.value = readScalar(n, where, "loss", std::nullopt, 0.0, 1.0);
+      break;
+    default:
+      break;
+  }
+  w.vo_quality = readScalar(n, where, "vo_quality", vo_quality, 0.0, 1.0);
+  return w;
+}
+
+// The keys older than `faults`, each a list of windows of one kind.
+void readLegacyFaults(const YAML::Node& root, std::vector<FaultWindow>& out) {
+  auto each = [&](const char* key, auto read) {
+    const YAML::Node list = root[key];
+    if (!list) return;
+    if (!list.IsSequence()) throw ScenarioError(std::string("'") + key + "' must be a list");
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const std::string where = std::string(key) + "[" + std::to_string(i) + "]";
+      FaultWindow w;
+      w.when = readInterval(list[i], where, "start");
+      read(list[i], where, w);
+      out.push_back(w);
     }
-    out.push_back(f);
-  }
-  return out;
-}
-
-template <typename Events>
-Eigen::Vector3d sumActive(const Events& events, double t) {
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  for (const auto& e : events) {
-    if (e.when.contains(t)) sum += e.value;
-  }
-  return sum;
+  };
+  each("pushes", [](const YAML::Node& n, const std::string& where, FaultWindow& w) {
+    w.kind = FaultKind::kPush;
+    w.vec_a = readVector(n, where, "force", true);
+  });
+  each("wind", [](const YAML::Node& n, const std::string& where, FaultWindow& w) {
+    w.kind = FaultKind::kWind;
+    w.vec_a = readVector(n, where, "velocity", true);
+  });
+  each("camera_blackouts", [](const YAML::Node&, const std::string&, FaultWindow& w) { w.kind = FaultKind::kCameraBlackout; });
+  each("imu_faults", [](const YAML::Node& n, const std::string& where, FaultWindow& w) {
+    const std::string kind = n["kind"] ? n["kind"].as<std::string>() : "";
+    if (kind != "nan" && kind != "stall") throw ScenarioError(where + ": 'kind' must be nan or stall");
+    w.kind = kind == "nan" ? FaultKind::kImuNan : FaultKind::kImuStall;
+  });
 }
 
 }  // namespace
@@ -109,10 +190,13 @@ Scenario Scenario::fromYaml(const std::string& text, std::uint64_t seed, const s
     const YAML::Node root = YAML::Load(text);
     s.buttons = readIntervals(root, "buttons", "time");
     std::sort(s.buttons.begin(), s.buttons.end(), [](const Interval& a, const Interval& b) { return a.start < b.start; });
-    s.pushes = readVectorEvents(root, "pushes", "force");
-    s.wind = readVectorEvents(root, "wind", "velocity");
-    s.camera_blackouts = readIntervals(root, "camera_blackouts", "start");
-    s.imu_faults = readImuFaults(root);
+    std::vector<FaultWindow> faults;
+    readLegacyFaults(root, faults);
+    if (const YAML::Node list = root["faults"]) {
+      if (!list.IsSequence()) throw ScenarioError("'faults' must be a list");
+      for (std::size_t i = 0; i < list.size(); ++i) faults.push_back(readFault(list[i], "faults[" + std::to_string(i) + "]"));
+    }
+    s.faults = FaultSchedule(std::move(faults), seed);
     if (const YAML::Node power = root["power"]) {
       if (!power.IsMap()) throw ScenarioError("'power' must be a map");
       YAML::Emitter out;
@@ -155,25 +239,11 @@ bool Scenario::buttonPressed(double t) const {
   return false;
 }
 
-Eigen::Vector3d Scenario::pushForce(double t) const { return sumActive(pushes, t); }
-Eigen::Vector3d Scenario::windVelocity(double t) const { return sumActive(wind, t); }
+Eigen::Vector3d Scenario::pushForce(double t) const { return faults.sum(FaultKind::kPush, t); }
+Eigen::Vector3d Scenario::windVelocity(double t) const { return faults.sum(FaultKind::kWind, t); }
 
 bool Scenario::supplyLost(double t) const {
   return std::any_of(supply_losses.begin(), supply_losses.end(), [t](const Interval& i) { return i.contains(t); });
-}
-
-bool Scenario::cameraBlackout(double t) const {
-  for (const auto& b : camera_blackouts) {
-    if (b.contains(t)) return true;
-  }
-  return false;
-}
-
-const ImuFault* Scenario::imuFault(double t) const {
-  for (const auto& f : imu_faults) {
-    if (f.when.contains(t)) return &f;
-  }
-  return nullptr;
 }
 
 }  // namespace sim

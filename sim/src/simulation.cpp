@@ -131,6 +131,7 @@ const StepEvents& Simulation::step() {
   }
   dynamics_.setExternalForce(force_E);
   dynamics_.setWind(scenario_.windVelocity(t0));
+  dynamics_.setThrustGain(scenario_.faults.rotorGain(t0));
   const TruthSample before = history_.back();
   if (held_) {
     const KinematicState hand = hand_->at(t0 + dt);
@@ -158,19 +159,22 @@ const StepEvents& Simulation::step() {
     const Eigen::Vector3d f_imu_S = truth.f_S + w.cross(w.cross(r_S)) + alpha.cross(r_S);
     events_.imu = imu_.measure(t, R_IB * w, R_IB * f_imu_S);
     events_.imu_truth = truth;
-    if (const ImuFault* fault = scenario_.imuFault(t)) {  // measured anyway: the noise streams stay as without it
-      if (fault->kind == ImuFault::Kind::kNan) {
-        events_.imu->gyro.setConstant(std::numeric_limits<double>::quiet_NaN());
-        events_.imu->accel.setConstant(std::numeric_limits<double>::quiet_NaN());
-      } else {
-        events_.imu_stalled = true;
-      }
+    // Measured anyway: the noise streams stay as they are without the fault.
+    const ImuFaults faults = scenario_.faults.imu(t, next_imu_ - 1);
+    events_.imu->gyro += faults.gyro_offset;
+    events_.imu->accel += faults.accel_offset;
+    if (faults.nan) {
+      events_.imu->gyro.setConstant(std::numeric_limits<double>::quiet_NaN());
+      events_.imu->accel.setConstant(std::numeric_limits<double>::quiet_NaN());
     }
+    events_.imu_stalled = faults.stall;
+    events_.imu_stamp = t + faults.stamp_offset;
   }
   if (static_cast<double>(next_camera_) * rate <= static_cast<double>(n1) * params_.camera_rate) {
     const double t = static_cast<double>(next_camera_) / params_.camera_rate;
+    events_.camera_faults = scenario_.faults.camera(t, next_camera_);
     ++next_camera_;
-    if (!scenario_.cameraBlackout(t)) events_.camera_time = t;
+    if (!events_.camera_faults.skipped) events_.camera_time = t;
   }
   if (next_button_ * static_cast<std::uint64_t>(rate) <= n1 * static_cast<std::uint64_t>(params_.button_rate)) {
     const double t = static_cast<double>(next_button_) / params_.button_rate;

@@ -7,6 +7,7 @@
 #include <Eigen/Cholesky>
 
 #include "monoquad/common/random.h"
+#include "monoquad/sim/hash_noise.h"
 
 namespace monoquad {
 namespace sim {
@@ -101,21 +102,6 @@ bool Footprint::sees(const Eigen::Vector3d& p_C) const {
 Eigen::Vector3d Footprint::ray(double u, double v) const { return {(u - cx) / fx, (v - cy) / fy, 1.0}; }
 
 namespace {
-
-// splitmix64: a stateless hash, so a ground cell gets the same point and id in every frame.
-std::uint64_t mix(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-double unitOf(std::uint64_t h) { return (h >> 11) * (1.0 / 9007199254740992.0); }  // [0, 1)
-
-// Standard normal from two hash values (Box-Muller).
-double normalOf(std::uint64_t a, std::uint64_t b) {
-  const double u1 = 1.0 - unitOf(a);  // (0, 1]
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * common::kPi * unitOf(b));
-}
 
 // Frame stamps are sums of a frame period: compare durations with a tolerance far below it.
 constexpr double kTimeTolerance = 1e-9;
@@ -355,9 +341,15 @@ void VoEmulator::makeMap(const Eigen::Isometry3d& T_E_C, VoOutput& out) {
   out.keyframe = true;
 }
 
-VoOutput VoEmulator::processFrame(const VoFrameInput& in) {
-  const std::string why = check(in);
+VoOutput VoEmulator::processFrame(const VoFrameInput& input) {
+  const std::string why = check(input);
   if (!why.empty()) throw std::invalid_argument("VoEmulator::processFrame: " + why);
+  VoFrameInput in = input;
+  if (in.frozen && last_live_T_E_S_) {
+    in.T_E_S = *last_live_T_E_S_;
+  } else {
+    last_live_T_E_S_ = in.T_E_S;
+  }
   const double dt = last_t_ ? in.t - *last_t_ : 0.0;
   last_t_ = in.t;
   ++frame_count_;
@@ -370,7 +362,7 @@ VoOutput VoEmulator::processFrame(const VoFrameInput& in) {
 
   const Eigen::Isometry3d T_E_C = in.T_E_S * T_S_C_;
   double depth = 0.0;
-  double quality = viewQuality(T_E_C, &depth);
+  double quality = viewQuality(T_E_C, &depth) * std::clamp(in.quality_factor, 0.0, 1.0);
   if (inDropout(in.t, dt)) quality = 0.0;
   if (map_) advanceDrift(dt);
   if (dt > params_.max_frame_gap) {

@@ -1,4 +1,4 @@
-// Scenario imu_faults (a dead IMU for the controller's failsafe tests): parsing, errors naming
+// Scenario imu_faults, the older key of the imu_nan and imu_stall faults (a dead IMU for the controller's failsafe tests): parsing, errors naming
 // the field, NaN and stalled samples in the simulation, the noise streams unchanged by them.
 #include <cmath>
 
@@ -22,14 +22,14 @@ std::string withFaults(const std::string& faults) { return std::string(kHeld) + 
 TEST(ImuFault, ParsedAndQueried) {
   const Scenario s = Scenario::fromYaml(
       withFaults("  - {start: 0.5, duration: 0.25, kind: nan}\n  - {start: 1.0, duration: 0.5, kind: stall}\n"), 1);
-  ASSERT_EQ(s.imu_faults.size(), 2u);
-  EXPECT_EQ(s.imuFault(0.49), nullptr);
-  ASSERT_NE(s.imuFault(0.5), nullptr);
-  EXPECT_EQ(s.imuFault(0.5)->kind, ImuFault::Kind::kNan);
-  EXPECT_EQ(s.imuFault(0.75), nullptr);  // [start, start + duration)
-  ASSERT_NE(s.imuFault(1.2), nullptr);
-  EXPECT_EQ(s.imuFault(1.2)->kind, ImuFault::Kind::kStall);
-  EXPECT_TRUE(Scenario::fromYaml(kHeld, 1).imu_faults.empty());
+  ASSERT_EQ(s.faults.windows().size(), 2u);
+  EXPECT_FALSE(s.faults.imu(0.49, 0).nan);
+  EXPECT_TRUE(s.faults.imu(0.5, 0).nan);
+  EXPECT_FALSE(s.faults.imu(0.5, 0).stall);
+  EXPECT_FALSE(s.faults.imu(0.75, 0).nan);  // [start, start + duration)
+  EXPECT_TRUE(s.faults.imu(1.2, 0).stall);
+  EXPECT_FALSE(s.faults.imu(1.2, 0).nan);
+  EXPECT_TRUE(Scenario::fromYaml(kHeld, 1).faults.empty());
 }
 
 TEST(ImuFault, BadEntriesNameTheField) {

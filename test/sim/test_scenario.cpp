@@ -47,8 +47,8 @@ TEST(Scenario, ParsesEveryField) {
   EXPECT_EQ(s.pushForce(11.2), Eigen::Vector3d(0.0, 0.0, -0.5));
   EXPECT_EQ(s.pushForce(9.9), Eigen::Vector3d::Zero());
   EXPECT_EQ(s.windVelocity(13.0), Eigen::Vector3d(0.0, 1.0, 0.0));
-  EXPECT_TRUE(s.cameraBlackout(14.5));
-  EXPECT_FALSE(s.cameraBlackout(15.0));
+  EXPECT_TRUE(s.faults.camera(14.5, 0).skipped);
+  EXPECT_FALSE(s.faults.camera(15.0, 0).skipped);
 }
 
 TEST(Scenario, ErrorsNameTheField) {
@@ -166,7 +166,7 @@ TEST(Simulation, CameraBlackoutSkipsFrames) {
   while (!sim.finished()) {
     const StepEvents& e = sim.step();
     if (!e.camera_time) continue;
-    in_blackout += s.cameraBlackout(*e.camera_time) ? 1 : 0;
+    in_blackout += *e.camera_time >= 14.0 && *e.camera_time < 15.0 ? 1 : 0;
     after += *e.camera_time >= 15.0 ? 1 : 0;
   }
   EXPECT_EQ(in_blackout, 0);

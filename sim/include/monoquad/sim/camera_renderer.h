@@ -16,6 +16,7 @@
 
 #include "monoquad/common/params.h"
 #include "monoquad/sim/camera_model.h"
+#include "monoquad/sim/faults.h"
 #include "monoquad/sim/texture.h"
 #include "monoquad/sim/world.h"
 
@@ -95,6 +96,11 @@ class CameraRenderer {
   // `n_subframes` poses; advances the auto exposure and the noise bank.
   void expose(const cv::Mat& accumulator, int n_subframes, double t, cv::Mat& image);
 
+  // The scenario's camera faults (exposure steps and hunting, motion-blur bursts) by frame
+  // time; the schedule must outlive the renderer. nullptr: none.
+  void setFaults(const FaultSchedule* faults) { faults_ = faults; }
+  static constexpr int kBlurSubframes = 8;  // poses of a motion-blur burst frame at least
+
   double exposureScale() const { return exposure_scale_; }
   double gainAt(double t) const;
   const CameraModel& camera() const { return camera_; }
@@ -119,8 +125,11 @@ class CameraRenderer {
   static Eigen::Isometry3d interpolatePose(const std::vector<Eigen::Isometry3d>& T_E_C,
                                            const std::vector<double>& times, double t);
 
+  CameraFaults faultsAt(double t) const;
+
   CameraModel camera_;
   std::shared_ptr<const World> world_;
+  const FaultSchedule* faults_ = nullptr;
   RenderSettings settings_;
   TexturePyramid pyramid_;
   // Per pixel (row-major): unit bearing in the camera frame, and the level offset

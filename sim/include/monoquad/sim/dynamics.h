@@ -83,6 +83,8 @@ class QuadDynamics {
   void setCommand(const RotorArray& delta) { command_ = delta; }
   void setExternalForce(const Eigen::Vector3d& F_E) { F_push_E_ = F_E; }  // [N], at the CoM
   void setWind(const Eigen::Vector3d& v_wind_E) { v_wind_E_ = v_wind_E; }  // [m/s]
+  // Factor on each rotor's thrust (and its drag torque): a damaged propeller or weak motor.
+  void setThrustGain(const RotorArray& gain) { thrust_gain_ = gain; }
 
   // Advances one physics step of dt(). With `hand` the body is held: it is put at the hand's
   // state at the end of the step and the thrust is ignored (the rotors still follow the
@@ -113,6 +115,7 @@ class QuadDynamics {
   MotorModel motors_;
   std::unique_ptr<Bullet> bullet_;
   RotorArray command_{};
+  RotorArray thrust_gain_{1.0, 1.0, 1.0, 1.0};
   Eigen::Vector3d F_push_E_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d v_wind_E_ = Eigen::Vector3d::Zero();
   BodyState state_;

@@ -1,6 +1,7 @@
 // Scenario files config/sim_scenarios/NAME.yaml (format in docs/sim.md): what the world does
 // during a simulated run — the hand that holds, wiggles and releases the vehicle or moves it
-// along a trajectory, button presses and holds, pushes, wind and camera blackouts.
+// along a trajectory, button presses and holds, and the faults (faults.h): pushes, wind, camera
+// and IMU faults, a VO latency spike, a weak rotor.
 #pragma once
 
 #include <limits>
@@ -10,6 +11,7 @@
 
 #include <Eigen/Core>
 
+#include "monoquad/sim/faults.h"
 #include "monoquad/sim/trajectory.h"
 
 namespace monoquad {
@@ -18,24 +20,6 @@ namespace sim {
 class ScenarioError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
-};
-
-struct Interval {
-  double start = 0.0;     // [s]
-  double duration = 0.0;  // [s]
-  bool contains(double t) const { return t >= start && t < start + duration; }
-};
-
-// A dead IMU (docs/sim.md): NaN samples, or no samples at all while the clock runs on.
-struct ImuFault {
-  enum class Kind { kNan, kStall };
-  Interval when;
-  Kind kind = Kind::kNan;
-};
-
-struct VectorEvent {
-  Interval when;
-  Eigen::Vector3d value = Eigen::Vector3d::Zero();  // world axes
 };
 
 struct Scenario {
@@ -53,10 +37,8 @@ struct Scenario {
   // when the motors spin up (a launch the controller refused never drops the vehicle).
   double release_min_thrust = 0.5;
   std::vector<Interval> buttons;            // pressed during each interval (press or hold)
-  std::vector<VectorEvent> pushes;          // force [N] on the CoM
-  std::vector<VectorEvent> wind;            // air velocity [m/s]
-  std::vector<Interval> camera_blackouts;   // no image and no camera_info
-  std::vector<ImuFault> imu_faults;
+  // `faults` and the older keys pushes, wind, camera_blackouts and imu_faults, in file order.
+  FaultSchedule faults;
   // The power model (docs/power.md): the scenario's `power` block as YAML ("power: {...}", empty
   // without one), read over config/power.yaml; converter trips at converter_resets[i].start, the
   // ground supply absent during supply_losses.
@@ -73,8 +55,6 @@ struct Scenario {
   bool buttonPressed(double t) const;
   Eigen::Vector3d pushForce(double t) const;     // sum of active pushes [N]
   Eigen::Vector3d windVelocity(double t) const;  // sum of active winds [m/s]
-  bool cameraBlackout(double t) const;
-  const ImuFault* imuFault(double t) const;  // the active one, nullptr when none
   bool supplyLost(double t) const;
 };
 

@@ -45,10 +45,12 @@ struct TruthSample {
 
 // What happened during one physics step.
 struct StepEvents {
-  std::optional<ImuSample> imu;      // measurement, imu axes (NaN during an imu_faults nan)
-  bool imu_stalled = false;          // imu_faults stall: the sample is not to be sent
+  std::optional<ImuSample> imu;      // measurement, imu axes, with the IMU faults (NaN, bias, noise)
+  double imu_stamp = 0.0;            // its published stamp: imu->t plus the stamp faults (jitter, jump)
+  bool imu_stalled = false;          // imu_stall: the sample is not to be sent
   TruthSample imu_truth;             // truth at imu->t (valid with imu)
-  std::optional<double> camera_time; // a camera frame is due at this time (not in a blackout)
+  std::optional<double> camera_time; // a camera frame is due at this time (not blacked out or dropped)
+  CameraFaults camera_faults;        // of that frame
   std::optional<bool> button;        // /button sample
   std::optional<ContactEvent> contact;
   bool released = false;             // the hand let go in this step

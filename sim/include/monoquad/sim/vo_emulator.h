@@ -115,6 +115,11 @@ struct VoFrameInput {
   double t = 0.0;                                      // image stamp [s]
   Eigen::Isometry3d T_E_S = Eigen::Isometry3d::Identity();  // true pose of base_link
   std::optional<common::Quat> q_ES_given;              // latest /imu/data orientation
+  // Camera faults (FaultSchedule::camera): a frozen image shows the scene of the last frame
+  // that was not frozen, so the VO sees no motion; quality_factor scales the feature quality
+  // (a changed exposure, motion blur).
+  bool frozen = false;
+  double quality_factor = 1.0;
 };
 
 struct VoMapPoint {
@@ -203,6 +208,7 @@ class VoEmulator {
 
   VoStage stage_ = VoStage::kInitializing;
   std::optional<double> last_t_;
+  std::optional<Eigen::Isometry3d> last_live_T_E_S_;  // of the last frame that was not frozen
   std::uint32_t frame_count_ = 0;
   std::uint32_t reset_count_ = 0;
   int init_good_frames_ = 0;

@@ -1,0 +1,17 @@
+# Fault-matrix cell square_imu_nan: the square scenario with the fault 'imu_nan' (docs/reliability.md).
+# Written by scripts/fault_matrix.py --write-scenarios: edit the table there, not this file.
+duration: 46.0
+world: config/worlds/default.yaml
+motion:
+  type: hand_hold
+  origin: [0.0, 0.0, 1.0]
+  yaw0_deg: 0.0
+  rest: 2.0
+  hold_wiggle: 0.08
+  hold_frequency: 0.7
+  hold_tilt_deg: 5.0
+release: {on_button: true, delay: 1.0}
+buttons:
+- {time: 12.0, duration: 0.2}
+faults:
+- {kind: imu_nan, start: 24.0, duration: 0.01}
