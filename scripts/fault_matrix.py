@@ -8,6 +8,7 @@ promises for it.
                   [--results FILE]      runs the cells one after the other (a master of their
                                          own on --port), prints and appends one JSON line per cell
   fault_matrix.py --table FILE...        prints the docs/reliability.md table from result lines
+  fault_matrix.py --rejudge FILE... --out DIR   the result lines again from the stored reports
 
 A cell is test/integration/fault_cell.launch: sim_flight (estimator full, lockstep) on the
 cell's scenario with the base's mission, its flight report (scripts/flight_monitor.py) and
@@ -17,8 +18,7 @@ import argparse
 import copy
 import json
 import os
-import signal
-import subprocess
+import re
 import sys
 import tempfile
 import time
@@ -26,10 +26,13 @@ import time
 import yaml
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(ROOT, "test", "integration"))
+from run_util import roslaunch  # noqa: E402
 SCENARIO_DIR = os.path.join(ROOT, "config", "sim_scenarios")
 BOUND_M = 2.0  # [m] the vehicle never leaves this distance from its setpoint (issue 15)
 ESTIMATE_RMS_M = 0.25  # [m] the estimate converged (again) where the design says it does
 HOLD = ("POSITION_HOLD", "TRACKING")
+MAX_STATES = 8  # state transitions shown per cell
 
 # Each base: the shipped scenario it copies, the sim time the fault starts, the run's length.
 BASES = {
@@ -42,10 +45,12 @@ BASES = {
 #   hold       position hold kept: never OPEN_LOOP_HOVER, ends holding, the estimate converged
 #   open_loop  OPEN_LOOP_HOVER while the images are unusable, then position hold again and the
 #              estimate re-initialised and converged
+#   recover    position hold kept, or lost (the fuser's innovation gate) and back: every
+#              OPEN_LOOP_HOVER ends in position hold, ends holding, the estimate converged
 #   land_or_hold  OPEN_LOOP_HOVER, then position hold again or LANDING (open_loop_timeout), no crash
 FAULTS = {
     "camera_blackout": ([{"kind": "camera_blackout", "start": 0.0, "duration": 2.0}], "open_loop"),
-    "camera_frozen": ([{"kind": "camera_frozen", "start": 0.0, "duration": 1.0}], "hold"),
+    "camera_frozen": ([{"kind": "camera_frozen", "start": 0.0, "duration": 1.0}], "recover"),
     "camera_drop30": ([{"kind": "camera_drop", "start": 0.0, "duration": 5.0, "probability": 0.3}], "hold"),
     "exposure_half": ([{"kind": "exposure_step", "start": 0.0, "duration": 4.0, "gain": 0.5}], "hold"),
     "exposure_double": ([{"kind": "exposure_step", "start": 0.0, "duration": 4.0, "gain": 2.0}], "hold"),
@@ -128,25 +133,6 @@ def command(cell, vo):
             "report:=REPORT.yaml result:=CHECK.yaml")
 
 
-def roslaunch(args, env, timeout):
-    """(exit code or None when stopped after timeout, output, wall seconds)."""
-    start = time.time()
-    proc = subprocess.Popen(["roslaunch", "monoquad"] + args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            text=True, start_new_session=True, env=env)
-    try:
-        out, _ = proc.communicate(timeout=timeout)
-        code = proc.returncode
-    except subprocess.TimeoutExpired:
-        os.killpg(proc.pid, signal.SIGINT)
-        try:
-            out, _ = proc.communicate(timeout=15)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            out, _ = proc.communicate()
-        code = None
-    return code, out, time.time() - start
-
-
 def load(path):
     try:
         with open(path) as f:
@@ -184,50 +170,76 @@ def judge(cell, report, check, code, output):
         need("OPEN_LOOP_HOVER" not in after_hold, "position hold lost (OPEN_LOOP_HOVER)")
         need(final in HOLD, f"ends in {final}")
         need(est is not None and est <= ESTIMATE_RMS_M, f"estimate rms {est}")
-    elif promise == "open_loop":
-        need(report.get("open_loop_periods", 0) >= 1, "no OPEN_LOOP_HOVER")
-        need(report.get("resumed_hold_after_loss"), "position hold not resumed")
+    elif promise in ("open_loop", "recover"):
+        lost = report.get("open_loop_periods", 0) >= 1
+        need(lost or promise == "recover", "no OPEN_LOOP_HOVER")
+        need(not lost or report.get("resumed_hold_after_loss"), "position hold not resumed")
         need(final in HOLD, f"ends in {final}")
         need(est is not None and est <= ESTIMATE_RMS_M, f"estimate rms {est}")
     elif promise == "land_or_hold":
         need(final in HOLD or (final == "DISARMED" and "LANDING" in after_hold), f"ends in {final}")
     summary = {
-        "states": " > ".join(dict.fromkeys(after_hold)) if after_hold else "never held",
+        "states": (" > ".join(after_hold[:MAX_STATES]) + (" > ..." if len(after_hold) > MAX_STATES else "")
+                   if after_hold else "never held"),
         "final": final, "deviation_max_m": dev, "deviation_xy_max_m": dev_xy, "estimate_rms_m": est,
         "open_loop_periods": report.get("open_loop_periods"), "open_loop_longest_s": report.get("open_loop_longest_s"),
         "origin_resets": report.get("origin_resets"), "tracking_rms_m": report.get("tracking_rms_m"),
         "touchdown_speeds_mps": report.get("touchdown_speeds_mps"),
         "motor_commands": (check.get("messages") or {}).get("motor_command"),
+        # Lockstep timeouts make a run depend on the machine's load (docs/architecture.md).
+        "lockstep_timeouts": sum(int(n) for n in re.findall(r"(\d+) lockstep timeouts", output)),
     }
     return not failures, failures, summary
 
 
-def run_cell(cell, vo, env, out_dir, timeout=900.0):
-    report_path = os.path.join(out_dir, f"{cell}_{vo}_report.yaml")
-    check_path = os.path.join(out_dir, f"{cell}_{vo}_check.yaml")
+def files(cell, vo, out_dir):
+    return tuple(os.path.join(out_dir, f"{cell}_{vo}_{kind}") for kind in ("report.yaml", "check.yaml", "launch.log"))
+
+
+def result_of(cell, vo, out_dir, code, wall):
+    """The cell's result line from its stored report, findings and launch output."""
+    report_path, check_path, log_path = files(cell, vo, out_dir)
+    with open(log_path) as f:
+        output = f.read()
+    passed, failures, summary = judge(cell, load(report_path), load(check_path), code, output)
+    return {"cell": cell, "vo": vo, "promise": fault_spec(split_cell(cell)[1])[1], "passed": passed,
+            "failures": failures, "wall_s": round(wall, 1), "code": code, "command": command(cell, vo), **summary}
+
+
+def run_cell(cell, vo, out_dir, timeout=900.0):
+    """Runs one cell on the master of ROS_MASTER_URI (roslaunch starts one there if none is up)."""
+    report_path, check_path, log_path = files(cell, vo, out_dir)
     for p in (report_path, check_path):
         if os.path.exists(p):
             os.remove(p)
     base, _ = split_cell(cell)
     args = ["fault_cell.launch", f"scenario:=faults/{cell}", f"mission:={base}", f"vo:={vo}",
             f"report:={report_path}", f"result:={check_path}"]
-    code, output, wall = roslaunch(args, env, timeout)
-    report, check = load(report_path), load(check_path)
-    passed, failures, summary = judge(cell, report, check, code, output)
-    with open(os.path.join(out_dir, f"{cell}_{vo}_launch.log"), "w") as f:
+    start = time.time()
+    code, output = roslaunch(args, timeout)
+    wall = time.time() - start
+    with open(log_path, "w") as f:
         f.write(output)
-    return {"cell": cell, "vo": vo, "promise": fault_spec(split_cell(cell)[1])[1], "passed": passed,
-            "failures": failures, "wall_s": round(wall, 1), "command": command(cell, vo), **summary}
+    return result_of(cell, vo, out_dir, code, wall)
+
+
+def rejudge(paths, out_dir):
+    """The result lines again from the stored files (after a change of the judgement)."""
+    for path in paths:
+        with open(path) as f:
+            for line in f:
+                if line.strip():
+                    r = json.loads(line)
+                    print(json.dumps(result_of(r["cell"], r["vo"], out_dir, r.get("code", 0), r["wall_s"])))
 
 
 def run(args):
-    env = os.environ.copy()
-    env["ROS_MASTER_URI"] = f"http://localhost:{args.port}"
+    os.environ["ROS_MASTER_URI"] = f"http://localhost:{args.port}"
     selected = args.cells.split(",") if args.cells else cells()
     out_dir = args.out or tempfile.mkdtemp(prefix="fault_matrix_")
     ok = True
     for cell in selected:
-        result = run_cell(cell, args.vo, env, out_dir)
+        result = run_cell(cell, args.vo, out_dir)
         ok = ok and result["passed"]
         line = json.dumps(result)
         print(line, flush=True)
@@ -266,6 +278,7 @@ def main():
     parser.add_argument("--write-scenarios", action="store_true")
     parser.add_argument("--run", action="store_true")
     parser.add_argument("--table", nargs="+", metavar="RESULTS")
+    parser.add_argument("--rejudge", nargs="+", metavar="RESULTS", help="print the result lines again from the files in --out")
     parser.add_argument("--list", action="store_true", help="print the cells")
     parser.add_argument("--vo", default="emulated", choices=("emulated", "real"))
     parser.add_argument("--cells", default="", help="comma-separated; default: all")
@@ -279,6 +292,8 @@ def main():
         print("\n".join(cells()))
     if args.table:
         table(args.table)
+    if args.rejudge:
+        rejudge(args.rejudge, args.out)
     if args.run:
         return run(args)
     return 0

@@ -162,8 +162,10 @@ class FlightMonitor:
                 out.append((seg[0][0],) + align_by_heading(pe, ye, pt, yt))
         return sorted(out, key=lambda x: x[0])
 
-    def errors(self, aligns):
-        """(t, truth - setpoint in the simulator's frame, controller state) per truth sample."""
+    def errors(self, aligns, hold_last=False):
+        """(t, truth - setpoint in the simulator's frame, controller state) per truth sample;
+        hold_last: also where no setpoint is near (the mission paused while the controller
+        holds or flies open loop), against the last one."""
         sp_t = sorted(self.setpoints)
         align_t = [a[0] for a in aligns]
         state_t = [s[0] for s in self.states]
@@ -176,9 +178,11 @@ class FlightMonitor:
                 continue
             i = bisect.bisect_right(state_t, t) - 1
             dt = t - sp_t[k]  # the setpoint's own trajectory at the truth's time
-            if dt > 0.1:
-                continue  # no setpoint near this time (the mission paused, or one was dropped)
             p, v, a = self.setpoints[sp_t[k]]
+            if dt > 0.1:
+                if not hold_last:
+                    continue  # no setpoint near this time (the mission paused, or one was dropped)
+                dt = 0.0
             _, R, tr = aligns[j]
             state = self.states[i][1] if i >= 0 else None
             out.append((t, self.truth[stamp][0] - (R @ (p + v * dt + 0.5 * a * dt * dt) + tr), state))
@@ -209,7 +213,7 @@ class FlightMonitor:
                 out["estimate_rms_m"] = float(np.sqrt(np.mean(np.square(est))))
             # The fault matrix's flyaway bound (docs/reliability.md): from the first hold on, in
             # every state; in 3-D except while landing (which leaves the setpoint's height by design).
-            after = [(e, s) for t, e, s in errs if t >= holds[0]]
+            after = [(e, s) for t, e, s in self.errors(aligns, hold_last=True) if t >= holds[0]]
             out["deviation_xy_max_m"] = float(max(np.linalg.norm(e[:2]) for e, _ in after)) if after else 0.0
             out["deviation_max_m"] = float(max([np.linalg.norm(e) for e, s in after if s not in LANDED] or [0.0]))
             starts = [p["start"] for p in self.pushes[1:]] + [float("inf")]

@@ -25,7 +25,7 @@ class FaultMatrixCi(unittest.TestCase):
         failed = []
         for cell in cells:
             self.assertIn(cell, fault_matrix.cells())
-            r = fault_matrix.run_cell(cell, "emulated", os.environ.copy(), out_dir, timeout)
+            r = fault_matrix.run_cell(cell, "emulated", out_dir, timeout)
             print(f"[ figure ] {cell}: {'pass' if r['passed'] else 'FAIL'} in {r['wall_s']} s wall; {r['states']}; "
                   f"max deviation {r['deviation_max_m']} m; estimate rms {r['estimate_rms_m']} m"
                   + (f"; {'; '.join(r['failures'])} (logs in {out_dir})" if r["failures"] else ""), flush=True)

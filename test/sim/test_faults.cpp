@@ -2,13 +2,17 @@
 // the entry, each kind's effect on the queries, the seeded random ones (dropped frames, IMU noise
 // and jitter) independent of the query order, and their effect in the simulation loop.
 #include <cmath>
+#include <glob.h>
 #include <string>
+
+#include <opencv2/core.hpp>
 
 #include <gtest/gtest.h>
 
 #include "monoquad/sim/scenario.h"
 #include "monoquad/sim/simulation.h"
 #include "monoquad/sim/vo_emulator.h"
+#include "render_test_util.h"
 #include "sim_test_util.h"
 
 namespace monoquad {
@@ -201,6 +205,40 @@ TEST(Faults, RotorLossTurnsTheFreeBody) {
   }
   const double balanced = a.dynamics().state().omega_S.head<2>().norm();
   EXPECT_GT(b.dynamics().state().omega_S.head<2>().norm(), 0.1 + 10.0 * balanced);  // the weak rotor tips it
+}
+
+TEST(Faults, RendererExposureAndBlur) {
+  const Scenario s = withFaults(R"(
+  - {kind: exposure_step, start: 1.0, duration: 1.0, gain: 0.5}
+  - {kind: motion_blur, start: 2.0, duration: 1.0, exposure: 0.03}
+)");
+  const cv::Mat grey(64, 64, CV_8UC1, cv::Scalar(100));
+  CameraRenderer renderer(testing::pinhole(32, 24, 20.0), World::fromTexture(grey, 0.1, Eigen::Vector2d(-3.2, 3.2)),
+                          testing::cleanSettings(), 1);
+  renderer.setFaults(&s.faults);
+  Eigen::Isometry3d T_E_C = Eigen::Isometry3d::Identity();
+  T_E_C.linear() = Eigen::AngleAxisd(common::kPi, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  T_E_C.translation() = Eigen::Vector3d(0.0, 0.0, 1.0);
+  cv::Mat image;
+  renderer.render({T_E_C}, 0.5, image);
+  const double nominal = cv::mean(image)[0];
+  renderer.render({T_E_C}, 1.5, image);
+  EXPECT_NEAR(cv::mean(image)[0], 0.5 * nominal, 1.0);
+  EXPECT_EQ(renderer.subframeTimes(0.5).size(), 1u);
+  const std::vector<double> blurred = renderer.subframeTimes(2.5);
+  ASSERT_EQ(blurred.size(), static_cast<std::size_t>(CameraRenderer::kBlurSubframes));
+  EXPECT_NEAR(blurred.back() - blurred.front(), 0.03 * 7.0 / 8.0, 1e-12);  // spread over the 30 ms
+}
+
+TEST(Faults, MatrixScenariosLoad) {
+  glob_t g;
+  ASSERT_EQ(glob((testing::sourceFile("config/sim_scenarios/faults/") + "*.yaml").c_str(), 0, nullptr, &g), 0);
+  EXPECT_GE(g.gl_pathc, 30u);
+  for (std::size_t i = 0; i < g.gl_pathc; ++i) {
+    const Scenario sc = Scenario::load(g.gl_pathv[i], 1);
+    EXPECT_FALSE(sc.faults.empty() && std::string(g.gl_pathv[i]).find("textureless") == std::string::npos) << g.gl_pathv[i];
+  }
+  globfree(&g);
 }
 
 TEST(Faults, EmulatedVoSeesAFrozenImageAsNoMotion) {
