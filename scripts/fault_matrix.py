@@ -60,6 +60,11 @@ FAULTS = {
     "textureless_floor": ([], "land_or_hold", ("square",), "config/worlds/fault_textureless.yaml"),
     "imu_bias_step": ([{"kind": "imu_bias", "start": 0.0, "duration": 100.0, "gyro": [0.02, -0.01, 0.01],
                         "accel": [0.2, -0.1, 0.2]}], "hold"),
+    # The step split into its parts (hover only): which one the estimator does not carry.
+    "imu_gyro_bias_step": ([{"kind": "imu_bias", "start": 0.0, "duration": 100.0, "gyro": [0.02, -0.01, 0.01]}],
+                           "hold", ("hover",)),
+    "imu_accel_bias_step": ([{"kind": "imu_bias", "start": 0.0, "duration": 100.0, "accel": [0.2, -0.1, 0.2]}],
+                            "hold", ("hover",)),
     "imu_noise_burst": ([{"kind": "imu_noise", "start": 0.0, "duration": 2.0, "gyro_sigma": 0.1,
                           "accel_sigma": 2.0}], "hold"),
     "imu_nan": ([{"kind": "imu_nan", "start": 0.0, "duration": 0.01}], "hold"),
@@ -263,14 +268,14 @@ def table(paths):
                     r = json.loads(line)
                     results[(r["cell"], r["vo"])] = r
     print("| cell | vo | promise | result | states after the first hold | max dev. [m] (xy) | estimate rms [m] | "
-          "open loop (longest s) | origin resets | why it fails |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+          "open loop (longest s) | origin resets | ls | why it fails |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     order = {c: i for i, c in enumerate(cells())}
     for (cell, vo), r in sorted(results.items(), key=lambda kv: (order.get(kv[0][0], 999), kv[0][1])):
         print(f"| {cell} | {vo} | {r['promise']} | {'pass' if r['passed'] else '**FAIL**'} | {r['states']} | "
               f"{fmt(r['deviation_max_m'])} ({fmt(r['deviation_xy_max_m'])}) | {fmt(r['estimate_rms_m'], 3)} | "
               f"{fmt(r['open_loop_periods'])} ({fmt(r['open_loop_longest_s'], 1)}) | {fmt(r['origin_resets'])} | "
-              f"{'; '.join(r['failures'])} |")
+              f"{fmt(r.get('lockstep_timeouts'))} | {'; '.join(r['failures'])} |")
 
 
 def main():
