@@ -36,7 +36,7 @@ estimate:
   odom_timeout: 0.1             # [s] older /odom counts as lost
   delay_compensation: true      # predict /odom to the IMU time with the IMU (thesis 5.2.4)
   max_prediction: 0.1           # [s]
-  fault_holdoff: 0.5            # [s] estimate counted as lost after a NaN input
+  fault_holdoff: 0.5            # [s] estimate counted as lost after a NaN odom or fusion state
 imu:
   timeout: 0.025                # [s] no valid /imu/data this long: IMU failsafe, motors off (docs/control.md)
 open_loop:

@@ -449,8 +449,9 @@ MotorOutput FlightController::innerLoop(double t, const Eigen::Matrix3d& R_ES, c
 MotorOutput FlightController::step(const ImuSample& imu) {
   new_reject_kind_.clear();
   if (const auto kind = imuValueFault(imu)) {
+    // A bad IMU sample is bridged, not a lost estimate: the fuser drops it too and says
+    // itself whether its estimate still holds (fault_holdoff is for NaN from the estimator).
     reject(*kind);
-    fault_t_ = t_imu_;
     return withoutImu(imu.t);
   }
   if (t_imu_ && imu.t <= *t_imu_) {

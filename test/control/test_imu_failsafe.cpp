@@ -95,7 +95,11 @@ TEST(ImuFailsafe, ShortGlitchIsBridged) {
   handLaunch(loop);
   const MotorOutput held = loop.lastCommand();
   EXPECT_EQ(firstOff(loop, 8, nanSample, held), -1);  // 20 ms of NaN
-  loop.run(2.0);  // good samples again (the plant's clock moved on meanwhile)
+  // Good samples again (the plant's clock moved on meanwhile): the hold is kept throughout,
+  // the estimate did not count as lost.
+  bool left_hold = false;
+  loop.run(2.0, [&] { left_hold |= loop.controller().state() != FlightState::kPositionHold; });
+  EXPECT_FALSE(left_hold);
   EXPECT_EQ(loop.controller().state(), FlightState::kPositionHold);
   EXPECT_EQ(loop.controller().status().imu_failsafes, 0u);
   EXPECT_LT(loop.state().p.norm(), 0.1);

@@ -46,7 +46,7 @@ struct ControllerParams {
   double odom_timeout = 0.1;      // [s] /odom older than this counts as lost
   bool delay_compensation = true; // predict /odom from its stamp to the IMU stamp
   double max_prediction = 0.1;    // [s] longest such prediction
-  double fault_holdoff = 0.5;     // [s] the estimate counts as lost this long after a NaN input
+  double fault_holdoff = 0.5;     // [s] the estimate counts as lost this long after a NaN odom or fusion state
   // IMU failsafe (docs/control.md "IMU failsafe"): no valid IMU sample for this long (bad
   // samples, samples the attitude filter marked, or none at all) switches the motors off in
   // every state; shorter gaps repeat the last command.
@@ -242,7 +242,7 @@ class FlightController {
   bool limited_prev_ = false;
   std::optional<double> touchdown_since_;  // the touchdown signature holds since
   double landing_integral_ = 0.0;
-  std::optional<double> fault_t_;  // time of the latest NaN input
+  std::optional<double> fault_t_;  // time of the latest NaN odom or fusion state
   double thrust_cmd_prev_ = 0.0;
   Eigen::Vector3d z_b_prev_ = Eigen::Vector3d::UnitZ();
   MotorOutput last_safe_;
