@@ -70,3 +70,5 @@ flow:
   range_gate_nis: 10.83 # 1-dof chi-square 99.9 %
   floor_gain: 0.05      # running mean of the floor height from the range while the VO holds the height
   range_axis_S: [0.0, 0.0, -1.0]  # the range finder's beam in the IMU frame
+  start_without_vo: false  # true: HEALTHY on flow and range before the VO's first map (close-to-ground take-off)
+  start_range_age: 0.1     # [s] newest range reading at most this old for that start

@@ -1,7 +1,7 @@
 <!-- The whole stack closed loop on the simulator. Ends by itself when the scenario ends.
      roslaunch monoquad sim_flight.launch scenario:=square estimator:=full vo:=real -->
 <launch>
-  <arg name="scenario" default="hover" doc="hover, square, circle, figure8, disturbance, vo_dropout, low_contrast, dead_imu_nan, dead_imu_stall, tether_hover, tether_square, tether_supply_loss, battery_hover (docs/power.md)"/>
+  <arg name="scenario" default="hover" doc="hover, square, circle, figure8, disturbance, vo_dropout, low_contrast, dead_imu_nan, dead_imu_stall, tether_hover, tether_square, tether_supply_loss, battery_hover (docs/power.md), low_takeoff (flow:=true flow_takeoff:=true, docs/flow.md)"/>
   <arg name="world" default="" doc="world YAML; empty: the scenario's own"/>
   <arg name="camera" default="default" doc="camera profile: default (config/camera.yaml) or realistic (config/camera_realistic.yaml: docs/sim_camera.md)"/>
   <arg name="active" default="false" doc="active-SLAM planner (docs/planning.md) between mission (goals) and controller"/>
@@ -18,6 +18,7 @@
   <arg name="report" default="" doc="write the flight figures (YAML) to this path"/>
   <arg name="expect_extra" default="" doc="more node names the simulator waits for before its clock starts (a test's checker, so it sees the whole flight)"/>
   <arg name="flow" default="false" doc="true: the simulator's flow sensors (sonar, flow camera) and the flow node, fused by the position fuser (docs/flow.md)"/>
+  <arg name="flow_takeoff" default="false" doc="with flow: close-to-ground take-off and landing (docs/flow.md): the fuser starts on flow and range before the VO (position_fuser flow/start_without_vo), the range finder reaches down to 5 cm (config/flow_sensors_low.yaml)"/>
   <arg name="nodelets" default="false" doc="true: vo, attitude_filter, position_fuser, controller and active_planner as nodelets in one manager (docs/architecture.md &quot;Nodelets&quot;); false: each its own process"/>
   <arg name="manager" value="$(eval 'onboard_manager' if str(nodelets).lower() == 'true' else '')"/>
 
@@ -40,6 +41,7 @@
     <arg name="expect_vo" value="true"/>
     <arg name="expect_command" value="true"/>
     <arg name="flow_sensors" value="$(arg flow)"/>
+    <arg name="flow_sensors_overrides" value="$(eval find('monoquad') + '/config/flow_sensors_low.yaml' if str(flow_takeoff).lower() == 'true' else '')"/>
     <arg name="expect_nodes" value="$(eval 'controller mission flight_monitor robot_state_publisher ' + ('attitude_filter position_fuser' if estimator == 'full' else 'ground_truth_estimator') + ('' if bag == '' else ' recorder') + (' active_planner' if str(active).lower() == 'true' else '') + (' flow' if str(flow).lower() == 'true' else '') + ' ' + expect_extra)"/>
   </include>
 
@@ -61,8 +63,10 @@
       <arg name="manager" value="$(arg manager)"/>
     </include>
   </group>
+  <param if="$(arg flow_takeoff)" name="position_fuser/flow/start_without_vo" value="true"/>
   <include if="$(arg flow)" file="$(find monoquad)/launch/include/flow.launch">
     <arg name="manager" value="$(arg manager)"/>
+    <arg name="lockstep" value="$(eval str(realtime).lower() != 'true')"/>
   </include>
   <include if="$(eval estimator == 'ground_truth')" file="$(find monoquad)/launch/include/ground_truth_estimator.launch"/>
 
@@ -86,6 +90,7 @@
 
   <include file="$(find monoquad)/launch/include/record.launch">
     <arg name="bag" value="$(arg bag)"/>
+    <arg name="flow" value="$(arg flow)"/>
   </include>
   <node if="$(arg gui)" pkg="monoquad" type="trajectory_visualizer.py" name="trajectory_visualizer"/>
   <node if="$(arg gui)" pkg="rviz" type="rviz" name="rviz" args="-d $(find monoquad)/config/monoquad.rviz"/>

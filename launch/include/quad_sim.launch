@@ -9,6 +9,7 @@
   <arg name="max_speed" default="0" doc="lockstep at most this x real time (0: as fast as possible)"/>
   <arg name="render" default="true" doc="false: camera_info only (VO emulator runs)"/>
   <arg name="flow_sensors" default="false" doc="true: also the sonar (range) and the flow camera (flow_camera/*), config/flow_sensors.yaml"/>
+  <arg name="flow_sensors_overrides" default="" doc="a YAML loaded over config/flow_sensors.yaml (e.g. config/flow_sensors_low.yaml); empty: none"/>
   <arg name="expect_command" default="false" doc="wait at start for a /motor_command publisher"/>
   <arg name="expect_vo" default="false" doc="wait at start for a /vo/status publisher"/>
   <arg name="expect_nodes" default="" doc="space-separated node names to wait for before time starts"/>
@@ -18,6 +19,7 @@
     <rosparam command="load" ns="camera"
               file="$(eval find('monoquad') + '/config/camera' + ('' if camera == 'default' else '_' + camera) + '.yaml')"/>
     <rosparam command="load" ns="flow_sensors" file="$(find monoquad)/config/flow_sensors.yaml"/>
+    <rosparam if="$(eval flow_sensors_overrides != '')" command="load" ns="flow_sensors" file="$(arg flow_sensors_overrides)"/>
     <param name="flow_sensors/enabled" value="$(arg flow_sensors)"/>
     <param name="scenario_file" value="$(arg scenario_file)"/>
     <param name="world" value="$(arg world)"/>

@@ -38,6 +38,8 @@ FlowParams FlowParams::fromParams(common::ParamReader& reader) {
   p.max_range = reader.getDouble("max_range", p.max_range, common::Range::positive());
   if (p.max_range <= p.min_range) throw common::ParamError("max_range: must exceed flow/min_range");
   p.max_dt = reader.getDouble("max_dt", p.max_dt, common::Range::positive());
+  p.range_rel_std = reader.getDouble("range_rel_std", p.range_rel_std, common::Range::closed(0.0, 1.0));
+  p.rotation_rel_std = reader.getDouble("rotation_rel_std", p.rotation_rel_std, common::Range::closed(0.0, 1.0));
   p.pixel_noise = reader.getDouble("pixel_noise", p.pixel_noise, common::Range::positive());
   return p;
 }
@@ -182,12 +184,19 @@ FlowResult OpticalFlow::update(const cv::Mat& image, double t, const Eigen::Vect
   // Variance of the mean flow: the larger of the per-point noise and the inliers' own spread.
   const Eigen::Vector2d floor_var(std::pow(params_.pixel_noise / K.fx, 2), std::pow(params_.pixel_noise / K.fy, 2));
   const Eigen::Vector2d spread = (sum2 / n - mean.cwiseProduct(mean)).cwiseMax(0.0) * (n / std::max(1.0, n - 1.0));
-  const Eigen::Vector2d var_v = spread.cwiseMax(floor_var) / n * std::pow(*range / dt, 2);
+  const Eigen::Vector2d rotation_var = (params_.rotation_rel_std * r.rotation_px.cwiseQuotient(Eigen::Vector2d(K.fx, K.fy)))
+                                           .cwiseAbs2();
+  const Eigen::Vector2d var_v = (spread.cwiseMax(floor_var) / n + rotation_var) * std::pow(*range / dt, 2) +
+                                (params_.range_rel_std * v_xy).cwiseAbs2();
   Eigen::Matrix3d cov_C = Eigen::Matrix3d::Zero();
   cov_C(0, 0) = var_v.x();
   cov_C(1, 1) = var_v.y();
   cov_C(2, 2) = kUnobservedVariance;
-  r.v_S = params_.R_SC * Eigen::Vector3d(v_xy.x(), v_xy.y(), 0.0);
+  // The camera's velocity across its axis, less the lever arm's w x p_SC (3 cm at 1 rad/s: 3 cm/s).
+  Eigen::Vector3d v_S = params_.R_SC * Eigen::Vector3d(v_xy.x(), v_xy.y(), 0.0) - gyro_S.cross(params_.p_SC);
+  const Eigen::Vector3d axis_S = params_.R_SC.col(2);
+  v_S -= axis_S * axis_S.dot(v_S);  // along the optical axis: unobserved, zero
+  r.v_S = v_S;
   r.cov_v_S = params_.R_SC * cov_C * params_.R_SC.transpose();
   r.status = FlowStatus::Ok;
   return r;

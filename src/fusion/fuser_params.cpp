@@ -20,6 +20,8 @@ FuserParams loadFuserParams(common::ParamReader& r) {
   p.flow.range_axis_S = Eigen::Vector3d(range_axis[0], range_axis[1], range_axis[2]);
   if (!(p.flow.range_axis_S.norm() > 0.5)) throw common::ParamError("flow/range_axis_S: must be a direction");
   p.flow.range_axis_S.normalize();
+  p.flow.start_without_vo = r.getBool("flow/start_without_vo", p.flow.start_without_vo);
+  p.flow.start_range_age = r.getDouble("flow/start_range_age", p.flow.start_range_age, Range::positive());
   p.noise.sigma_b = r.getDouble("sigma_b", p.noise.sigma_b, Range::nonNegative());
   p.noise.sigma_s = r.getDouble("sigma_scale", p.noise.sigma_s, Range::nonNegative());
   p.noise.sigma_as = r.getDouble("sigma_as", p.noise.sigma_as, Range::positive());

@@ -240,6 +240,11 @@ void PositionFuser::processPendingAiding() {
 // Applied at its stamp like the VO (roll back, update, re-propagate): the flow is the mean
 // velocity of a 10 ms frame interval, stamped at its middle.
 void PositionFuser::processFlow(const FlowSample& flow) {
+  // Not running: a (re)start on the flow when that is allowed, else the IMU-only bridge's update.
+  if (!running_ && startOnFlow(flow)) {
+    last_applied_flow_t_ = flow.t;  // the start took its velocity
+    return;
+  }
   if (!running_ && !bridge_since_) return;
   const std::optional<Eigen::Quaterniond> q_ES = states_.orientationAt(flow.t);
   if (!q_ES || !states_.rollBackTo(flow.t)) {
@@ -262,9 +267,62 @@ void PositionFuser::processFlow(const FlowSample& flow) {
   }
 }
 
+// Close-to-ground take-off (docs/flow.md): below the height where the VO works the filter starts
+// from the flow and the range alone, the floor at z = 0 of E, position (0, 0, height), the
+// velocity from this flow sample; the scale stays at its prior until the first VO map, which
+// then starts on the flow bridge (new_map_pending_) with the hand-over from the camera height.
+bool PositionFuser::startOnFlow(const FlowSample& flow) {
+  if (!params_.flow.start_without_vo || !last_range_ || std::abs(flow.t - last_range_->t) > params_.flow.start_range_age) {
+    return false;
+  }
+  const std::optional<Eigen::Quaterniond> q_ES = states_.orientationAt(flow.t);
+  if (!q_ES) return false;
+  const Eigen::Matrix3d R_ES = q_ES->toRotationMatrix();
+  const double c = -(R_ES * params_.flow.range_axis_S).z();  // cosine of the beam's tilt
+  if (!(c > 0.5)) return false;
+  const ImuSample imu = states_.imuAtOrBefore(flow.t);
+  const double height = last_range_->range * c;
+  const double sigma_h = params_.flow.range_std + params_.flow.range_rel_std * last_range_->range;
+  const double mu0 = 1.0 / params_.initial_scale;
+  StateVec x0 = StateVec::Zero();
+  x0[kP + 2] = height;
+  x0.segment<3>(kV) = R_ES * Eigen::Vector3d(flow.v_S.x(), flow.v_S.y(), 0.0);
+  x0.segment<3>(kA) = dynamicAccelerationE(imu.q_ES, imu.accel_S);
+  x0[kS] = mu0;
+  StateCov P0 = StateCov::Zero();
+  for (int i = 0; i < 3; ++i) {
+    P0(kP + i, kP + i) = params_.initial_position_std * params_.initial_position_std;
+    P0(kV + i, kV + i) = params_.initial_velocity_std * params_.initial_velocity_std;
+    P0(kA + i, kA + i) = params_.initial_accel_std * params_.initial_accel_std;
+    P0(kB + i, kB + i) = params_.initial_bias_std * params_.initial_bias_std;
+  }
+  P0(kP + 2, kP + 2) = sigma_h * sigma_h;
+  P0(kS, kS) = params_.initial_inverse_scale_std * params_.initial_inverse_scale_std;
+  states_.start(x0, P0, flow.t);
+  bridge_since_.reset();
+  floor_z_.reset(0.0);
+  handover_.restartFloor(0.0);
+  running_ = true;
+  new_map_pending_ = true;
+  flow_bridging_ = true;
+  scale_converged_ = false;
+  handed_over_ = false;
+  last_good_vo_t_.reset();
+  flow_start_t_ = flow.t;
+  initialiser_.clear();
+  ++origin_reset_count_;
+  converging_.reset();
+  std::ostringstream why;
+  why << "started on the optical flow and range (height " << height << " m), no VO map yet";
+  setPhase(Phase::Healthy, why.str());
+  states_.repropagate();
+  return true;
+}
+
 // While the VO holds the height (HEALTHY with a converged scale, not bridging) the range
 // teaches the floor height in E; while the VO is lost it measures the height above that floor.
 void PositionFuser::processRange(const RangeSample& range) {
+  last_range_ = range;
   if (!running_ && !bridge_since_) return;
   const std::optional<Eigen::Quaterniond> q_ES = states_.orientationAt(range.t);
   if (!q_ES) return;
@@ -359,7 +417,7 @@ void PositionFuser::processVo(const VoSample& vo) {
     if (!initialiser_.add(vo.t, visionPositionE(*q_ES, vo.q_VS, vo.pbar_VS))) ++vo_rejected_count_;
     if (initialiser_.ready()) {
       // On the flow bridge the running filter is the bridge since the old map's last pose.
-      if (running_) bridge_since_ = last_good_vo_t_;
+      if (running_) bridge_since_ = last_good_vo_t_ ? last_good_vo_t_ : flow_start_t_;
       initialiseAt(vo, *q_ES);
     }
     return;
@@ -491,6 +549,7 @@ void PositionFuser::initialiseAt(const VoSample& vo, const Eigen::Quaterniond& q
   scale_converged_ = false;
   consecutive_rejects_ = 0;
   last_good_vo_t_ = vo.t;
+  flow_start_t_.reset();
   ++origin_reset_count_;
   converging_.reset();
   mean_nis_.reset(kExpectedVisionNis);
@@ -537,8 +596,9 @@ void PositionFuser::checkHealth() {
       enterLost("filter diverged (non-finite state or covariance blow-up)", true, false);
       return;
     }
-    const double since_vo = t - *last_good_vo_t_;
-    if (since_vo > params_.vo_loss_timeout) {
+    // Started on flow: no VO in this filter yet, lost from the start.
+    const double since_vo = t - (last_good_vo_t_ ? *last_good_vo_t_ : *flow_start_t_);
+    if (since_vo > params_.vo_loss_timeout || !last_good_vo_t_) {
       std::ostringstream why;
       why << "no good VO for " << since_vo << " s";
       // A VO that may still relocalise into its map keeps it: vo/reset once it reports LOST.

@@ -3,6 +3,13 @@
 // body frame, stamped at the middle of the frame interval, only when the quality suffices) and
 // flow/status (monoquad/FlowStatus, every frame) out. The flow itself is
 // monoquad::flow::OpticalFlow (docs/flow.md). A plain node or a nodelet (ros/node.h).
+// Lockstep (docs/architecture.md "Time and lockstep"): with `lockstep/latency` > 0 and an
+// estimator publishing fusion/state, a frame's outputs are released on the first fusion/state
+// stamped at or after frame stamp + latency (the fuser applies them before the next IMU sample
+// whatever the load), then every tick is acknowledged on lockstep/ack; a tick waits for the
+// frames due by then to be processed. A frame uses the newest range stamped before it (those
+// were sent in earlier ticks, so they are in whatever the order the connections are read in).
+// Otherwise (the vehicle, a bag) the outputs go out at once.
 #include <chrono>
 #include <cmath>
 #include <deque>
@@ -10,6 +17,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 
 #include <geometry_msgs/TwistWithCovarianceStamped.h>
 #include <ros/ros.h>
@@ -19,8 +27,10 @@
 #include <sensor_msgs/Range.h>
 
 #include "monoquad/FlowStatus.h"
+#include "monoquad/FusionState.h"
 #include "monoquad/common/input_guard.h"
 #include "monoquad/flow/optical_flow.h"
+#include "monoquad/ros/lockstep.h"
 #include "monoquad/ros/node.h"
 #include "monoquad/ros/ros_conversions.h"
 #include "monoquad/ros/ros_params.h"
@@ -40,8 +50,12 @@ static_assert(static_cast<int>(FlowStatus::Ok) == monoquad::FlowStatus::OK &&
                   static_cast<int>(FlowStatus::BadInput) == monoquad::FlowStatus::BAD_INPUT,
               "flow::FlowStatus and monoquad/FlowStatus disagree");
 
-// [s] IMU samples kept for the gyro means (several frame intervals).
+// [s] IMU samples kept for the gyro means (several frame intervals), range readings for the frames.
 constexpr double kGyroHistory = 0.5;
+constexpr double kRangeHistory = 0.5;
+constexpr double kSameStamp = 1e-6;  // [s] stamps this close are the same sample
+// Frames whose outputs wait for a tick that does not come (no estimator any more): bounded.
+constexpr std::size_t kMaxQueued = 50;
 
 class FlowNode {
  public:
@@ -55,15 +69,35 @@ class FlowNode {
     image_sub_ = nh.subscribe("flow_camera/image_raw", 4, &FlowNode::onImage, this, hints);
     imu_sub_ = nh.subscribe("imu/data", 400, &FlowNode::onImu, this, hints);
     range_sub_ = nh.subscribe("range", 50, &FlowNode::onRange, this, hints);
+    lockstep_ = std::make_unique<LockstepAck>(nh, true, name_);
+    // Outside lockstep nothing waits for a tick.
+    if (latency_ > 0) tick_sub_ = nh.subscribe("fusion/state", 100, &FlowNode::onTick, this, hints);
   }
 
  private:
+  struct GyroSample {
+    double t;
+    Eigen::Vector3d w;
+  };
+  struct RangeSample {
+    double t;
+    double range;
+  };
+  struct FrameOutput {
+    double stamp = 0.0;  // the frame's
+    monoquad::FlowStatus status;
+    std::optional<geometry_msgs::TwistWithCovarianceStamped> twist;
+  };
+
   void loadParams(const NodeContext& context) {
     RosParamSource source(context.pnh);
     common::ParamReader reader(source);
     params_ = flow::FlowParams::fromParams(reader);
-    params_.R_SC = loadAirframeParams(reader).T_S_camera.linear();
+    const Eigen::Isometry3d T_S_camera = loadAirframeParams(reader).T_S_camera;
+    params_.R_SC = T_S_camera.linear();
+    params_.p_SC = T_S_camera.translation();
     max_range_age_ = reader.getDouble("max_range_age", 0.2, common::Range::positive());
+    latency_ = reader.getDouble("lockstep/latency", 0.0, common::Range::closed(0.0, 0.1));
     body_frame_ = reader.requireString("frames/body");
     printParams(reader, name_);
   }
@@ -83,6 +117,7 @@ class FlowNode {
     } catch (const std::invalid_argument& e) {
       reject("bad_camera_info", std::string("flow_camera/camera_info unusable: ") + e.what());
     }
+    processPending();
   }
 
   void onImu(const sensor_msgs::Imu::ConstPtr& msg) {
@@ -95,30 +130,46 @@ class FlowNode {
     if (!gyro_.empty() && t <= gyro_.back().t) return;  // duplicates: the newest stands
     gyro_.push_back({t, w});
     while (gyro_.size() > 1 && gyro_.front().t < t - kGyroHistory) gyro_.pop_front();
-    if (pending_ && t >= pending_->header.stamp.toSec()) {
-      const sensor_msgs::Image::ConstPtr frame = pending_;
-      pending_.reset();
-      process(*frame);
-    }
+    processPending();
   }
 
   void onRange(const sensor_msgs::Range::ConstPtr& msg) {
     // REP 117: +-Inf (nothing in the span) and NaN are no reading; the old one ages out.
-    if (!std::isfinite(msg->range)) return;
-    range_ = msg->range;
-    range_t_ = msg->header.stamp.toSec();
+    const double t = msg->header.stamp.toSec();
+    if (!std::isfinite(msg->range) || !std::isfinite(t)) return;
+    if (!ranges_.empty() && t <= ranges_.back().t) {
+      if (t < ranges_.back().t - kRangeHistory) ranges_.clear();  // the clock went back: a restart
+      else return;
+    }
+    ranges_.push_back({t, msg->range});
+    while (ranges_.size() > 1 && ranges_.front().t < t - kRangeHistory) ranges_.pop_front();
   }
 
-  // A frame waits for the IMU sample with its stamp: its gyro interval must be complete.
-  void onImage(const sensor_msgs::Image::ConstPtr& msg) {
-    if (!flow_) return;
-    if (pending_) process(*pending_);  // the IMU fell behind: use what there is
-    pending_.reset();
-    if (!gyro_.empty() && gyro_.back().t >= msg->header.stamp.toSec()) {
-      process(*msg);
-    } else {
-      pending_ = msg;
+  // The newest reading stamped before the frame (not at it: that one may still be on its way)
+  // and no older than max_range_age.
+  std::optional<double> rangeFor(double t) const {
+    for (auto it = ranges_.rbegin(); it != ranges_.rend(); ++it) {
+      if (it->t < t - kSameStamp) {
+        return t - it->t <= max_range_age_ ? std::optional<double>(it->range) : std::nullopt;
+      }
     }
+    return std::nullopt;
+  }
+
+  // A frame waits for the IMU sample with its stamp (its gyro interval must be complete) and,
+  // the first one, for the camera_info (another connection: either may come first).
+  void onImage(const sensor_msgs::Image::ConstPtr& msg) {
+    if (pending_ && flow_) process(*pending_);  // the IMU fell behind: use what there is
+    pending_ = msg;
+    processPending();
+  }
+
+  void processPending() {
+    if (pending_ && flow_ && !gyro_.empty() && gyro_.back().t >= pending_->header.stamp.toSec()) {
+      const sensor_msgs::Image::ConstPtr frame = std::exchange(pending_, nullptr);
+      process(*frame);
+    }
+    releaseTicks();
   }
 
   // Mean body rate over (t0, t1]; the nearest sample when none falls inside.
@@ -140,13 +191,15 @@ class FlowNode {
       reject("bad_image", "flow_camera/image_raw not a packed mono8 image");
       FlowResult bad;
       bad.status = FlowStatus::BadInput;
-      publishStatus(msg.header.stamp, bad, std::nullopt, 0.0);
+      FrameOutput out;
+      out.stamp = t;
+      out.status = makeStatus(msg.header.stamp, bad, std::nullopt, 0.0);
+      emit(std::move(out));
       return;
     }
     if (gyro_.empty()) return;
     const cv::Mat image(msg.height, msg.width, CV_8UC1, const_cast<std::uint8_t*>(msg.data.data()), msg.step);
-    const std::optional<double> range =
-        range_t_ && std::abs(t - *range_t_) <= max_range_age_ ? std::optional<double>(range_) : std::nullopt;
+    const std::optional<double> range = rangeFor(t);
     const Eigen::Vector3d gyro = last_frame_t_ ? meanRate(*last_frame_t_, t) : gyro_.back().w;  // first: unused
     const auto start = std::chrono::steady_clock::now();
     const FlowResult r = flow_->update(image, t, gyro, range);
@@ -156,19 +209,68 @@ class FlowNode {
     } else {
       last_frame_t_ = t;
     }
-    publishStatus(msg.header.stamp, r, range, cost);
-    if (!r.v_S) return;
-    geometry_msgs::TwistWithCovarianceStamped out;
-    out.header.stamp = ros::Time(t - 0.5 * r.dt);  // the mean velocity of the interval
-    out.header.frame_id = body_frame_;
-    out.twist.twist.linear = toVector3Msg(*r.v_S);
-    out.twist.twist.angular = toVector3Msg(gyro);  // the gyro's mean over the interval, not measured by the flow
-    setCovarianceBlock(out.twist.covariance, r.cov_v_S, 0);
-    setCovarianceBlock(out.twist.covariance, Eigen::Matrix3d(flow::kUnobservedVariance * Eigen::Matrix3d::Identity()), 3);
-    twist_pub_.publish(out);
+    FrameOutput out;
+    out.stamp = t;
+    out.status = makeStatus(msg.header.stamp, r, range, cost);
+    if (r.v_S) {
+      geometry_msgs::TwistWithCovarianceStamped twist;
+      twist.header.stamp = ros::Time(t - 0.5 * r.dt);  // the mean velocity of the interval
+      twist.header.frame_id = body_frame_;
+      twist.twist.twist.linear = toVector3Msg(*r.v_S);
+      twist.twist.twist.angular = toVector3Msg(gyro);  // the gyro's mean over the interval, not measured by the flow
+      setCovarianceBlock(twist.twist.covariance, r.cov_v_S, 0);
+      setCovarianceBlock(twist.twist.covariance, Eigen::Matrix3d(flow::kUnobservedVariance * Eigen::Matrix3d::Identity()), 3);
+      out.twist = twist;
+    }
+    emit(std::move(out));
   }
 
-  void publishStatus(const ros::Time& stamp, const FlowResult& r, std::optional<double> range, double cost) {
+  bool lockstep() const { return latency_ > 0 && tick_sub_.getNumPublishers() > 0; }
+
+  // Publishes a frame's outputs now, or queues them for their lockstep tick.
+  void emit(FrameOutput out) {
+    if (!lockstep()) {
+      publish(out);
+      return;
+    }
+    if (queue_.size() >= kMaxQueued) {
+      if (rejects_.reject("output_never_released")) {
+        ROS_WARN_STREAM(name_ << ": " << queue_.size() << " frames wait for a fusion/state tick that does not come: "
+                              "dropping the oldest (counted)");
+      }
+      queue_.pop_front();
+    }
+    queue_.push_back(std::move(out));
+  }
+
+  void publish(const FrameOutput& out) {
+    status_pub_.publish(out.status);
+    if (out.twist) twist_pub_.publish(*out.twist);
+  }
+
+  void onTick(const monoquad::FusionState::ConstPtr& msg) {
+    if (!lockstep_->accept(msg->header.stamp)) return;  // a repeated state (the fuser's IMU watchdog)
+    ticks_.push_back(msg->header.stamp);
+    releaseTicks();
+  }
+
+  // A tick releases what is due by its stamp once every frame due by then has been processed: a
+  // frame still waiting for its IMU sample holds the tick (and with it the simulator).
+  void releaseTicks() {
+    while (!ticks_.empty()) {
+      const double t = ticks_.front().toSec();
+      if (pending_ && flow_ && pending_->header.stamp.toSec() + latency_ <= t + kSameStamp) return;
+      while (!queue_.empty() && queue_.front().stamp + latency_ <= t + kSameStamp) {
+        publish(queue_.front());
+        queue_.pop_front();
+      }
+      lockstep_->ack(ticks_.front());
+      ticks_.pop_front();
+    }
+  }
+
+  monoquad::FlowStatus makeStatus(const ros::Time& stamp, const FlowResult& r, std::optional<double> range,
+                                  double cost) {
     monoquad::FlowStatus s;
     s.header.stamp = stamp;
     s.header.frame_id = body_frame_;
@@ -184,13 +286,9 @@ class FlowNode {
     s.dt = static_cast<float>(r.dt);
     s.process_time = static_cast<float>(cost);
     s.bad_input_count = bad_input_count_;
-    status_pub_.publish(s);
+    return s;
   }
 
-  struct GyroSample {
-    double t;
-    Eigen::Vector3d w;
-  };
 
   std::string name_;
   flow::FlowParams params_;
@@ -200,12 +298,15 @@ class FlowNode {
   std::deque<GyroSample> gyro_;
   sensor_msgs::Image::ConstPtr pending_;
   std::optional<double> last_frame_t_;
-  double range_ = 0.0;
-  std::optional<double> range_t_;
+  std::deque<RangeSample> ranges_;
+  double latency_ = 0.0;  // [s] lockstep release after the frame stamp; 0: no lockstep
+  std::unique_ptr<LockstepAck> lockstep_;
+  std::deque<FrameOutput> queue_;  // lockstep: outputs waiting for their tick
+  std::deque<ros::Time> ticks_;    // lockstep: ticks waiting for a frame to be processed
   std::uint32_t bad_input_count_ = 0;
   common::RejectCounter rejects_;
   ros::Publisher twist_pub_, status_pub_;
-  ros::Subscriber info_sub_, image_sub_, imu_sub_, range_sub_;
+  ros::Subscriber info_sub_, image_sub_, imu_sub_, range_sub_, tick_sub_;
 };
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <deque>
 #include <mutex>
 #include <utility>
 
@@ -100,6 +101,7 @@ class PositionFuserNode {
     last_imu_arrival_clock_ = ros::Time::now();
     last_arrival_stamp_ = msg->header.stamp;
     imu_silent_reported_ = false;
+    takeRangesBefore(msg->header.stamp.toSec());
     // The attitude filter repeats its last output, marked "disregard" (sensor_msgs/Imu
     // covariance[0] = -1), for a raw sample it rejected: it keeps the lockstep, it is no
     // measurement. Answered with the state, never integrated.
@@ -170,11 +172,21 @@ class PositionFuserNode {
   }
 
   // range (sensor_msgs/Range): +-Inf (REP 117: nothing in the span) and NaN are no reading.
+  // Handed to the fuser at the first IMU sample stamped after it: a reading and the IMU sample
+  // of its stamp come on two connections in any order, and the state published for that
+  // sample must not depend on which came first (docs/architecture.md "Time and lockstep").
   void onRange(const sensor_msgs::Range::ConstPtr& msg) {
     if (!std::isfinite(msg->range)) return;
     std::lock_guard<std::mutex> lock(mutex_);
-    fuser_.addRange(fusion::RangeSample{msg->header.stamp.toSec(), msg->range});
-    takeCoreOutput();
+    if (waiting_ranges_.size() >= kMaxWaitingRanges) waiting_ranges_.pop_front();  // no IMU: the oldest goes
+    waiting_ranges_.push_back(fusion::RangeSample{msg->header.stamp.toSec(), msg->range});
+  }
+
+  void takeRangesBefore(double t) {
+    while (!waiting_ranges_.empty() && waiting_ranges_.front().t < t) {
+      fuser_.addRange(waiting_ranges_.front());
+      waiting_ranges_.pop_front();
+    }
   }
 
   bool onReset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
@@ -343,6 +355,8 @@ class PositionFuserNode {
   ros::Time last_imu_arrival_clock_;
   bool imu_silent_reported_ = false;
   sensor_msgs::ImuConstPtr last_imu_;  // the last one integrated
+  static constexpr std::size_t kMaxWaitingRanges = 50;
+  std::deque<fusion::RangeSample> waiting_ranges_;  // range readings waiting for an IMU sample after them
 
   ros::Publisher odom_pub_, state_pub_;
   ros::Subscriber imu_sub_, vo_sub_, status_sub_, flow_sub_, range_sub_;

@@ -1,8 +1,10 @@
 // Optical-flow velocity and range aiding of the position fuser (docs/flow.md): the update
 // models against numerical differentiation, the consistency of the updates, and a VO loss in
 // hover held HEALTHY on flow and range.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -255,4 +257,51 @@ TEST(FlowAiding, MonteCarloNeesAndNisInsideChiSquareBand) {
   EXPECT_LT(nis, 2.97);
   EXPECT_LT(nees_p, 4.17);
   EXPECT_LT(nees_v, 4.17);
+}
+
+// Close-to-ground take-off (issue 17, flow/start_without_vo): no VO for the first 6 s (below
+// the VO's working height), the fuser starts HEALTHY on flow and range within a few frames,
+// holds the position within 5 cm on them alone, and the first VO map then starts on the flow
+// bridge without leaving HEALTHY.
+TEST(FlowAiding, StartsOnFlowAndRangeBeforeTheVo) {
+  SimConfig c = hoverConfig();
+  c.duration = 14.0;
+  c.settle_from = 8.0;
+  c.dropouts = {{0.0, 6.0}};
+  c.trajectory = handheldSpec();
+  const SimData data = generate(c);
+  AidingConfig a;
+  FuserParams params = aidedParams();
+  params.flow.start_without_vo = true;
+  PositionFuser fuser(params);
+  std::optional<double> healthy_from;
+  std::optional<Eigen::Vector3d> start_xy;
+  bool left_healthy = false;
+  double max_err_flow = 0.0;
+  std::uint32_t resets_on_flow = 0;
+  runAided(fuser, data, aidingStream(data, a), [&](const Record& r) {
+    const FuserStatus s = fuser.status();
+    if (r.phase == Phase::Healthy && r.valid && !healthy_from) {
+      healthy_from = r.t;
+      start_xy = data.truthAt(r.t).p;
+    }
+    if (!healthy_from) return;
+    if (r.phase != Phase::Healthy || !r.valid) left_healthy = true;
+    if (r.t < 6.0) {
+      // E of the flow start: origin on the floor below the start point.
+      const Eigen::Vector3d truth = data.truthAt(r.t).p - Eigen::Vector3d(start_xy->x(), start_xy->y(), 0.0);
+      max_err_flow = std::max(max_err_flow, (r.p_err + r.p_true - truth).norm());
+      resets_on_flow = s.origin_reset_count;
+    }
+  });
+  std::printf("start on flow and range: HEALTHY from %.3f s, max position error before the VO %.4f m, origin resets "
+              "%u then %u, left HEALTHY %d\n",
+              healthy_from.value_or(-1.0), max_err_flow, resets_on_flow, fuser.status().origin_reset_count, left_healthy);
+  ASSERT_TRUE(healthy_from.has_value());
+  EXPECT_LT(*healthy_from, 0.2);
+  EXPECT_LT(max_err_flow, 0.05);
+  EXPECT_EQ(resets_on_flow, 1u);
+  EXPECT_EQ(fuser.status().origin_reset_count, 2u);  // the flow start and the first VO map
+  EXPECT_FALSE(left_healthy);
+  EXPECT_FALSE(fuser.status().flow_bridging);
 }

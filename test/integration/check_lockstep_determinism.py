@@ -5,8 +5,8 @@ the ground-truth trajectories (every /ground_truth/odom sample, received here on
 queue: rosbag record's per-topic queue of 100 drops samples on a loaded machine) agree within
 ~tolerance and the flight monitor's reports are equal.
 
-~scenario, ~estimator, ~vo (real or emulated), ~duration [s sim, 0: the scenario's], ~tolerance [m; quaternion
-components], ~timeout [s wall per run]."""
+~scenario, ~estimator, ~vo (real or emulated), ~flow (the flow sensors and node), ~duration [s sim, 0: the
+scenario's], ~tolerance [m; quaternion components], ~timeout [s wall per run]."""
 import math
 import os
 import sys
@@ -32,7 +32,7 @@ class LockstepDeterminism(unittest.TestCase):
     def run_once(self, tmp, name, loaded):
         report = os.path.join(tmp, name + ".yaml")
         args = ["sim_flight.launch", f"scenario:={self.scenario}", f"estimator:={self.estimator}",
-                f"vo:={self.vo}", f"duration:={self.duration}", f"report:={report}"]
+                f"vo:={self.vo}", f"flow:={str(self.flow).lower()}", f"duration:={self.duration}", f"report:={report}"]
         truth, lock = {}, threading.Lock()
 
         def on_truth(msg):
@@ -59,6 +59,7 @@ class LockstepDeterminism(unittest.TestCase):
         self.scenario = rospy.get_param("~scenario", "square")
         self.estimator = rospy.get_param("~estimator", "ground_truth")
         self.vo = rospy.get_param("~vo", "emulated")
+        self.flow = bool(rospy.get_param("~flow", False))
         self.duration = float(rospy.get_param("~duration", 0.0))
         self.timeout = float(rospy.get_param("~timeout", 400.0))
         tolerance = float(rospy.get_param("~tolerance", 1e-9))

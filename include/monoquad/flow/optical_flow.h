@@ -29,6 +29,8 @@ struct FlowParams {
   Intrinsics camera;  // from the flow camera's camera_info (not a parameter)
   // Rotation of the camera optical frame into the body frame S (URDF base_link -> camera).
   Eigen::Matrix3d R_SC = (Eigen::Matrix3d() << 0, -1, 0, -1, 0, 0, 0, 0, -1).finished();
+  // Position of the camera in S (URDF): the flow sees the camera's velocity, v_S + w x p_SC.
+  Eigen::Vector3d p_SC = Eigen::Vector3d::Zero();
   int window = 48;            // [px] side of the centred window the flow is computed on
   int grid = 6;               // grid x grid tracked points in the window
   int patch = 9;              // [px] side of the Lucas-Kanade patch
@@ -44,6 +46,10 @@ struct FlowParams {
   double max_range = 5.0;
   double max_dt = 0.1;        // [s] a longer gap between frames restarts the flow
   double pixel_noise = 0.15;  // [px] std of one point's flow (for the covariance)
+  // Errors that scale with the motion (covariance): of the range (relative: scales the
+  // velocity) and of the rotation compensation (a fraction of the rotation's flow).
+  double range_rel_std = 0.02;
+  double rotation_rel_std = 0.03;
 
   // Reads the names of config/flow.yaml (all but `camera`); throws common::ParamError
   // naming the parameter.

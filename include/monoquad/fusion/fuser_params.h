@@ -18,6 +18,11 @@ struct FlowAidingParams {
   double range_gate_nis = 10.83; // 1-dof chi-square 99.9 %
   double floor_gain = 0.05;      // running mean of the floor height learnt from the range while the VO is healthy
   Eigen::Vector3d range_axis_S = Eigen::Vector3d(0.0, 0.0, -1.0);  // the beam in the IMU frame
+  // Start the filter on flow and range before any VO (close-to-ground take-off, docs/flow.md):
+  // HEALTHY on the flow bridge from the first flow velocity with a range reading at most
+  // start_range_age old; the first VO map then starts as a new map on the bridge.
+  bool start_without_vo = false;
+  double start_range_age = 0.1;  // [s]
 };
 
 struct FuserParams {

@@ -146,6 +146,8 @@ class PositionFuser {
   void processFlow(const FlowSample& flow);
   void processRange(const RangeSample& range);
   bool flowHealthy(double t) const;
+  // flow/start_without_vo: starts the filter on the flow bridge from this flow velocity.
+  bool startOnFlow(const FlowSample& flow);
   void initialiseAt(const VoSample& vo, const Eigen::Quaterniond& q_ES);
   void checkHealth();
   void checkConvergence(double t, bool certain);
@@ -186,6 +188,8 @@ class PositionFuser {
   std::deque<RangeSample> pending_range_;
   std::optional<double> last_flow_t_, last_range_t_;  // order checks
   std::optional<double> last_applied_flow_t_;
+  std::optional<RangeSample> last_range_;  // the newest reading, also while not running
+  std::optional<double> flow_start_t_;     // the filter started on flow here, no VO since
   bool flow_bridging_ = false;             // VO lost, held on flow (running, HEALTHY)
   bool new_map_pending_ = false;           // the VO started a new map during the flow bridge
   common::LowPass<double> floor_z_;        // [m] floor height in E from the range
