@@ -26,4 +26,4 @@ buttons:                 # pressed during [time, time + duration): short = press
   - {time: 36.5, duration: 3.0}   # on the floor: the user disarms
 camera_blackouts:        # the VO unavailable below 0.5 m (see config/missions/low_takeoff.yaml for the times)
   - {start: 0.0, duration: 8.5}
-  - {start: 28.5, duration: 13.5}
+  - {start: 28.5, duration: 14.0}

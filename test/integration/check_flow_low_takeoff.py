@@ -6,9 +6,9 @@ docs/flow.md, scenario low_takeoff): waits for the flight monitor's complete rep
   blackouts cover every ground-truth sample under that height);
 - the launch happened before the VO's first map (the controller held position in the first
   blackout) and the vehicle climbed above ~min_climb;
-- the estimate's drift in each blackout while flying (the flow-and-range-only phases): the
-  largest change of (estimate - truth) from the blackout's first flying sample, in one origin
-  frame, at most ~max_drift;
+- the estimate's drift in each blackout while flying (the flow-and-range-only phases, up to the
+  first sample not flying): the largest change of (estimate - truth) from the phase's first
+  sample, in one origin frame, at most ~max_drift;
 - no crash, no open-loop period above ~ground_height (on the floor the flow camera sees no
   texture any more and the range is out of its span: the estimate may be lost there), DISARMED on
   the floor at the end.
@@ -85,17 +85,25 @@ class CheckLowTakeoff(unittest.TestCase):
 
         results = []
         for a, b in blackouts:
+            # From the first flying sample to the first that is not (the end of the landing: on the
+            # floor the estimate may be lost and restart, see ~ground_height).
             samples = []
             for stamp in sorted(s for s in est if a * 1e9 <= s < b * 1e9):
                 t = stamp * 1e-9
-                if stamp in truth and stamp in resets and state_at(t) in FLYING and truth[stamp][2] > 0.06:
-                    samples.append((t, resets[stamp][0], est[stamp] - truth[stamp]))
+                if stamp not in truth or stamp not in resets:
+                    continue
+                if state_at(t) not in FLYING:
+                    if samples:
+                        break
+                    continue
+                samples.append((t, resets[stamp][0], est[stamp] - truth[stamp], truth[stamp][2]))
             if not samples:
                 continue
-            origins = {o for _, o, _ in samples}
+            origins = {o for _, o, _, _ in samples}
             ref = samples[0][2]
-            drift = max(np.linalg.norm(d - ref) for _, _, d in samples)
-            results.append({"blackout": [a, b], "flying_s": samples[-1][0] - samples[0][0], "drift_m": float(drift),
+            drift = max(np.linalg.norm(d - ref) for _, _, d, _ in samples)
+            results.append({"blackout": [a, b], "flying": [samples[0][0], samples[-1][0]], "drift_m": float(drift),
+                            "lowest_m": float(min(z for _, _, _, z in samples)),
                             "origins": sorted(origins)})
         rospy.loginfo("flow-and-range phases: " + yaml.safe_dump(results, sort_keys=False))
         self.assertEqual(len(results), 2, f"expected a low phase at take-off and one at landing: {results}")
