@@ -1,7 +1,7 @@
 <!-- The whole stack closed loop on the simulator. Ends by itself when the scenario ends.
      roslaunch monoquad sim_flight.launch scenario:=square estimator:=full vo:=real -->
 <launch>
-  <arg name="scenario" default="hover" doc="hover, square, circle, figure8, disturbance, vo_dropout, low_contrast, dead_imu_nan, dead_imu_stall, tether_hover, tether_square, tether_supply_loss, battery_hover (docs/power.md), low_takeoff (flow:=true flow_takeoff:=true, docs/flow.md)"/>
+  <arg name="scenario" default="hover" doc="hover, square, circle, figure8, disturbance, vo_dropout, low_contrast, dead_imu_nan, dead_imu_stall, tether_hover, tether_square, tether_supply_loss, battery_hover (docs/power.md), low_takeoff (flow:=true flow_takeoff:=true, docs/flow.md), soak (30.5 min, scripts/soak.py); fault cells: config/sim_scenarios/faults/ via test/integration/fault_cell.launch"/>
   <arg name="world" default="" doc="world YAML; empty: the scenario's own"/>
   <arg name="camera" default="default" doc="camera profile: default (config/camera.yaml) or realistic (config/camera_realistic.yaml: docs/sim_camera.md)"/>
   <arg name="active" default="false" doc="active-SLAM planner (docs/planning.md) between mission (goals) and controller"/>
