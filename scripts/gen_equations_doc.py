@@ -11,17 +11,18 @@ PAGES = [("sim.md", "Simulator (thesis 3.3)"), ("attitude.md", "Attitude filter 
          ("vo_emulator.md", "VO emulator (thesis 4.2, 4.6, 5.2.2)"), ("vo.md", "Visual odometry (thesis 2.2.3, 5.2.2)"),
          ("planning.md", "Active-SLAM planner (thesis 6)"), ("power.md", "Power: battery and tether (thesis 7)"),
          ("flow.md", "Optical flow (thesis 3.5.4, 8.4.2)")]
-EQUATION = re.compile(r"\(\d\.\d+\)")
+EQUATION = re.compile(r"\([1-9]\.\d+\)")  # thesis chapters 1 to 8; "(0.3)" is a default value
 
 
 def tables(text):
-    """Markdown tables (header, separator, rows) with at least one row naming an equation."""
+    """Markdown tables (header, separator, rows) whose header names the thesis and with at least
+    one row naming an equation (results tables quote figures in brackets too)."""
     lines, out, block = text.splitlines(), [], []
     for line in lines + [""]:
         if line.startswith("|"):
             block.append(line)
             continue
-        if len(block) > 2 and any(EQUATION.search(r) for r in block[2:]):
+        if len(block) > 2 and "thesis" in block[0].lower() and any(EQUATION.search(r) for r in block[2:]):
             out.append(block[:2] + [r for r in block[2:] if EQUATION.search(r)])
         block = []
     return out
