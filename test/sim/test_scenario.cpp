@@ -86,13 +86,16 @@ TEST(Scenario, ShippedScenariosLoad) {
       ++flights;
       EXPECT_EQ(s.motion.type, "hand_hold") << path;
       EXPECT_LT(s.releaseTime(), s.duration) << path;
-      EXPECT_NEAR(s.motion.origin.z(), 1.0, 0.2) << path;
+      // Held at about 1 m; low_takeoff launches from 0.3 m on flow and range (docs/flow.md).
+      const bool low = path.find("low_takeoff") != std::string::npos;
+      EXPECT_NEAR(s.motion.origin.z(), low ? 0.3 : 1.0, 0.2) << path;
     }
   }
   globfree(&g);
   // hover, square, circle, figure8, disturbance, vo_dropout, low_contrast, dead_imu_nan, dead_imu_stall,
-  // tether_hover, tether_square, tether_supply_loss, battery_hover (docs/power.md)
-  EXPECT_EQ(flights, 13);
+  // tether_hover, tether_square, tether_supply_loss, battery_hover (docs/power.md), low_takeoff
+  // (docs/flow.md), soak (docs/reliability.md)
+  EXPECT_EQ(flights, 15);
   EXPECT_EQ(estimations, 7);  // figure8, cube, handheld, spiral, helix, edge_spiral, carpet_helix
 }
 
