@@ -23,10 +23,13 @@ class StreamSilence {
  public:
   // A message stamped `stamp` arrived now. A stamp further ahead of ROS time than a plausible
   // /clock lag is not taken (it would hide a silence that follows).
+  // In seconds as doubles: ros::Time's difference throws beyond 2^31 s (a stamp from 1970 or far
+  // in the future, as malformed input sends).
   void heard(const ros::Time& stamp) {
     wall_ = ros::WallTime::now();
     const ros::Time now = ros::Time::now();
-    clock_ = stamp > now && (stamp - now).toSec() <= common::kMaxStampJump ? stamp : now;
+    const double lead = stamp.toSec() - now.toSec();
+    clock_ = lead > 0.0 && lead <= common::kMaxStampJump ? stamp : now;
   }
   bool heardYet() const { return !wall_.isZero(); }
   // [s] since the last arrival: the shorter of the two clocks' counts.
