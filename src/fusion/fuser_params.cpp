@@ -61,6 +61,9 @@ FuserParams loadFuserParams(common::ParamReader& r) {
   p.converged_scale_rel_std =
       r.getDouble("converged_scale_rel_std", p.converged_scale_rel_std, Range::closed(1e-4, 1.0));
   p.converged_hold = r.getDouble("converged_hold", p.converged_hold, Range::closed(0.0, 10.0));
+  p.bias_adapt.nis = r.getDouble("bias_adapt/nis", p.bias_adapt.nis, Range::positive());
+  p.bias_adapt.gain = r.getDouble("bias_adapt/gain", p.bias_adapt.gain, Range::closed(0.001, 1.0));
+  p.bias_adapt.max_factor = r.getDouble("bias_adapt/max_factor", p.bias_adapt.max_factor, Range::closed(1.0, 1000.0));
   p.max_mean_nis = r.getDouble("max_mean_nis", p.max_mean_nis, Range::positive());
   p.nis_filter_gain = r.getDouble("nis_filter_gain", p.nis_filter_gain, Range::closed(0.001, 1.0));
   p.gate_nis = r.getDouble("gate_nis", p.gate_nis, Range::nonNegative());

@@ -437,6 +437,7 @@ void PositionFuser::processVo(const VoSample& vo) {
     R_vs = R_EV * vo.cov_VS * R_EV.transpose();
   }
   UpdateResult result = kf.updateVision(z, R_vs, gate);
+  if (result.applied || result.nis <= params_.init_gate_nis) adaptBiasNoise(kf, result.nis);
   if (!result.applied && converged && result.nis <= params_.init_gate_nis) {
     // Soft gate: a VO that disagrees moderately (not a giant jump) is applied with its noise
     // inflated by NIS / gate instead of being dropped: with hard rejection an overconfident
@@ -459,6 +460,12 @@ void PositionFuser::processVo(const VoSample& vo) {
   if (consecutive_rejects_ >= params_.max_consecutive_rejects) {
     enterLost("VO measurements inconsistent with the filter (innovation gate)", true, true);
   }
+}
+
+void PositionFuser::adaptBiasNoise(ScaleKf& kf, double vision_nis) {
+  model_nis_.update(vision_nis, params_.bias_adapt.gain);
+  const double ratio = model_nis_.valueOr(kExpectedVisionNis) / params_.bias_adapt.nis;
+  kf.setBiasNoiseFactor(std::clamp(ratio * ratio, 1.0, params_.bias_adapt.max_factor));
 }
 
 void PositionFuser::initialiseAt(const VoSample& vo, const Eigen::Quaterniond& q_ES) {
@@ -553,6 +560,8 @@ void PositionFuser::initialiseAt(const VoSample& vo, const Eigen::Quaterniond& q
   ++origin_reset_count_;
   converging_.reset();
   mean_nis_.reset(kExpectedVisionNis);
+  model_nis_.reset(kExpectedVisionNis);
+  states_.filter().setBiasNoiseFactor(1.0);
   std::ostringstream why;
   why << initialiser_.count() << " consecutive good VO measurements, lambda0 = " << lambda0 << " ("
       << scale_source << ", std " << sigma_mu0 / mu0 * 100.0 << " %)";

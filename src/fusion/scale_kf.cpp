@@ -54,7 +54,8 @@ void ScaleKf::predict(double dt) {
   const double dt2 = dt * dt, dt3 = dt2 * dt;
   const double qpp = q * dt3 * dt2 / 20.0, qpv = q * dt2 * dt2 / 8.0, qpa = q * dt3 / 6.0;
   const double qvv = q * dt3 / 3.0, qva = q * dt2 / 2.0, qaa = q * dt;
-  const double qb = noise_.sigma_b * noise_.sigma_b * dt;
+  const double sigma_b = bias_noise_factor_ * noise_.sigma_b;
+  const double qb = sigma_b * sigma_b * dt;
   for (int i = 0; i < 3; ++i) {
     P_(kP + i, kP + i) += qpp;
     P_(kP + i, kV + i) += qpv;

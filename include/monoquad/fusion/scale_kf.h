@@ -76,6 +76,9 @@ class ScaleKf {
   explicit ScaleKf(const KfNoise& noise) : noise_(noise) {}
 
   const KfNoise& noise() const { return noise_; }
+  // Multiplies sigma_b in predict() (>= 1): the fuser's adaptation to a bias step (docs/fusion.md).
+  void setBiasNoiseFactor(double factor) { bias_noise_factor_ = factor; }
+  double biasNoiseFactor() const { return bias_noise_factor_; }
 
   // Sets the state and covariance (P symmetrised).
   void reset(const StateVec& x0, const StateCov& P0);
@@ -139,6 +142,7 @@ class ScaleKf {
                       const Eigen::Matrix<double, M, M>& R, double gate_nis);
 
   KfNoise noise_;
+  double bias_noise_factor_ = 1.0;
   StateVec x_ = StateVec::Zero();
   StateCov P_ = StateCov::Identity();
 };
