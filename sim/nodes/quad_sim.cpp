@@ -145,7 +145,7 @@ class QuadSimNode {
   common::RejectCounter rejects_;
   double pace_ = 0.0;  // sim seconds per wall second at most (0: unpaced lockstep)
   bool realtime_ = false, wait_command_ = true, wait_vo_ = true, wait_fusion_ = true, wait_ack_ = true;
-  double lockstep_timeout_ = 1.0;
+  double lockstep_timeout_ = 5.0;
   double last_cmd_stamp_ = -INFINITY, last_vo_stamp_ = -INFINITY, last_fusion_stamp_ = -INFINITY;
   std::optional<double> last_frame_stamp_;  // of the last frame published
   std::map<std::string, double> acks_;  // lockstep/ack publisher -> newest stamp
@@ -392,7 +392,7 @@ SimNodeConfig QuadSimNode::loadParams() {
   const double max_speed = reader.getDouble("max_speed", 0.0, Range::nonNegative());
   pace_ = realtime_ ? 1.0 : max_speed;
   c.render = reader.getBool("render", true);  // false: camera_info only
-  lockstep_timeout_ = reader.getDouble("lockstep/timeout", 1.0, Range::positive());
+  lockstep_timeout_ = reader.getDouble("lockstep/timeout", lockstep_timeout_, Range::positive());
   wait_command_ = reader.getBool("lockstep/wait_command", true);
   wait_vo_ = reader.getBool("lockstep/wait_vo", true);
   wait_fusion_ = reader.getBool("lockstep/wait_fusion", true);
