@@ -54,6 +54,7 @@ latency_filter_gain: 0.1
 # Node
 imu_timeout: 0.2                 # [s] without imu/data on the wall clock and the ROS clock -> lost
 publish_tf: true                 # TF frames/world -> frames/body at IMU rate
+vo_apply_delay: 0.0              # [s] vo/pose and vo/status fused at the first IMU sample stamped this long after them; 0: on arrival (sim_flight.launch sets it in lockstep with the VO emulator)
 frames:
   world: world                   # frame_id of odom (the fuser's E: the VO's origin, gravity-aligned)
   body: base_link                # child_frame_id of odom and of the TF (S = the IMU frame)
@@ -72,3 +73,4 @@ flow:
   range_axis_S: [0.0, 0.0, -1.0]  # the range finder's beam in the IMU frame
   start_without_vo: false  # true: HEALTHY on flow and range before the VO's first map (close-to-ground take-off)
   start_range_age: 0.1     # [s] newest range reading at most this old for that start
+  apply_delay: 0.0         # [s] a flow sample is fused at the first IMU sample stamped this long after it; 0: on arrival (sim_flight.launch sets it in lockstep)

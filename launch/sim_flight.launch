@@ -64,6 +64,14 @@
     </include>
   </group>
   <param if="$(arg flow_takeoff)" name="position_fuser/flow/start_without_vo" value="true"/>
+  <!-- Lockstep: a flow sample fused two IMU samples after the tick that released it, the same
+       sample whatever the load (docs/architecture.md "Time and lockstep"): half the 10 ms frame
+       interval + the flow node's 5 ms latency + 2 x 2.5 ms. -->
+  <param if="$(eval str(flow).lower() == 'true' and str(realtime).lower() != 'true')"
+         name="position_fuser/flow/apply_delay" value="0.015" type="double"/>
+  <!-- The same for the VO emulator's poses and statuses: its 20 ms latency + 2 x 2.5 ms. -->
+  <param if="$(eval vo == 'emulated' and str(realtime).lower() != 'true')"
+         name="position_fuser/vo_apply_delay" value="0.025" type="double"/>
   <include if="$(arg flow)" file="$(find monoquad)/launch/include/flow.launch">
     <arg name="manager" value="$(arg manager)"/>
     <arg name="lockstep" value="$(eval str(realtime).lower() != 'true')"/>

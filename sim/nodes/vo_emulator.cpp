@@ -119,22 +119,19 @@ class VoEmulatorNode {
   }
 
   void onTick(const monoquad::FusionState::ConstPtr& msg) {
-    if (!lockstep_->accept(msg->header.stamp)) return;  // a repeated state (the fuser's IMU watchdog)
-    ticks_.push_back(msg->header.stamp);
+    if (!lockstep_->take(msg->header.stamp)) return;  // a repeated state (the fuser's IMU watchdog)
     releaseTicks();
   }
 
   // A tick releases what is due by its stamp once every frame due by then has been processed: a
   // frame whose ground truth or IMU sample has not arrived yet holds the tick (and with it the
-  // simulator), so the release never depends on the order in which topics arrive.
+  // simulator).
   void releaseTicks() {
-    while (!ticks_.empty()) {
-      const double t = ticks_.front().toSec();
-      if (!pending_.empty() && pending_.front() + params_.latency <= t + kSameStamp) return;
+    lockstep_->releaseTicks([this](double t) {
+      if (!pending_.empty() && pending_.front() + params_.latency <= t + kSameStamp) return false;
       for (const sim::VoOutput& out : queue_.popDue(t)) publish(out);
-      lockstep_->ack(ticks_.front());
-      ticks_.pop_front();
-    }
+      return true;
+    });
   }
 
   void addTruth(const nav_msgs::Odometry& m) {
@@ -266,7 +263,6 @@ class VoEmulatorNode {
     truth_q_.clear();
     imu_q_.clear();
     pending_.clear();
-    ticks_.clear();
     queue_.clear();
     last_frame_t_.reset();
     last_imu_t_.reset();
@@ -311,7 +307,6 @@ class VoEmulatorNode {
   common::TimeBuffer<Eigen::Vector3d> truth_p_;
   common::TimeBuffer<common::Quat, common::QuatInterpolation> truth_q_;
   std::deque<double> pending_;  // frame stamps waiting for their ground truth and IMU sample
-  std::deque<ros::Time> ticks_;  // fusion/state ticks not yet released and acknowledged
   std::optional<double> last_frame_t_, last_imu_t_;
   common::TimeBuffer<common::Quat, common::QuatInterpolation> imu_q_;  // /imu/data orientation q_ES
   std::string vision_frame_;

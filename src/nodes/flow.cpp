@@ -4,12 +4,13 @@
 // flow/status (monoquad/FlowStatus, every frame) out. The flow itself is
 // monoquad::flow::OpticalFlow (docs/flow.md). A plain node or a nodelet (ros/node.h).
 // Lockstep (docs/architecture.md "Time and lockstep"): with `lockstep/latency` > 0 and an
-// estimator publishing fusion/state, a frame's outputs are released on the first fusion/state
-// stamped at or after frame stamp + latency (the fuser applies them before the next IMU sample
-// whatever the load), then every tick is acknowledged on lockstep/ack; a tick waits for the
-// frames due by then to be processed. A frame uses the newest range stamped before it (those
-// were sent in earlier ticks, so they are in whatever the order the connections are read in).
-// Otherwise (the vehicle, a bag) the outputs go out at once.
+// estimator publishing fusion/state, a frame is processed and its outputs released on the first
+// fusion/state stamped at or after frame stamp + latency, then every tick is acknowledged on
+// lockstep/ack; a frame due whose IMU sample has not come holds the tick. Processing at the
+// release, not on arrival: two ticks after the frame, everything published up to its stamp (the
+// range it takes, the camera_info) is in whatever the order the connections are read in.
+// Otherwise (the vehicle, a bag) a frame is processed once its inputs are in and its outputs go
+// out at once. A frame uses the newest range stamped before it.
 #include <chrono>
 #include <cmath>
 #include <deque>
@@ -54,7 +55,7 @@ static_assert(static_cast<int>(FlowStatus::Ok) == monoquad::FlowStatus::OK &&
 constexpr double kGyroHistory = 0.5;
 constexpr double kRangeHistory = 0.5;
 constexpr double kSameStamp = 1e-6;  // [s] stamps this close are the same sample
-// Frames whose outputs wait for a tick that does not come (no estimator any more): bounded.
+// Frames waiting for a tick that does not come (no estimator any more): bounded.
 constexpr std::size_t kMaxQueued = 50;
 
 class FlowNode {
@@ -84,7 +85,6 @@ class FlowNode {
     double range;
   };
   struct FrameOutput {
-    double stamp = 0.0;  // the frame's
     monoquad::FlowStatus status;
     std::optional<geometry_msgs::TwistWithCovarianceStamped> twist;
   };
@@ -117,7 +117,7 @@ class FlowNode {
     } catch (const std::invalid_argument& e) {
       reject("bad_camera_info", std::string("flow_camera/camera_info unusable: ") + e.what());
     }
-    processPending();
+    processFrames();
   }
 
   void onImu(const sensor_msgs::Imu::ConstPtr& msg) {
@@ -130,7 +130,7 @@ class FlowNode {
     if (!gyro_.empty() && t <= gyro_.back().t) return;  // duplicates: the newest stands
     gyro_.push_back({t, w});
     while (gyro_.size() > 1 && gyro_.front().t < t - kGyroHistory) gyro_.pop_front();
-    processPending();
+    processFrames();
   }
 
   void onRange(const sensor_msgs::Range::ConstPtr& msg) {
@@ -159,48 +159,64 @@ class FlowNode {
   // A frame waits for the IMU sample with its stamp (its gyro interval must be complete) and,
   // the first one, for the camera_info (another connection: either may come first).
   void onImage(const sensor_msgs::Image::ConstPtr& msg) {
-    if (pending_ && flow_) process(*pending_);  // the IMU fell behind: use what there is
-    pending_ = msg;
-    processPending();
-  }
-
-  void processPending() {
-    if (pending_ && flow_ && !gyro_.empty() && gyro_.back().t >= pending_->header.stamp.toSec()) {
-      const sensor_msgs::Image::ConstPtr frame = std::exchange(pending_, nullptr);
-      process(*frame);
+    if (!flow_) frames_.clear();  // no intrinsics yet: only the newest frame waits for them
+    if (frames_.size() >= kMaxQueued) {
+      if (rejects_.reject("frame_never_released")) {
+        ROS_WARN_STREAM(name_ << ": " << frames_.size() << " frames wait for a fusion/state tick that does not come: "
+                              "dropping the oldest (counted)");
+      }
+      frames_.pop_front();
     }
-    releaseTicks();
+    frames_.push_back(msg);
+    processFrames();
   }
 
-  // Mean body rate over (t0, t1]; the nearest sample when none falls inside.
+  bool imuReached(const sensor_msgs::Image& frame) const {
+    return !gyro_.empty() && gyro_.back().t >= frame.header.stamp.toSec();
+  }
+
+  void processFrames() {
+    if (lockstep()) {
+      releaseTicks();
+      return;
+    }
+    // A frame whose IMU sample has not come when the next frame does: the IMU fell behind, use what there is.
+    while (flow_ && !frames_.empty() && (imuReached(*frames_.front()) || frames_.size() > 1)) {
+      if (const auto out = process(*frames_.front())) publish(*out);
+      frames_.pop_front();
+    }
+  }
+
+  // Mean body rate over (t0, t1]; the newest sample at or before t1 when none falls inside.
   Eigen::Vector3d meanRate(double t0, double t1) const {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     int n = 0;
+    const GyroSample* before = &gyro_.front();
     for (const auto& s : gyro_) {
+      if (s.t <= t1) before = &s;
       if (s.t > t0 && s.t <= t1) {
         sum += s.w;
         ++n;
       }
     }
-    return n > 0 ? Eigen::Vector3d(sum / n) : gyro_.back().w;
+    return n > 0 ? Eigen::Vector3d(sum / n) : before->w;
   }
 
-  void process(const sensor_msgs::Image& msg) {
+  std::optional<FrameOutput> process(const sensor_msgs::Image& msg) {
     const double t = msg.header.stamp.toSec();
     if (msg.encoding != "mono8" || msg.step != msg.width || msg.data.size() != msg.step * msg.height) {
       reject("bad_image", "flow_camera/image_raw not a packed mono8 image");
       FlowResult bad;
       bad.status = FlowStatus::BadInput;
       FrameOutput out;
-      out.stamp = t;
       out.status = makeStatus(msg.header.stamp, bad, std::nullopt, 0.0);
-      emit(std::move(out));
-      return;
+      return out;
     }
-    if (gyro_.empty()) return;
+    if (gyro_.empty()) return std::nullopt;
     const cv::Mat image(msg.height, msg.width, CV_8UC1, const_cast<std::uint8_t*>(msg.data.data()), msg.step);
     const std::optional<double> range = rangeFor(t);
-    const Eigen::Vector3d gyro = last_frame_t_ ? meanRate(*last_frame_t_, t) : gyro_.back().w;  // first: unused
+    // The first frame's gyro is unused (no interval yet).
+    const Eigen::Vector3d gyro = meanRate(last_frame_t_.value_or(t), t);
     const auto start = std::chrono::steady_clock::now();
     const FlowResult r = flow_->update(image, t, gyro, range);
     const double cost = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -210,7 +226,6 @@ class FlowNode {
       last_frame_t_ = t;
     }
     FrameOutput out;
-    out.stamp = t;
     out.status = makeStatus(msg.header.stamp, r, range, cost);
     if (r.v_S) {
       geometry_msgs::TwistWithCovarianceStamped twist;
@@ -222,26 +237,10 @@ class FlowNode {
       setCovarianceBlock(twist.twist.covariance, Eigen::Matrix3d(flow::kUnobservedVariance * Eigen::Matrix3d::Identity()), 3);
       out.twist = twist;
     }
-    emit(std::move(out));
+    return out;
   }
 
   bool lockstep() const { return latency_ > 0 && tick_sub_.getNumPublishers() > 0; }
-
-  // Publishes a frame's outputs now, or queues them for their lockstep tick.
-  void emit(FrameOutput out) {
-    if (!lockstep()) {
-      publish(out);
-      return;
-    }
-    if (queue_.size() >= kMaxQueued) {
-      if (rejects_.reject("output_never_released")) {
-        ROS_WARN_STREAM(name_ << ": " << queue_.size() << " frames wait for a fusion/state tick that does not come: "
-                              "dropping the oldest (counted)");
-      }
-      queue_.pop_front();
-    }
-    queue_.push_back(std::move(out));
-  }
 
   void publish(const FrameOutput& out) {
     status_pub_.publish(out.status);
@@ -249,24 +248,26 @@ class FlowNode {
   }
 
   void onTick(const monoquad::FusionState::ConstPtr& msg) {
-    if (!lockstep_->accept(msg->header.stamp)) return;  // a repeated state (the fuser's IMU watchdog)
-    ticks_.push_back(msg->header.stamp);
+    if (!lockstep_->take(msg->header.stamp)) return;  // a repeated state (the fuser's IMU watchdog)
     releaseTicks();
   }
 
-  // A tick releases what is due by its stamp once every frame due by then has been processed: a
-  // frame still waiting for its IMU sample holds the tick (and with it the simulator).
+  // A tick processes and publishes the frames due by its stamp; one still waiting for its IMU
+  // sample holds the tick (and with it the simulator). A frame due without a camera_info (it
+  // came in the frame's tick, so it never will) is dropped.
   void releaseTicks() {
-    while (!ticks_.empty()) {
-      const double t = ticks_.front().toSec();
-      if (pending_ && flow_ && pending_->header.stamp.toSec() + latency_ <= t + kSameStamp) return;
-      while (!queue_.empty() && queue_.front().stamp + latency_ <= t + kSameStamp) {
-        publish(queue_.front());
-        queue_.pop_front();
+    lockstep_->releaseTicks([this](double t) {
+      while (!frames_.empty() && frames_.front()->header.stamp.toSec() + latency_ <= t + kSameStamp) {
+        if (flow_ && !imuReached(*frames_.front())) return false;
+        if (!flow_) {
+          reject("no_camera_info", "flow frame due before any flow_camera/camera_info: dropped");
+        } else if (const auto out = process(*frames_.front())) {
+          publish(*out);
+        }
+        frames_.pop_front();
       }
-      lockstep_->ack(ticks_.front());
-      ticks_.pop_front();
-    }
+      return true;
+    });
   }
 
   monoquad::FlowStatus makeStatus(const ros::Time& stamp, const FlowResult& r, std::optional<double> range,
@@ -296,13 +297,11 @@ class FlowNode {
   std::string body_frame_;
   std::unique_ptr<flow::OpticalFlow> flow_;  // from the first camera_info
   std::deque<GyroSample> gyro_;
-  sensor_msgs::Image::ConstPtr pending_;
+  std::deque<sensor_msgs::Image::ConstPtr> frames_;  // waiting for their inputs (lockstep: for their tick)
   std::optional<double> last_frame_t_;
   std::deque<RangeSample> ranges_;
   double latency_ = 0.0;  // [s] lockstep release after the frame stamp; 0: no lockstep
   std::unique_ptr<LockstepAck> lockstep_;
-  std::deque<FrameOutput> queue_;  // lockstep: outputs waiting for their tick
-  std::deque<ros::Time> ticks_;    // lockstep: ticks waiting for a frame to be processed
   std::uint32_t bad_input_count_ = 0;
   common::RejectCounter rejects_;
   ros::Publisher twist_pub_, status_pub_;

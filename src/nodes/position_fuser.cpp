@@ -77,6 +77,8 @@ class PositionFuserNode {
     vision_frame_ = reader.requireString("frames/vision");
     orientation_std_ = reader.getDouble("orientation_std", 0.01, common::Range::positive());
     angular_velocity_std_ = reader.getDouble("angular_velocity_std", 0.005, common::Range::positive());
+    flow_apply_delay_ = reader.getDouble("flow/apply_delay", 0.0, common::Range::closed(0.0, 0.5));
+    vo_apply_delay_ = reader.getDouble("vo_apply_delay", 0.0, common::Range::closed(0.0, 0.5));
     printParams(reader, name_);
 
     odom_pub_ = nh_.advertise<nav_msgs::Odometry>("odom", 50);
@@ -102,6 +104,8 @@ class PositionFuserNode {
     last_arrival_stamp_ = msg->header.stamp;
     imu_silent_reported_ = false;
     takeRangesBefore(msg->header.stamp.toSec());
+    takeFlowDueBy(msg->header.stamp.toSec());
+    takeVoDueBy(msg->header.stamp.toSec());
     // The attitude filter repeats its last output, marked "disregard" (sensor_msgs/Imu
     // covariance[0] = -1), for a raw sample it rejected: it keeps the lockstep, it is no
     // measurement. Answered with the state, never integrated.
@@ -141,8 +145,7 @@ class PositionFuserNode {
       vo.has_cov = true;
       vo.cov_VS = 0.5 * (cov + cov.transpose());
     }
-    fuser_.addVo(vo);
-    takeCoreOutput();
+    handOver(vo_apply_delay_, waiting_vo_, kMaxWaitingVo, vo, [this](const fusion::VoSample& s) { fuser_.addVo(s); });
   }
 
   void onVoStatus(const monoquad::VoStatus::ConstPtr& msg) {
@@ -151,9 +154,33 @@ class PositionFuserNode {
       reject("vo_status_bad_stage", "vo/status with unknown stage " + std::to_string(msg->stage));
       return;
     }
-    fuser_.addVoStatus(msg->header.stamp.toSec(), static_cast<fusion::VoStage>(msg->stage), msg->reset_count,
-                       msg->scene_depth);
-    takeCoreOutput();
+    handOver(vo_apply_delay_, waiting_vo_status_, kMaxWaitingVo, msg,
+             [this](const monoquad::VoStatus::ConstPtr& s) { addVoStatus(*s); });
+  }
+
+  void addVoStatus(const monoquad::VoStatus& msg) {
+    fuser_.addVoStatus(msg.header.stamp.toSec(), static_cast<fusion::VoStage>(msg.stage), msg.reset_count,
+                       msg.scene_depth);
+  }
+
+  // With vo_apply_delay (lockstep runs with the VO emulator), as flow/apply_delay below: VO
+  // poses and statuses are handed to the fuser at the first IMU sample stamped at least the delay
+  // after them, in stamp order, a frame's pose before its status (the order the VO sends them).
+  void takeVoDueBy(double t) {
+    const auto due = [&](double stamp) { return stamp + vo_apply_delay_ <= t + kSameStamp; };
+    while (true) {
+      const bool pose = !waiting_vo_.empty() && due(waiting_vo_.front().t);
+      const bool status = !waiting_vo_status_.empty() && due(waiting_vo_status_.front()->header.stamp.toSec());
+      if (pose && (!status || waiting_vo_.front().t <= waiting_vo_status_.front()->header.stamp.toSec() + kSameStamp)) {
+        fuser_.addVo(waiting_vo_.front());
+        waiting_vo_.pop_front();
+      } else if (status) {
+        addVoStatus(*waiting_vo_status_.front());
+        waiting_vo_status_.pop_front();
+      } else {
+        return;
+      }
+    }
   }
 
   // flow/twist (docs/flow.md): the body velocity across the optical axis, S x and y.
@@ -167,8 +194,33 @@ class PositionFuserNode {
     flow.t = msg->header.stamp.toSec();
     flow.v_S = toEigen(msg->twist.twist.linear).head<2>();
     flow.cov = covarianceBlock(msg->twist.covariance).topLeftCorner<2, 2>();
-    fuser_.addFlow(flow);
-    takeCoreOutput();
+    handOver(flow_apply_delay_, waiting_flow_, kMaxWaitingFlow, flow,
+             [this](const fusion::FlowSample& s) { fuser_.addFlow(s); });
+  }
+
+  // Without a delay an input goes to the fuser at once; with one it waits for its IMU sample
+  // (take*DueBy), bounded: with no IMU the oldest go.
+  template <class T, class Add>
+  void handOver(double delay, std::deque<T>& waiting, std::size_t max, const T& input, const Add& add) {
+    if (delay <= 0.0) {
+      add(input);
+      takeCoreOutput();
+      return;
+    }
+    if (waiting.size() >= max) waiting.pop_front();
+    waiting.push_back(input);
+  }
+
+  // With flow/apply_delay (lockstep runs): a flow sample is handed to the fuser at the first IMU
+  // sample stamped at least the delay after it, not on arrival. The flow node releases it at a
+  // tick k, and the fuser may read imu/data k + 1 before it (two connections, docs/architecture.md
+  // "Time and lockstep"); imu/data k + 2 is sent only after the fuser answered k + 1. One that
+  // comes later than that (a longer frame interval, a VO latency fault) goes in at the next one.
+  void takeFlowDueBy(double t) {
+    while (!waiting_flow_.empty() && waiting_flow_.front().t + flow_apply_delay_ <= t + kSameStamp) {
+      fuser_.addFlow(waiting_flow_.front());
+      waiting_flow_.pop_front();
+    }
   }
 
   // range (sensor_msgs/Range): +-Inf (REP 117: nothing in the span) and NaN are no reading.
@@ -353,6 +405,14 @@ class PositionFuserNode {
   sensor_msgs::ImuConstPtr last_imu_;  // the last one integrated
   static constexpr std::size_t kMaxWaitingRanges = 50;
   std::deque<fusion::RangeSample> waiting_ranges_;  // range readings waiting for an IMU sample after them
+  double flow_apply_delay_ = 0.0;  // [s] 0: flow samples handed to the fuser on arrival
+  static constexpr std::size_t kMaxWaitingFlow = 100;
+  static constexpr double kSameStamp = 1e-6;  // [s] stamps this close are the same sample
+  std::deque<fusion::FlowSample> waiting_flow_;  // flow samples waiting for their IMU sample
+  double vo_apply_delay_ = 0.0;  // [s] 0: VO poses and statuses handed to the fuser on arrival
+  static constexpr std::size_t kMaxWaitingVo = 50;
+  std::deque<fusion::VoSample> waiting_vo_;
+  std::deque<monoquad::VoStatus::ConstPtr> waiting_vo_status_;
 
   ros::Publisher odom_pub_, state_pub_;
   ros::Subscriber imu_sub_, vo_sub_, status_sub_, flow_sub_, range_sub_;

@@ -78,8 +78,15 @@ void LockstepAck::ack(const ros::Time& stamp) {
   group_->send(node_);
 }
 
+bool LockstepAck::take(const ros::Time& stamp) {
+  if (!accept(stamp)) return false;
+  ticks_.push_back(stamp);
+  return true;
+}
+
 void LockstepAck::restart() {
   last_.reset();
+  ticks_.clear();
   if (!group_) return;
   std::lock_guard<std::mutex> lock(group_->mutex);
   group_->published.reset();
