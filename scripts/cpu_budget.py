@@ -48,6 +48,7 @@ LAUNCH = """<launch>
 # Prints the mission's status lines (latched std_msgs/String): the window's ends.
 WATCHER = """
 import rospy
+from monoquad_eval.ros_graph import node_process
 from std_msgs.msg import String
 rospy.init_node("cpu_budget_watch", disable_signals=True)
 rospy.Subscriber("mission/status", String, lambda m: print(m.data, flush=True))
@@ -67,15 +68,8 @@ def sample(pids):
 
 
 def node_pids(master_uri, names):
-    master = xmlrpc.client.ServerProxy(master_uri)
-    pids = {}
-    for name in names:
-        code, _, uri = master.lookupNode(CALLER, "/" + name)
-        if code == 1:
-            code, _, pid = xmlrpc.client.ServerProxy(uri).getPid(CALLER)
-            if code == 1:
-                pids[name] = pid
-    return pids
+    processes = {name: node_process("/" + name, CALLER, master_uri) for name in names}
+    return {name: p[0] for name, p in processes.items() if p is not None}
 
 
 def fly(scenario, nodelets, port, log, imu_timeout):

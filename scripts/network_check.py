@@ -17,11 +17,11 @@ import os
 import socket
 import sys
 import time
-import xmlrpc.client
 from urllib.parse import urlparse
 
 import rosgraph
 import rospy
+from monoquad_eval.ros_graph import node_process
 
 LISTEN = "0A"  # TCP state in /proc/net/tcp
 
@@ -96,15 +96,10 @@ def local_processes(master):
     publishers, subscribers, services = master.getSystemState()
     names = {n for group in (publishers, subscribers, services) for _, nodes in group for n in nodes}
     for name in sorted(names):
-        try:
-            uri = master.lookupNode(name)
-            if not is_this_host(urlparse(uri).hostname):
-                continue
-            code, _, pid = xmlrpc.client.ServerProxy(uri).getPid(rospy.get_name())
-            if code == 1:
-                procs[name] = (pid, urlparse(uri).port)
-        except Exception:  # a node that went away meanwhile: nothing to check
-            continue
+        # None: a node that went away meanwhile, or one on another host: nothing to check
+        process = node_process(name, rospy.get_name(), ask=lambda uri: is_this_host(urlparse(uri).hostname))
+        if process is not None:
+            procs[name] = (process[0], urlparse(process[1]).port)
     return procs
 
 

@@ -30,13 +30,13 @@ import sys
 import tempfile
 import threading
 import time
-import xmlrpc.client
 from urllib.parse import urlparse
 
 import numpy as np
 import rosgraph
 import rospy
 import yaml
+from monoquad_eval.ros_graph import node_process
 from monoquad.msg import ControllerStatus, SimStatus, VoStatus
 from rosgraph_msgs.msg import TopicStatistics
 
@@ -56,16 +56,6 @@ def proc_status_kb(pid, field):
     except OSError:
         return None
     return None
-
-
-def node_pid(master, name):
-    """The pid of a ROS node, asked from the node itself (as rosnode info does)."""
-    try:
-        uri = master.lookupNode(name)
-        code, _, pid = xmlrpc.client.ServerProxy(uri).getPid(CALLER)
-        return pid if code == 1 else None
-    except Exception:  # not registered yet, or going down
-        return None
 
 
 def graph_nodes(master):
@@ -158,9 +148,10 @@ def sample_loop(args, launch, master, watch, wall0):
         names = set(args.nodes) if args.nodes else graph_nodes(master) - {CALLER, "/rosout"}
         rss = {}
         for name in sorted(names):
-            pid = node_pid(master, name)
-            if pid is None:
+            process = node_process(name, CALLER)
+            if process is None:
                 continue
+            pid = process[0]
             if not pids[name] or pids[name][-1] != pid:
                 pids[name].append(pid)
             kb = proc_status_kb(pid, "VmRSS")

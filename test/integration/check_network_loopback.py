@@ -9,13 +9,13 @@ import os
 import sys
 import time
 import unittest
-import xmlrpc.client
 from urllib.parse import urlparse
 
 import rosgraph
 import rospkg
 import rospy
 import rostest
+from monoquad_eval.ros_graph import node_process
 
 sys.path.insert(0, os.path.join(rospkg.RosPack().get_path("monoquad"), "scripts"))
 from network_check import exposed, is_loopback, listening_sockets  # noqa: E402
@@ -42,9 +42,9 @@ class NetworkLoopback(unittest.TestCase):
             self.assertTrue(is_loopback(urlparse(uri).hostname), f"{n} advertises {uri}")
             if n.endswith("network_check"):
                 continue  # it may have exited by now
-            code, _, pid = xmlrpc.client.ServerProxy(uri).getPid(rospy.get_name())
-            self.assertEqual(code, 1, f"{n}: getPid")
-            procs[n] = (pid, urlparse(uri).port)
+            process = node_process(n, rospy.get_name())
+            self.assertIsNotNone(process, f"{n}: getPid")
+            procs[n] = (process[0], urlparse(process[1]).port)
         open_ports = exposed(procs, listening_sockets())
         rospy.loginfo(f"network_loopback: on the network: {open_ports or 'nothing'}")
         self.assertEqual([p for p in open_ports if not p.endswith(" xmlrpc")], [],

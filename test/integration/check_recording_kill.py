@@ -16,27 +16,16 @@ import tempfile
 import threading
 import time
 import unittest
-import xmlrpc.client
 
-import rosgraph
 import rospkg
 import rospy
 import rostest
+from monoquad_eval.ros_graph import node_process
 from rosgraph_msgs.msg import Clock
 
 from run_util import SEQUENCE_EXEMPT, gaps, read_stamped, sequence_report
 
 MAX_LOST_S = 2.5  # [s sim] at 1x pacing: the flush period (1 s) and the recorder's lag
-
-
-def recorder_pid():
-    master = rosgraph.Master(rospy.get_name())
-    try:
-        uri = master.lookupNode("/recorder")
-    except rosgraph.MasterError:
-        return None
-    code, _, pid = xmlrpc.client.ServerProxy(uri).getPid(rospy.get_name())
-    return pid if code == 1 else None
 
 
 class RecordingKill(unittest.TestCase):
@@ -59,8 +48,9 @@ class RecordingKill(unittest.TestCase):
                     self.assertLess(time.time(), deadline, f"sim time did not reach {kill_at} s:\n{''.join(out)[-3000:]}")
                     self.assertIsNone(launch.poll(), f"the launch ended early:\n{''.join(out)[-3000:]}")
                     time.sleep(0.05)
-                pid = recorder_pid()
-                self.assertIsNotNone(pid, "no /recorder node")
+                recorder = node_process("/recorder", rospy.get_name())
+                self.assertIsNotNone(recorder, "no /recorder node")
+                pid = recorder[0]
                 killed_at = clock[0]
                 os.kill(pid, signal.SIGKILL)
                 rospy.loginfo(f"recording_kill: SIGKILL to the recorder (pid {pid}) at sim {killed_at:.2f} s")
