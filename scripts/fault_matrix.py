@@ -268,14 +268,14 @@ def table(paths):
                     r = json.loads(line)
                     results[(r["cell"], r["vo"])] = r
     print("| cell | vo | promise | result | states after the first hold | max dev. [m] (xy) | estimate rms [m] | "
-          "open loop (longest s) | origin resets | ls | why it fails |")
+          "open loop (longest s) | origin resets | ls | why it fails (or the line's note) |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     order = {c: i for i, c in enumerate(cells())}
     for (cell, vo), r in sorted(results.items(), key=lambda kv: (order.get(kv[0][0], 999), kv[0][1])):
         print(f"| {cell} | {vo} | {r['promise']} | {'pass' if r['passed'] else '**FAIL**'} | {r['states']} | "
               f"{fmt(r['deviation_max_m'])} ({fmt(r['deviation_xy_max_m'])}) | {fmt(r['estimate_rms_m'], 3)} | "
               f"{fmt(r['open_loop_periods'])} ({fmt(r['open_loop_longest_s'], 1)}) | {fmt(r['origin_resets'])} | "
-              f"{fmt(r.get('lockstep_timeouts'))} | {'; '.join(r['failures'])} |")
+              f"{fmt(r.get('lockstep_timeouts'))} | {'; '.join(r['failures']) or r.get('note', '')} |")
 
 
 def main():
