@@ -323,9 +323,8 @@ class ControllerNode {
       return;
     }
     const std_msgs::Bool::ConstPtr& msg = event.getConstMessage();
+    if (msg->data == controller_->buttonPressed()) return;
     controller_->setButton(msg->data);
-    if (msg->data == button_pressed_) return;
-    button_pressed_ = msg->data;
     publishStatus(last_imu_stamp_);
   }
 
@@ -410,7 +409,7 @@ class ControllerNode {
     m.clamped_setpoint_count = st.clamped_setpoints;
     m.origin_reset_count = st.origin_resets;
     m.imu_failsafe = st.imu_failsafe;
-    m.button_pressed = button_pressed_;
+    m.button_pressed = controller_->buttonPressed();
     status_pub_.publish(msg);
   }
 
@@ -442,7 +441,6 @@ class ControllerNode {
   std::optional<control::ArmGate> arm_gate_;
   std::deque<sensor_msgs::BatteryState::ConstPtr> powers_;
   static constexpr double kPowerSilence = 2.0;  // [s] of IMU time without power/state: a warning
-  bool button_pressed_ = false;  // the last /button sample taken
   bool expect_power_ = true, power_missing_logged_ = false, land_logged_ = false;
   std::optional<double> last_power_stamp_;
   common::ForwardJumpGuard watchdog_jump_;

@@ -12,8 +12,8 @@
 #include "monoquad/common/rotation.h"
 #include "monoquad/flow/optical_flow.h"
 #include "monoquad/sim/camera_renderer.h"
-#include "monoquad/sim/texture.h"
 #include "monoquad/sim/world.h"
+#include "../support/rich_floor.h"
 
 namespace monoquad {
 namespace flow {
@@ -40,16 +40,7 @@ inline FlowParams flowParams() {
   return p;
 }
 
-// The generated floor of config/worlds/default.yaml (rich, seed 1, 5 mm texels), 8 m square.
-inline std::shared_ptr<const sim::World> richFloor() {
-  static const std::shared_ptr<const sim::World> world = [] {
-    sim::TextureSpec spec;
-    spec.width = spec.height = 1600;
-    spec.metres_per_pixel = 0.005;
-    return sim::World::fromTexture(sim::generateTexture(spec), spec.metres_per_pixel, Eigen::Vector2d(-4.0, 4.0));
-  }();
-  return world;
-}
+using test_support::richFloor;
 
 // A texture-less floor: uniform mid grey (only the sensor noise moves).
 inline std::shared_ptr<const sim::World> blankFloor() {

@@ -12,9 +12,9 @@
 
 #include "monoquad/common/params.h"
 #include "monoquad/sim/camera_renderer.h"
-#include "monoquad/sim/texture.h"
 #include "monoquad/sim/world.h"
 #include "monoquad/vo/camera.h"
+#include "../support/rich_floor.h"
 #include "sim_camera_info.h"
 
 namespace monoquad {
@@ -45,17 +45,7 @@ inline Eigen::Isometry3d downwardPose(const Eigen::Vector3d& p_WC, double roll =
   return T;
 }
 
-// The generated floor of config/worlds/default.yaml (rich, seed 1, 5 mm texels), 8 m square.
-inline std::shared_ptr<const sim::World> richFloor() {
-  static const std::shared_ptr<const sim::World> world = [] {
-    sim::TextureSpec spec;
-    spec.width = spec.height = 1600;
-    spec.metres_per_pixel = 0.005;
-    const cv::Mat tex = sim::generateTexture(spec);
-    return sim::World::fromTexture(tex, spec.metres_per_pixel, Eigen::Vector2d(-4.0, 4.0));
-  }();
-  return world;
-}
+using test_support::richFloor;
 
 // Renders the floor with the default camera and render settings (sensor noise included).
 class Scene {

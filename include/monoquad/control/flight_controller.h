@@ -154,6 +154,7 @@ class FlightController {
   // power/state: bus voltage for the thrust compensation, low battery and tether supply.
   bool setPower(const PowerInput& power);
   void setButton(bool pressed) { button_pressed_ = pressed; }
+  bool buttonPressed() const { return button_pressed_; }  // the level last set
   // The arm service accepted a request (control/arming.h): the next step() takes it as one
   // short press of the button.
   void requestArm() { arm_requested_ = true; }
