@@ -66,15 +66,19 @@
   <param if="$(arg flow_takeoff)" name="position_fuser/flow/start_without_vo" value="true"/>
   <!-- Lockstep: a flow sample fused two IMU samples after the tick that released it, the same
        sample whatever the load (docs/architecture.md "Time and lockstep"): half the 10 ms frame
-       interval + the flow node's 5 ms latency + 2 x 2.5 ms. -->
-  <param if="$(eval str(flow).lower() == 'true' and str(realtime).lower() != 'true')"
-         name="position_fuser/flow/apply_delay" value="0.015" type="double"/>
-  <!-- The same for the VO emulator's poses and statuses: its 20 ms latency + 2 x 2.5 ms. -->
-  <param if="$(eval vo == 'emulated' and str(realtime).lower() != 'true')"
+       interval + the flow node's latency (2.5 ms, below) + 2 x 2.5 ms; frame stamp + 7.5 ms,
+       the sample the flow went in at before, when it came in time. Not with flow_takeoff:
+       flight_low_takeoff_flow then crashed (docs/flow.md "Lockstep"): flow on arrival, 5 ms. -->
+  <param if="$(eval str(flow).lower() == 'true' and str(flow_takeoff).lower() != 'true' and str(realtime).lower() != 'true')"
+         name="position_fuser/flow/apply_delay" value="0.0125" type="double"/>
+  <!-- The same for the VO emulator's poses and statuses: its 20 ms latency + 2 x 2.5 ms (not with
+       flow_takeoff either: that run as before the session). -->
+  <param if="$(eval vo == 'emulated' and str(flow_takeoff).lower() != 'true' and str(realtime).lower() != 'true')"
          name="position_fuser/vo_apply_delay" value="0.025" type="double"/>
   <include if="$(arg flow)" file="$(find monoquad)/launch/include/flow.launch">
     <arg name="manager" value="$(arg manager)"/>
     <arg name="lockstep" value="$(eval str(realtime).lower() != 'true')"/>
+    <arg name="latency" value="$(eval 0.005 if str(flow_takeoff).lower() == 'true' else 0.0025)"/>
   </include>
   <include if="$(eval estimator == 'ground_truth')" file="$(find monoquad)/launch/include/ground_truth_estimator.launch"/>
 

@@ -7,7 +7,7 @@
 // estimator publishing fusion/state, a frame is processed and its outputs released on the first
 // fusion/state stamped at or after frame stamp + latency, then every tick is acknowledged on
 // lockstep/ack; a frame due whose IMU sample has not come holds the tick. Processing at the
-// release, not on arrival: two ticks after the frame, everything published up to its stamp (the
+// release, not on arrival: by a later tick, what was sent before the frame's tick ended (the
 // range it takes, the camera_info) is in whatever the order the connections are read in.
 // Otherwise (the vehicle, a bag) a frame is processed once its inputs are in and its outputs go
 // out at once. A frame uses the newest range stamped before it.
