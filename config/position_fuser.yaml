@@ -43,8 +43,8 @@ nis_filter_gain: 0.05
 gate_nis: 16.27                  # innovation gate when healthy (chi-square 3 dof, 99.9 %)
 init_gate_nis: 200.0             # gate while the scale converges (giant jumps only)
 max_consecutive_rejects: 8       # gated VO in a row -> lost
-bias_adapt:                      # an IMU bias step: sigma_b x (mean NIS / nis)^2 while the VO disagrees (docs/fusion.md)
-  nis: 6.0                       # mean vision NIS (before the soft gate) above which sigma_b grows
+bias_adapt:                      # an IMU bias step: sigma_b x (mean NIS / (nis / 3))^2 along each E axis the VO disagrees on (docs/fusion.md)
+  nis: 6.0                       # 3-dof vision NIS (before the soft gate) above which sigma_b grows; a third of it per axis
   gain: 0.5                      # first-order mean of that NIS (about two VO frames)
   max_factor: 1000.0             # sigma_b at most this many times its value
 max_state_variance: 10000.0       # any variance above -> diverged -> lost

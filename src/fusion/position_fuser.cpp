@@ -82,6 +82,10 @@ void PositionFuser::requestVoReset() {
 
 void PositionFuser::enterLost(const std::string& reason, bool request_vo_reset, bool keep_inertial) {
   stopFilter(keep_inertial);
+  // The bridge after the loss propagates with the nominal bias noise: an adaptation that the VO
+  // then refuted (a frozen camera, not a bias step) must not keep inflating it.
+  states_.filter().setBiasNoiseShape(Eigen::Matrix3d::Identity());
+  model_nis_E_.reset();
   if (request_vo_reset) requestVoReset();
   setPhase(Phase::Lost, reason);
 }
@@ -437,7 +441,9 @@ void PositionFuser::processVo(const VoSample& vo) {
     R_vs = R_EV * vo.cov_VS * R_EV.transpose();
   }
   UpdateResult result = kf.updateVision(z, R_vs, gate);
-  if (result.applied || result.nis <= params_.init_gate_nis) adaptBiasNoise(kf, result.nis);
+  if (result.applied || result.nis <= params_.init_gate_nis) {
+    adaptBiasNoise(kf, result.component_nis, q_ES->toRotationMatrix());
+  }
   if (!result.applied && converged && result.nis <= params_.init_gate_nis) {
     // Soft gate: a VO that disagrees moderately (not a giant jump) is applied with its noise
     // inflated by NIS / gate instead of being dropped: with hard rejection an overconfident
@@ -462,10 +468,20 @@ void PositionFuser::processVo(const VoSample& vo) {
   }
 }
 
-void PositionFuser::adaptBiasNoise(ScaleKf& kf, double vision_nis) {
-  model_nis_.update(vision_nis, params_.bias_adapt.gain);
-  const double ratio = model_nis_.valueOr(kExpectedVisionNis) / params_.bias_adapt.nis;
-  kf.setBiasNoiseFactor(std::clamp(ratio * ratio, 1.0, params_.bias_adapt.max_factor));
+void PositionFuser::adaptBiasNoise(ScaleKf& kf, const Eigen::Vector3d& component_nis_E,
+                                  const Eigen::Matrix3d& R_ES) {
+  model_nis_E_.update(component_nis_E, params_.bias_adapt.gain);
+  // Per axis the threshold is a third of the 3-dof one (1 expected of 3): a mismatch along one
+  // axis (a frozen camera while flying along x) inflates the bias there only, so the vertical
+  // the scale hand-over needs keeps its certainty.
+  const Eigen::Vector3d mean_E = model_nis_E_.valueOr(Eigen::Vector3d::Constant(kExpectedVisionNis / 3.0));
+  Eigen::Vector3d factor_E;
+  for (int i = 0; i < 3; ++i) {
+    const double ratio = mean_E[i] / (params_.bias_adapt.nis / 3.0);
+    factor_E[i] = std::clamp(ratio * ratio, 1.0, params_.bias_adapt.max_factor);
+  }
+  // sigma_b grows by factor_E along E's axes: density sigma_b^2 R_ES^T diag(factor^2) R_ES in S.
+  kf.setBiasNoiseShape(R_ES.transpose() * factor_E.array().square().matrix().asDiagonal() * R_ES);
 }
 
 void PositionFuser::initialiseAt(const VoSample& vo, const Eigen::Quaterniond& q_ES) {
@@ -560,8 +576,8 @@ void PositionFuser::initialiseAt(const VoSample& vo, const Eigen::Quaterniond& q
   ++origin_reset_count_;
   converging_.reset();
   mean_nis_.reset(kExpectedVisionNis);
-  model_nis_.reset(kExpectedVisionNis);
-  states_.filter().setBiasNoiseFactor(1.0);
+  model_nis_E_.reset();
+  states_.filter().setBiasNoiseShape(Eigen::Matrix3d::Identity());
   std::ostringstream why;
   why << initialiser_.count() << " consecutive good VO measurements, lambda0 = " << lambda0 << " ("
       << scale_source << ", std " << sigma_mu0 / mu0 * 100.0 << " %)";

@@ -54,8 +54,7 @@ void ScaleKf::predict(double dt) {
   const double dt2 = dt * dt, dt3 = dt2 * dt;
   const double qpp = q * dt3 * dt2 / 20.0, qpv = q * dt2 * dt2 / 8.0, qpa = q * dt3 / 6.0;
   const double qvv = q * dt3 / 3.0, qva = q * dt2 / 2.0, qaa = q * dt;
-  const double sigma_b = bias_noise_factor_ * noise_.sigma_b;
-  const double qb = sigma_b * sigma_b * dt;
+  const Eigen::Matrix3d Qb = (noise_.sigma_b * noise_.sigma_b * dt) * bias_noise_shape_S_;
   for (int i = 0; i < 3; ++i) {
     P_(kP + i, kP + i) += qpp;
     P_(kP + i, kV + i) += qpv;
@@ -66,8 +65,8 @@ void ScaleKf::predict(double dt) {
     P_(kV + i, kA + i) += qva;
     P_(kA + i, kV + i) += qva;
     P_(kA + i, kA + i) += qaa;
-    P_(kB + i, kB + i) += qb;
   }
+  P_.block<3, 3>(kB, kB) += Qb;
   const double sigma_mu = noise_.sigma_s * x_[kS];
   P_(kS, kS) += sigma_mu * sigma_mu * dt;
 }
@@ -186,6 +185,7 @@ UpdateResult ScaleKf::update(const Eigen::Matrix<double, M, 1>& y, const Eigen::
   const Eigen::LLT<Eigen::Matrix<double, M, M>> llt(S);
   if (llt.info() != Eigen::Success || !y.allFinite()) return result;
   result.nis = y.dot(llt.solve(y));
+  result.component_nis.head<M>() = y.array().square() / S.diagonal().array();
   if (gate_nis > 0.0 && !(result.nis <= gate_nis)) return result;
 
   const Eigen::Matrix<double, kStateDim, M> K = llt.solve(PHt.transpose()).transpose();

@@ -27,12 +27,12 @@ struct FlowAidingParams {
 
 // Adaptive bias random walk (not in the thesis, docs/fusion.md): an IMU bias step (or the tilt
 // error a gyro bias step leaves in q_ES) makes the VO disagree more and more with a filter whose
-// bias may only creep; the soft gate then weights the VO down and the filter drifts off it. While
-// the running mean of the vision NIS before that softening is above `nis`, sigma_b is multiplied
-// by (mean / nis)^2, at most by max_factor: the bias follows the step within about a second. A
-// VO jump is hard-gated (NIS above init_gate_nis) and does not count.
+// bias may only creep; the soft gate then weights the VO down and the filter drifts off it. Along
+// each E axis where the running mean of the vision NIS component (before that softening) is above
+// nis / 3, sigma_b is multiplied by (mean / (nis / 3))^2, at most by max_factor: the bias follows
+// the step within about a second. A VO jump is hard-gated (NIS above init_gate_nis) and does not count.
 struct BiasAdaptParams {
-  double nis = 6.0;          // 3 expected for 3 dof
+  double nis = 6.0;          // of the 3-dof vision NIS (3 expected); a third of it per axis
   double gain = 0.5;         // first-order mean over ~2 VO frames
   double max_factor = 1000.0;  // sigma_b at most this many times its value
 };

@@ -142,8 +142,8 @@ class PositionFuser {
   void enterLost(const std::string& reason, bool request_vo_reset, bool keep_inertial);
   void processPendingVo();
   void processVo(const VoSample& vo);
-  // Sets the filter's bias noise factor from the vision NIS (BiasAdaptParams).
-  void adaptBiasNoise(ScaleKf& kf, double vision_nis);
+  // Sets the filter's bias noise shape from the vision NIS per E axis (BiasAdaptParams).
+  void adaptBiasNoise(ScaleKf& kf, const Eigen::Vector3d& component_nis_E, const Eigen::Matrix3d& R_ES);
   void processPendingAiding();
   void processFlow(const FlowSample& flow);
   void processRange(const RangeSample& range);
@@ -183,7 +183,7 @@ class PositionFuser {
   std::optional<double> last_healthy_scale_;
   double last_nis_ = 0.0;
   common::LowPass<double> mean_nis_;       // of the applied-or-gated vision NIS
-  common::LowPass<double> model_nis_;      // of the vision NIS before the soft gate (bias adaptation)
+  common::LowPass<Eigen::Vector3d> model_nis_E_;  // per E axis, of the vision NIS before the soft gate (bias adaptation)
   std::optional<Convergence> converging_;
   bool scale_converged_ = false;           // the running filter's scale met the HEALTHY criterion
 

@@ -54,6 +54,8 @@ struct KfNoise {
 struct UpdateResult {
   bool applied = false;      // false: gated out or numerically rejected, state unchanged
   double nis = 0.0;          // innovation' S^-1 innovation (chi-square, as many dof as components)
+  // Per component: innovation_i^2 / S_ii (chi-square 1 dof each), the first M components.
+  Eigen::Vector3d component_nis = Eigen::Vector3d::Zero();
   Eigen::Vector3d innovation = Eigen::Vector3d::Zero();  // the first components for 1- and 2-dof updates
 };
 
@@ -76,9 +78,10 @@ class ScaleKf {
   explicit ScaleKf(const KfNoise& noise) : noise_(noise) {}
 
   const KfNoise& noise() const { return noise_; }
-  // Multiplies sigma_b in predict() (>= 1): the fuser's adaptation to a bias step (docs/fusion.md).
-  void setBiasNoiseFactor(double factor) { bias_noise_factor_ = factor; }
-  double biasNoiseFactor() const { return bias_noise_factor_; }
+  // The bias random walk's covariance density in predict() is sigma_b^2 F_S (F_S = I unless set):
+  // the fuser's adaptation to a bias step, along the axes the VO disagrees on (docs/fusion.md).
+  void setBiasNoiseShape(const Eigen::Matrix3d& F_S) { bias_noise_shape_S_ = F_S; }
+  const Eigen::Matrix3d& biasNoiseShape() const { return bias_noise_shape_S_; }
 
   // Sets the state and covariance (P symmetrised).
   void reset(const StateVec& x0, const StateCov& P0);
@@ -142,7 +145,7 @@ class ScaleKf {
                       const Eigen::Matrix<double, M, M>& R, double gate_nis);
 
   KfNoise noise_;
-  double bias_noise_factor_ = 1.0;
+  Eigen::Matrix3d bias_noise_shape_S_ = Eigen::Matrix3d::Identity();
   StateVec x_ = StateVec::Zero();
   StateCov P_ = StateCov::Identity();
 };
