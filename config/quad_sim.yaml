@@ -9,7 +9,7 @@ frames:                       # frame ids of what the simulator publishes
   imu: imu                    # imu/data_raw
   camera: camera              # camera/image_raw, camera/camera_info (optical frame)
 lockstep:
-  timeout: 5.0                # [s] wall: longest wait for any one answer below (counted); a dead peer disconnects at once, so only a starved machine waits this long
+  timeout: 1.0                # [s] wall: longest wait for any one answer below (counted)
   wait_command: true          # after each IMU sample, wait for the command answering it
   wait_vo: true               # before each frame, wait for the VO status of the previous one
   wait_fusion: true           # after each IMU sample, wait for the /fusion/state answering it

@@ -145,7 +145,7 @@ class QuadSimNode {
   common::RejectCounter rejects_;
   double pace_ = 0.0;  // sim seconds per wall second at most (0: unpaced lockstep)
   bool realtime_ = false, wait_command_ = true, wait_vo_ = true, wait_fusion_ = true, wait_ack_ = true;
-  double lockstep_timeout_ = 5.0;
+  double lockstep_timeout_ = 1.0;
   double last_cmd_stamp_ = -INFINITY, last_vo_stamp_ = -INFINITY, last_fusion_stamp_ = -INFINITY;
   std::optional<double> last_frame_stamp_;  // of the last frame published
   std::map<std::string, double> acks_;  // lockstep/ack publisher -> newest stamp

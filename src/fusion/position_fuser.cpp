@@ -470,6 +470,7 @@ void PositionFuser::processVo(const VoSample& vo) {
 
 void PositionFuser::adaptBiasNoise(ScaleKf& kf, const Eigen::Vector3d& component_nis_E,
                                   const Eigen::Matrix3d& R_ES) {
+  if (!component_nis_E.allFinite()) return;  // a degenerate innovation covariance: no evidence
   model_nis_E_.update(component_nis_E, params_.bias_adapt.gain);
   // Per axis the threshold is a third of the 3-dof one (1 expected of 3): a mismatch along one
   // axis (a frozen camera while flying along x) inflates the bias there only, so the vertical
