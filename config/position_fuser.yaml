@@ -46,7 +46,7 @@ max_consecutive_rejects: 8       # gated VO in a row -> lost
 bias_adapt:                      # an IMU bias step: sigma_b x (mean NIS / (nis / 3))^2 along each E axis the VO disagrees on (docs/fusion.md)
   nis: 6.0                       # 3-dof vision NIS (before the soft gate) above which sigma_b grows; a third of it per axis
   gain: 0.5                      # first-order mean of that NIS (about two VO frames)
-  max_factor: 1000.0             # sigma_b at most this many times its value
+  max_factor: 1.0                # OFF (1): at 1000 it carries the IMU bias steps, but slowed the bag's scale convergence (16.7 s, limit 12) and the square blackout's hand-over (docs/fusion.md)
 max_state_variance: 10000.0       # any variance above -> diverged -> lost
 
 # Delay buffer (thesis 5.2.4): latency comes from the stamps
